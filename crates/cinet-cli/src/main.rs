@@ -1,0 +1,3 @@
+//! The `cinet` binary: parses arguments and dispatches to the library crates.
+
+fn main() {}

@@ -1,0 +1,62 @@
+//! The one error type of `cinet-lda`: every variant names the file, line or
+//! parameter at fault, so a user can act on the message alone.
+
+use std::path::PathBuf;
+
+/// A `Result` with this crate's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// What went wrong in `cinet-lda`.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file (`-` for standard input or output).
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// A line of a scene file could not be used.
+    #[error("{file}:{line}: {problem}")]
+    BadScene {
+        /// The file (`-` for standard input).
+        file: String,
+        /// 1-based line number.
+        line: usize,
+        /// What is wrong with the line.
+        problem: String,
+    },
+    /// A parameter is out of its range.
+    #[error("invalid parameter {name} = {value}: {reason}")]
+    InvalidParam {
+        /// The parameter's name, as the command line spells it.
+        name: &'static str,
+        /// The value given.
+        value: String,
+        /// What the range is.
+        reason: String,
+    },
+    /// A file the project writes (model, truth) is damaged, foreign, or of
+    /// another format version.
+    #[error("{path}: {problem}")]
+    BadFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        problem: String,
+    },
+}
+
+impl Error {
+    /// An [`Error::Io`] for `path`.
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io { path: path.into(), source }
+    }
+
+    /// An [`Error::InvalidParam`].
+    pub fn param(name: &'static str, value: impl ToString, reason: impl Into<String>) -> Self {
+        Error::InvalidParam { name, value: value.to_string(), reason: reason.into() }
+    }
+}

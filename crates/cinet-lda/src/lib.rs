@@ -1,0 +1,18 @@
+//! Scene corpora, the LDA generative model, and collapsed Gibbs sampling.
+//!
+//! A *scene* is a bag of object labels; a *corpus* is a list of scenes over a
+//! growing [`Vocabulary`]. A *context* is an LDA topic: a distribution over
+//! objects. This crate reads corpora ([`scenes`]), samples synthetic worlds
+//! from the LDA generative model ([`synth`]), fits LDA by collapsed Gibbs
+//! sampling ([`LdaModel`]), and measures fits ([`metrics`], [`recovery`]).
+//! It knows nothing of networks or of the incremental loop built on it.
+#![deny(missing_docs)]
+
+pub mod corpus;
+pub mod error;
+pub mod scenes;
+pub mod vocabulary;
+
+pub use corpus::{Corpus, Scene};
+pub use error::{Error, Result};
+pub use vocabulary::Vocabulary;

@@ -1,0 +1,1 @@
+//! Reading scenes from JSON Lines (`design.md`'s format). To be written.
