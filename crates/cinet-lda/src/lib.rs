@@ -4,15 +4,26 @@
 //! growing [`Vocabulary`]. A *context* is an LDA topic: a distribution over
 //! objects. This crate reads corpora ([`scenes`]), samples synthetic worlds
 //! from the LDA generative model ([`synth`]), fits LDA by collapsed Gibbs
-//! sampling ([`LdaModel`]), and measures fits ([`metrics`], [`recovery`]).
-//! It knows nothing of networks or of the incremental loop built on it.
+//! sampling ([`LdaModel`]), grows and queries fitted models ([`incremental`]),
+//! and measures fits ([`metrics`], [`recovery`]). It knows nothing of
+//! networks or of the incremental loop built on it.
 #![deny(missing_docs)]
 
 pub mod corpus;
 pub mod error;
+mod gibbs;
+pub mod incremental;
+mod model;
+pub mod model_file;
+mod params;
+pub mod rng;
 pub mod scenes;
+pub mod synth;
 pub mod vocabulary;
 
 pub use corpus::{Corpus, Scene};
 pub use error::{Error, Result};
+pub use incremental::{FoldIn, NewContext, OnlineParams};
+pub use model::LdaModel;
+pub use params::{LdaParams, LdaValidParams, MAX_CONTEXTS};
 pub use vocabulary::Vocabulary;

@@ -1,0 +1,320 @@
+//! [`LdaModel`]: the collapsed Gibbs LDA state (assignments and counts) over a
+//! corpus, its fit, and the estimates read from it. Growing the model (new
+//! scenes, new contexts, fold-in) is in [`crate::incremental`]; the model file
+//! in [`crate::model_file`].
+
+use crate::gibbs::{self, Counts, Priors, Tokens};
+use crate::params::LdaValidParams;
+use crate::rng::Rng;
+use crate::{Corpus, Vocabulary};
+
+/// An LDA model fitted by collapsed Gibbs sampling (Griffiths & Steyvers 2004).
+///
+/// The state is one context per token; the counts n_dk (scene x context),
+/// n_wk (object x context) and n_k follow from it and are kept in step. Every
+/// random draw comes from the model's own generator, seeded by
+/// [`crate::LdaParams::seed`], so a fit is the same bit for bit on every run.
+///
+/// Estimates (with V objects and K contexts):
+/// - p(o|c) = phi_cw = (n_wc + beta) / (n_c + V beta)
+/// - p(c|s) = theta_sc = (n_sc + alpha) / (n_s + K alpha)
+/// - p(c|o) = (n_wc + beta) / sum_l (n_wl + beta)   (Bayes' rule with p(c) ∝ n_c + V beta)
+/// - p(c) = (n_c + alpha) / (N + K alpha)
+///
+/// ```
+/// use cinet_lda::{synth, LdaModel, LdaParams};
+/// let world = synth::sample_world(&synth::WorldParams::new(3, 50)).unwrap();
+/// let params = LdaParams { sweeps: 20, ..LdaParams::new(3) }.check().unwrap();
+/// let model = LdaModel::fit(&world.corpus, &params);
+/// assert_eq!(model.p_object_given_context().len(), 3);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct LdaModel {
+    pub(crate) vocabulary: Vocabulary,
+    pub(crate) alpha: f64,
+    pub(crate) beta: f64,
+    pub(crate) k: usize,
+    pub(crate) objects: Vec<u32>,
+    pub(crate) z: Vec<u32>,
+    /// `starts[d]..starts[d + 1]` are scene d's tokens; `starts.len()` = D + 1.
+    pub(crate) starts: Vec<usize>,
+    pub(crate) nd: Vec<u32>,
+    pub(crate) nw: Vec<u32>,
+    pub(crate) nk: Vec<u32>,
+    pub(crate) rng: Rng,
+    pub(crate) sweeps: usize,
+}
+
+impl LdaModel {
+    /// A model over `corpus` with uniformly random assignments and no sweep.
+    pub fn init(corpus: &Corpus, params: &LdaValidParams) -> Self {
+        let k = params.contexts;
+        let mut m = LdaModel {
+            vocabulary: corpus.vocabulary.clone(),
+            alpha: params.alpha,
+            beta: params.beta,
+            k,
+            objects: Vec::with_capacity(corpus.tokens()),
+            z: Vec::with_capacity(corpus.tokens()),
+            starts: vec![0],
+            nd: vec![0; corpus.len() * k],
+            nw: vec![0; corpus.vocabulary.len() * k],
+            nk: vec![0; k],
+            rng: Rng::new(params.seed),
+            sweeps: 0,
+        };
+        for (d, scene) in corpus.scenes.iter().enumerate() {
+            for &w in &scene.objects {
+                let c = m.rng.below(k);
+                m.objects.push(w);
+                m.z.push(c as u32);
+                m.nd[d * k + c] += 1;
+                m.nw[w as usize * k + c] += 1;
+                m.nk[c] += 1;
+            }
+            m.starts.push(m.objects.len());
+        }
+        m
+    }
+
+    /// Fits `params.contexts` contexts to `corpus` with `params.sweeps` sweeps.
+    pub fn fit(corpus: &Corpus, params: &LdaValidParams) -> Self {
+        let mut m = Self::init(corpus, params);
+        m.run_sweeps(params.sweeps);
+        m
+    }
+
+    /// Runs `n` Gibbs sweeps over every token.
+    pub fn run_sweeps(&mut self, n: usize) {
+        for _ in 0..n {
+            self.sweep();
+        }
+    }
+
+    /// One Gibbs sweep over every token, scenes in order.
+    pub fn sweep(&mut self) {
+        self.sweep_scenes(0..self.scenes());
+        self.sweeps += 1;
+    }
+
+    /// One Gibbs sweep over the tokens of scenes `range` only.
+    pub(crate) fn sweep_scenes(&mut self, range: std::ops::Range<usize>) {
+        let pr = self.priors();
+        let c = Counts { k: self.k, nd: &mut self.nd, nw: &mut self.nw, nk: &mut self.nk };
+        let (a, b) = (self.starts[range.start], self.starts[range.end]);
+        // Scene boundaries made relative to the slice of tokens passed in.
+        let starts: Vec<usize> =
+            self.starts[range.start..=range.end].iter().map(|s| s - a).collect();
+        let t = Tokens { objects: &self.objects[a..b], z: &mut self.z[a..b], starts: &starts };
+        gibbs::sweep_fast(&mut self.rng, pr, c, t, range.start);
+    }
+
+    pub(crate) fn priors(&self) -> Priors {
+        Priors {
+            alpha: self.alpha as f32,
+            beta: self.beta as f32,
+            vbeta: (self.vocabulary.len() as f64 * self.beta) as f32,
+        }
+    }
+
+    /// The number of contexts K.
+    pub fn contexts(&self) -> usize {
+        self.k
+    }
+
+    /// The number of scenes D.
+    pub fn scenes(&self) -> usize {
+        self.starts.len() - 1
+    }
+
+    /// The number of tokens N.
+    pub fn tokens(&self) -> usize {
+        self.objects.len()
+    }
+
+    /// The objects the model knows, in column order.
+    pub fn vocabulary(&self) -> &Vocabulary {
+        &self.vocabulary
+    }
+
+    /// The scene-context prior.
+    pub fn alpha(&self) -> f64 {
+        self.alpha
+    }
+
+    /// The context-object prior.
+    pub fn beta(&self) -> f64 {
+        self.beta
+    }
+
+    /// Sweeps run so far over the whole corpus.
+    pub fn sweeps_done(&self) -> usize {
+        self.sweeps
+    }
+
+    /// The context of each token of scene `d`, in the scene's order.
+    ///
+    /// # Panics
+    /// If `d >= self.scenes()`.
+    #[track_caller]
+    pub fn assignments(&self, d: usize) -> &[u32] {
+        &self.z[self.starts[d]..self.starts[d + 1]]
+    }
+
+    /// The object ids of scene `d`.
+    ///
+    /// # Panics
+    /// If `d >= self.scenes()`.
+    #[track_caller]
+    pub fn scene_objects(&self, d: usize) -> &[u32] {
+        &self.objects[self.starts[d]..self.starts[d + 1]]
+    }
+
+    /// n_k: tokens assigned to each context.
+    pub fn context_counts(&self) -> &[u32] {
+        &self.nk
+    }
+
+    /// n_wk for object `w`: its tokens in each context.
+    ///
+    /// # Panics
+    /// If `w` is not an object id of the model.
+    #[track_caller]
+    pub fn object_counts(&self, w: u32) -> &[u32] {
+        &self.nw[w as usize * self.k..(w as usize + 1) * self.k]
+    }
+
+    /// n_dk for scene `d`: its tokens in each context.
+    ///
+    /// # Panics
+    /// If `d >= self.scenes()`.
+    #[track_caller]
+    pub fn scene_counts(&self, d: usize) -> &[u32] {
+        &self.nd[d * self.k..(d + 1) * self.k]
+    }
+
+    /// p(o|c): K rows of V (phi).
+    pub fn p_object_given_context(&self) -> Vec<Vec<f64>> {
+        let (k, v) = (self.k, self.vocabulary.len());
+        let vb = v as f64 * self.beta;
+        (0..k)
+            .map(|c| {
+                let denom = self.nk[c] as f64 + vb;
+                (0..v).map(|w| (self.nw[w * k + c] as f64 + self.beta) / denom).collect()
+            })
+            .collect()
+    }
+
+    /// p(c|o): V rows of K. An object with no token gets the uniform 1/K.
+    pub fn p_context_given_object(&self) -> Vec<Vec<f64>> {
+        let k = self.k;
+        self.nw
+            .chunks(k)
+            .map(|row| {
+                let s: f64 = row.iter().map(|&n| n as f64 + self.beta).sum();
+                row.iter().map(|&n| (n as f64 + self.beta) / s).collect()
+            })
+            .collect()
+    }
+
+    /// p(c|s): D rows of K (theta).
+    pub fn p_context_given_scene(&self) -> Vec<Vec<f64>> {
+        (0..self.scenes()).map(|d| self.theta(d)).collect()
+    }
+
+    /// p(c|s) of scene `d`.
+    ///
+    /// # Panics
+    /// If `d >= self.scenes()`.
+    #[track_caller]
+    pub fn theta(&self, d: usize) -> Vec<f64> {
+        let row = self.scene_counts(d);
+        let n: f64 = row.iter().map(|&x| x as f64).sum::<f64>() + self.k as f64 * self.alpha;
+        row.iter().map(|&x| (x as f64 + self.alpha) / n).collect()
+    }
+
+    /// p(c): the share of tokens in each context, smoothed by alpha.
+    pub fn p_context(&self) -> Vec<f64> {
+        let n = self.tokens() as f64 + self.k as f64 * self.alpha;
+        self.nk.iter().map(|&x| (x as f64 + self.alpha) / n).collect()
+    }
+
+    /// The most probable context of each scene (ties to the lower id).
+    pub fn scene_contexts(&self) -> Vec<usize> {
+        (0..self.scenes()).map(|d| argmax(self.scene_counts(d))).collect()
+    }
+
+    /// log p(w | z), the collapsed likelihood of the objects given the
+    /// assignments (Griffiths & Steyvers 2004, eq. 2), in nats:
+    /// K [lnΓ(Vβ) − V lnΓ(β)] + Σ_k [Σ_w lnΓ(n_kw + β) − lnΓ(n_k + Vβ)].
+    pub fn log_likelihood(&self) -> f64 {
+        let (k, v, b) = (self.k as f64, self.vocabulary.len() as f64, self.beta);
+        if self.tokens() == 0 {
+            return 0.0;
+        }
+        let lg = libm::lgamma;
+        // The K V lnΓ(β) of the prior cancels against the objects' zero counts,
+        // so only non-zero counts are visited.
+        let mut ll = k * lg(v * b);
+        for &n in &self.nw {
+            if n > 0 {
+                ll += lg(n as f64 + b) - lg(b);
+            }
+        }
+        for &n in &self.nk {
+            ll -= lg(n as f64 + v * b);
+        }
+        ll
+    }
+
+    /// Σ over tokens of ln Σ_c theta_dc phi_cw: the log-likelihood of the
+    /// corpus under the point estimates, the numerator of perplexity.
+    pub fn point_log_likelihood(&self) -> f64 {
+        let phi = self.p_object_given_context();
+        let mut ll = 0.0;
+        for d in 0..self.scenes() {
+            let th = self.theta(d);
+            for &w in self.scene_objects(d) {
+                let p: f64 = th.iter().zip(&phi).map(|(t, row)| t * row[w as usize]).sum();
+                ll += p.ln();
+            }
+        }
+        ll
+    }
+}
+
+/// The index of the largest value, the first one on ties.
+pub(crate) fn argmax<T: PartialOrd + Copy>(xs: &[T]) -> usize {
+    let mut best = 0;
+    for (i, &x) in xs.iter().enumerate() {
+        if x > xs[best] {
+            best = i;
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::LdaParams;
+
+    #[test]
+    fn log_likelihood_matches_hand_computed_cases() {
+        // K = 1, V = 2, beta = 1, the Dirichlet-multinomial predictive:
+        // tokens a, b give p(a) p(b | a) = 1/2 * 1/3.
+        let mut c = Corpus::new();
+        c.push_labels(["a", "b"], None);
+        c.push_labels::<&str>([], None);
+        let p = LdaParams { beta: 1.0, ..LdaParams::new(1) }.check().unwrap();
+        let mut m = LdaModel::init(&c, &p);
+        assert!((m.log_likelihood() - (1.0f64 / 6.0).ln()).abs() < 1e-12);
+        m = LdaModel::init(&Corpus { scenes: vec![], ..c.clone() }, &p);
+        assert_eq!(m.log_likelihood(), 0.0);
+        c.scenes[1].objects = vec![0];
+        let m = LdaModel::init(&c, &p);
+        // Tokens a, b, a: 1/2 * 1/3 * 2/4.
+        let want = (1.0f64 / 12.0).ln();
+        assert!((m.log_likelihood() - want).abs() < 1e-12, "{} vs {want}", m.log_likelihood());
+    }
+}

@@ -1,0 +1,62 @@
+//! Hyperparameters of an LDA fit, checked once (`LdaParams::check`) so the
+//! sampler never has to.
+
+use crate::{Error, Result};
+
+/// The largest number of contexts a model may hold. Far above any use here;
+/// it bounds memory (scenes x contexts counts) against a typo.
+pub const MAX_CONTEXTS: usize = 4096;
+
+/// Hyperparameters of a collapsed Gibbs LDA fit.
+///
+/// | name | default | purpose | range |
+/// |---|---|---|---|
+/// | `contexts` | - | number of contexts (topics) K | 1..=4096 |
+/// | `alpha` | 0.9 | symmetric Dirichlet prior on each scene's contexts (the paper's generator) | > 0 |
+/// | `beta` | 0.01 | symmetric Dirichlet prior on each context's objects (the paper's generator) | > 0 |
+/// | `sweeps` | 200 | Gibbs sweeps over every token | >= 0 |
+/// | `seed` | 0 | the fit follows from it, bit for bit | any |
+#[derive(Debug, Clone, PartialEq)]
+pub struct LdaParams {
+    /// Number of contexts.
+    pub contexts: usize,
+    /// Scene-context prior.
+    pub alpha: f64,
+    /// Context-object prior.
+    pub beta: f64,
+    /// Sweeps to run in [`crate::LdaModel::fit`].
+    pub sweeps: usize,
+    /// Seed of the sampler.
+    pub seed: u64,
+}
+
+/// [`LdaParams`] that passed [`LdaParams::check`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct LdaValidParams(LdaParams);
+
+impl LdaParams {
+    /// Defaults for `contexts` contexts.
+    pub fn new(contexts: usize) -> Self {
+        LdaParams { contexts, alpha: 0.9, beta: 0.01, sweeps: 200, seed: 0 }
+    }
+
+    /// Checks every parameter's range.
+    pub fn check(self) -> Result<LdaValidParams> {
+        if self.contexts == 0 || self.contexts > MAX_CONTEXTS {
+            return Err(Error::param("contexts", self.contexts, "must be in 1..=4096"));
+        }
+        for (name, v) in [("alpha", self.alpha), ("beta", self.beta)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::param(name, v, "must be a positive number"));
+            }
+        }
+        Ok(LdaValidParams(self))
+    }
+}
+
+impl std::ops::Deref for LdaValidParams {
+    type Target = LdaParams;
+    fn deref(&self) -> &LdaParams {
+        &self.0
+    }
+}
