@@ -38,6 +38,16 @@ pub enum Error {
         /// What the range is.
         reason: String,
     },
+    /// Matrices or vectors given to a measure do not fit together.
+    #[error("shape mismatch: {what}: expected {expected}, got {got}")]
+    Shape {
+        /// Which length is wrong (e.g. "theta row 3").
+        what: String,
+        /// The length it should have.
+        expected: usize,
+        /// The length it has.
+        got: usize,
+    },
     /// A file the project writes (model, truth) is damaged, foreign, or of
     /// another format version.
     #[error("{path}: {problem}")]
@@ -53,6 +63,15 @@ impl Error {
     /// An [`Error::Io`] for `path`.
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io { path: path.into(), source }
+    }
+
+    /// An [`Error::Shape`] unless `got == expected`.
+    pub fn check_len(what: impl FnOnce() -> String, expected: usize, got: usize) -> Result<()> {
+        if got == expected {
+            Ok(())
+        } else {
+            Err(Error::Shape { what: what(), expected, got })
+        }
     }
 
     /// An [`Error::InvalidParam`].

@@ -10,9 +10,17 @@
 
 pub mod corpus;
 pub mod error;
+pub mod metrics;
 pub mod scenes;
 pub mod vocabulary;
 
 pub use corpus::{Corpus, Scene};
 pub use error::{Error, Result};
+pub use metrics::{
+    cao_juan_2009, deveaud_2014, log_likelihood, perplexity, system_entropy, EntropyOptions,
+    LogLikelihood, SystemEntropy,
+};
+pub use scenes::{
+    read_corpus, read_corpus_from, RawScene, ReadOptions, ReadReport, SceneReader, SkippedLine,
+};
 pub use vocabulary::Vocabulary;
