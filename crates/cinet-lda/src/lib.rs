@@ -11,6 +11,7 @@
 pub mod corpus;
 pub mod error;
 pub mod metrics;
+pub mod recovery;
 pub mod scenes;
 pub mod vocabulary;
 
@@ -20,6 +21,7 @@ pub use metrics::{
     cao_juan_2009, deveaud_2014, log_likelihood, perplexity, system_entropy, EntropyOptions,
     LogLikelihood, SystemEntropy,
 };
+pub use recovery::{hungarian, recover, total_variation, Recovery};
 pub use scenes::{
     read_corpus, read_corpus_from, RawScene, ReadOptions, ReadReport, SceneReader, SkippedLine,
 };
