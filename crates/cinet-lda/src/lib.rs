@@ -13,9 +13,11 @@ pub mod corpus;
 pub mod error;
 mod gibbs;
 pub mod incremental;
+pub mod metrics;
 mod model;
 pub mod model_file;
 mod params;
+pub mod recovery;
 pub mod rng;
 pub mod scenes;
 pub mod synth;
@@ -24,6 +26,14 @@ pub mod vocabulary;
 pub use corpus::{Corpus, Scene};
 pub use error::{Error, Result};
 pub use incremental::{FoldIn, NewContext, OnlineParams};
+pub use metrics::{
+    cao_juan_2009, deveaud_2014, log_likelihood, perplexity, system_entropy, EntropyOptions,
+    LogLikelihood, SystemEntropy,
+};
 pub use model::LdaModel;
 pub use params::{LdaParams, LdaValidParams, MAX_CONTEXTS};
+pub use recovery::{hungarian, recover, total_variation, Recovery};
+pub use scenes::{
+    read_corpus, read_corpus_from, RawScene, ReadOptions, ReadReport, SceneReader, SkippedLine,
+};
 pub use vocabulary::Vocabulary;
