@@ -1,3 +1,32 @@
-//! The `cinet` binary: parses arguments and dispatches to the library crates.
+//! The `cinet` binary: parses arguments, resolves them into library calls,
+//! and prints results. Glue, not a library: the algorithms live in the
+//! `cinet-lda` and `cinet` crates.
 
-fn main() {}
+mod args;
+mod demo;
+mod fit;
+mod input;
+mod synth;
+
+use clap::Parser;
+
+fn main() -> std::process::ExitCode {
+    let cli = args::Cli::parse();
+    let result = match cli.command {
+        args::Command::Synth(a) => synth::run(a),
+        args::Command::Fit(a) => fit::run(a),
+        args::Command::Demo(a) => demo::run(a),
+    };
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("cinet: error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+/// Prints one JSON value on its own line of standard output.
+pub(crate) fn print_json(v: &serde_json::Value) {
+    println!("{v}");
+}

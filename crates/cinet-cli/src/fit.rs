@@ -1,0 +1,90 @@
+//! `cinet fit`: fit LDA with K contexts to a corpus.
+
+use std::time::Instant;
+
+use anyhow::Result;
+use cinet_lda::{metrics, recovery, synth::Truth, LdaModel, LdaParams};
+use serde_json::json;
+
+use crate::args::FitArgs;
+
+pub fn run(a: FitArgs) -> Result<()> {
+    let params = LdaParams {
+        alpha: a.alpha,
+        beta: a.beta,
+        sweeps: a.sweeps,
+        seed: a.seed,
+        ..LdaParams::new(a.contexts)
+    }
+    .check()?;
+    let truth = a.truth.as_deref().map(Truth::load).transpose()?;
+    let report = crate::input::read(&a.input)?;
+    let corpus = report.corpus;
+    let mut model = LdaModel::init(&corpus, &params);
+    let start = Instant::now();
+    model.run_sweeps(a.sweeps);
+    let seconds = start.elapsed().as_secs_f64();
+    if let Some(path) = &a.out {
+        model.save(path)?;
+    }
+    let phi = model.p_object_given_context();
+    let ll = model.log_likelihood();
+    let point = model.point_log_likelihood();
+    let perplexity = metrics::perplexity(point, model.tokens());
+    let recovery =
+        truth.map(|t| recovery::recover(&phi, &t.phi_over(model.vocabulary()))).transpose()?;
+    let tokens_per_second = (a.sweeps * model.tokens()) as f64 / seconds.max(1e-12);
+    if a.json {
+        let mut v = json!({
+            "contexts": a.contexts,
+            "sweeps": a.sweeps,
+            "log_likelihood": ll,
+            "objects": model.vocabulary().labels(),
+            "p_object_given_context": phi,
+            "scenes": model.scenes(),
+            "tokens": model.tokens(),
+            "perplexity": perplexity,
+            "sampling_seconds": seconds,
+            "tokens_per_second": tokens_per_second,
+            "skipped_lines": report.skipped.iter().map(|s| s.line).collect::<Vec<_>>(),
+        });
+        if let Some(r) = &recovery {
+            v["recovery"] = json!({ "mean_tv": r.mean_tv, "worst_tv": r.worst_tv });
+        }
+        crate::print_json(&v);
+    } else {
+        println!(
+            "fitted {} contexts to {} scenes ({} objects, {} labels) in {} sweeps, {seconds:.3} s \
+             ({:.1} M tokens/s)",
+            a.contexts,
+            model.scenes(),
+            model.tokens(),
+            model.vocabulary().len(),
+            a.sweeps,
+            tokens_per_second / 1e6
+        );
+        println!("log p(w|z) = {ll:.1}, perplexity = {perplexity:.2}");
+        if let Some(r) = &recovery {
+            println!(
+                "topic recovery: mean total variation {:.4}, worst {:.4}",
+                r.mean_tv, r.worst_tv
+            );
+        }
+        print_top_objects(&model, &phi);
+    }
+    Ok(())
+}
+
+fn print_top_objects(model: &LdaModel, phi: &[Vec<f64>]) {
+    let p_c = model.p_context();
+    for (c, row) in phi.iter().enumerate() {
+        let mut idx: Vec<usize> = (0..row.len()).collect();
+        idx.sort_by(|&i, &j| row[j].total_cmp(&row[i]).then(i.cmp(&j)));
+        let top: Vec<String> = idx
+            .iter()
+            .take(8)
+            .map(|&w| format!("{} {:.2}", model.vocabulary().label(w as u32), row[w]))
+            .collect();
+        println!("context {c} (p = {:.3}): {}", p_c[c], top.join(", "));
+    }
+}
