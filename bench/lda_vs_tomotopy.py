@@ -1,0 +1,81 @@
+"""Runs cinet fit and tomotopy's LDAModel in turns on the same corpora and
+prints tokens/s, the ratio, and topic recovery. See lda_vs_tomotopy.sh."""
+import argparse, json, platform, statistics, subprocess, time
+from pathlib import Path
+
+import numpy as np
+import tomotopy as tp
+from scipy.optimize import linear_sum_assignment
+
+
+def recovery(phi, labels, truth):
+    """Mean and worst total variation of Hungarian-matched rows, over the
+    fitted model's objects (truth rows renormalised over them)."""
+    col = {o: i for i, o in enumerate(truth["objects"])}
+    t = np.array(truth["phi"])[:, [col[l] for l in labels]]
+    t = t / t.sum(axis=1, keepdims=True)
+    f = np.asarray(phi)
+    cost = 0.5 * np.abs(f[:, None, :] - t[None, :, :]).sum(axis=2)
+    r, c = linear_sum_assignment(cost)
+    return cost[r, c].mean(), cost[r, c].max()
+
+
+def run_cinet(exe, corpus, sweeps, seed):
+    out = subprocess.run([exe, "fit", "--scenes", corpus, "--contexts", "10", "--sweeps",
+                          str(sweeps), "--seed", str(seed), "--json"],
+                         check=True, capture_output=True, text=True).stdout
+    v = json.loads(out)
+    return v["tokens_per_second"], v["objects"], v["p_object_given_context"]
+
+
+def run_tomotopy(scenes, sweeps, seed):
+    mdl = tp.LDAModel(k=10, alpha=0.9, eta=0.01, seed=seed, min_cf=0, rm_top=0)
+    mdl.optim_interval = 0  # keep alpha and beta fixed, as cinet does
+    for s in scenes:
+        mdl.add_doc(s)
+    mdl.train(0, workers=1)  # initialisation, not timed
+    start = time.perf_counter()
+    mdl.train(sweeps, workers=1, parallel=tp.ParallelScheme.NONE)
+    secs = time.perf_counter() - start
+    tokens = sum(len(s) for s in scenes)
+    labels = list(mdl.used_vocabs)
+    phi = [mdl.get_topic_word_dist(k) for k in range(10)]
+    return sweeps * tokens / secs, labels, phi
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--cinet", required=True)
+    ap.add_argument("--work", required=True)
+    ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--sweeps", default="200,500")
+    a = ap.parse_args()
+    print(f"# cinet fit vs tomotopy {tp.__version__} LDAModel, one thread, k = 10, "
+          f"1440 x 100 objects; {platform.processor() or platform.machine()}, "
+          f"{time.strftime('%Y-%m-%d')}")
+    print("| sweeps | seed | cinet M tok/s | tomotopy M tok/s | ratio | cinet TV | tomotopy TV |")
+    print("|---|---|---|---|---|---|---|")
+    rows = []
+    for seed in range(1, a.seeds + 1):
+        corpus = str(Path(a.work) / f"c{seed}.jsonl")
+        subprocess.run([a.cinet, "synth", "--contexts", "10", "--scenes", "1440",
+                        "--seed", str(seed), "--out", corpus], check=True, capture_output=True)
+        truth = json.loads(Path(corpus + ".truth.json").read_text())
+        scenes = [json.loads(l)["objects"] for l in open(corpus)]
+        for sweeps in [int(s) for s in a.sweeps.split(",")]:
+            c_tps, c_lab, c_phi = run_cinet(a.cinet, corpus, sweeps, seed)
+            t_tps, t_lab, t_phi = run_tomotopy(scenes, sweeps, seed)
+            c_tv, _ = recovery(c_phi, c_lab, truth)
+            t_tv, _ = recovery(t_phi, t_lab, truth)
+            rows.append((sweeps, c_tps / t_tps, c_tv, t_tv))
+            print(f"| {sweeps} | {seed} | {c_tps/1e6:.1f} | {t_tps/1e6:.1f} | "
+                  f"{c_tps/t_tps:.2f} | {c_tv:.4f} | {t_tv:.4f} |", flush=True)
+    ratios = [r[1] for r in rows]
+    print(f"\nmedian ratio (cinet / tomotopy tokens per second): {statistics.median(ratios):.2f}"
+          f" (min {min(ratios):.2f}, max {max(ratios):.2f})")
+    print(f"mean recovery TV: cinet {statistics.mean(r[2] for r in rows):.4f}, "
+          f"tomotopy {statistics.mean(r[3] for r in rows):.4f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# cinet's collapsed Gibbs sampler against tomotopy 0.14 on the same corpora,
+# side by side in one run: k = 10, 1,440 scenes of 100 objects (paper
+# defaults), single-threaded, 200 and 500 sweeps, three seeds, in turns.
+# Prints tokens per second of each, their ratio, and each one's topic
+# recovery error (mean total variation after Hungarian matching).
+#
+#   bash bench/lda_vs_tomotopy.sh            # installs tomotopy into bench/.venv
+#
+# Not run by CI: it installs from PyPI and takes a few minutes.
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/.." && pwd)
+venv="$here/.venv"
+if [ ! -x "$venv/bin/python" ]; then
+  python3 -m venv "$venv"
+  "$venv/bin/pip" install --quiet "tomotopy==0.14.0" "numpy<3" "scipy<2"
+fi
+(cd "$root" && cargo build --release --quiet --bin cinet)
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+"$venv/bin/python" "$here/lda_vs_tomotopy.py" --cinet "$root/target/release/cinet" --work "$work" "$@"

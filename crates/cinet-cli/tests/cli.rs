@@ -1,0 +1,190 @@
+//! The command-line contract of `design.md`: flags, `--json` outputs, exit
+//! codes and error messages, run through the real binary.
+
+mod util;
+
+use util::{one_json, Dir};
+
+#[test]
+fn synth_writes_the_corpus_and_its_truth() {
+    let d = Dir::new("synth");
+    let out = d.run(
+        &[
+            "synth",
+            "--contexts",
+            "3",
+            "--scenes",
+            "20",
+            "--scene-size",
+            "15",
+            "--seed",
+            "4",
+            "--out",
+            "c.jsonl",
+            "--json",
+        ],
+        "",
+    );
+    let v = one_json(&out);
+    assert_eq!(v, serde_json::json!({"contexts": 3, "scenes": 20, "tokens": 300}));
+    let text = std::fs::read_to_string(d.path("c.jsonl")).unwrap();
+    assert_eq!(text.lines().count(), 20);
+    let first: serde_json::Value = serde_json::from_str(text.lines().next().unwrap()).unwrap();
+    assert_eq!(first["objects"].as_array().unwrap().len(), 15);
+    let truth = cinet_lda::synth::Truth::load(&d.path("c.jsonl.truth.json")).unwrap();
+    assert_eq!(
+        (truth.k, truth.phi.len(), truth.theta.len(), truth.objects.len()),
+        (3, 3, 20, 1000)
+    );
+    // Same seed, same bytes.
+    d.run(
+        &[
+            "synth",
+            "--contexts",
+            "3",
+            "--scenes",
+            "20",
+            "--scene-size",
+            "15",
+            "--seed",
+            "4",
+            "--out",
+            "again.jsonl",
+        ],
+        "",
+    );
+    assert_eq!(text, std::fs::read_to_string(d.path("again.jsonl")).unwrap());
+}
+
+#[test]
+fn fit_json_follows_the_contract() {
+    let d = Dir::new("fit");
+    d.run(
+        &[
+            "synth",
+            "--contexts",
+            "3",
+            "--scenes",
+            "60",
+            "--scene-size",
+            "30",
+            "--seed",
+            "1",
+            "--out",
+            "c.jsonl",
+        ],
+        "",
+    );
+    let out = d.run(
+        &[
+            "fit",
+            "--scenes",
+            "c.jsonl",
+            "--contexts",
+            "3",
+            "--sweeps",
+            "30",
+            "--seed",
+            "2",
+            "--truth",
+            "c.jsonl.truth.json",
+            "--out",
+            "m.json",
+            "--json",
+        ],
+        "",
+    );
+    let v = one_json(&out);
+    assert_eq!(v["contexts"], 3);
+    assert_eq!(v["sweeps"], 30);
+    assert!(v["log_likelihood"].as_f64().unwrap() < 0.0);
+    let objects = v["objects"].as_array().unwrap();
+    let rows = v["p_object_given_context"].as_array().unwrap();
+    assert_eq!(rows.len(), 3);
+    for r in rows {
+        let r = r.as_array().unwrap();
+        assert_eq!(r.len(), objects.len());
+        let s: f64 = r.iter().map(|x| x.as_f64().unwrap()).sum();
+        assert!((s - 1.0).abs() < 1e-9);
+    }
+    assert!(v["recovery"]["mean_tv"].as_f64().unwrap() < 0.2, "{}", v["recovery"]);
+    let m = cinet_lda::LdaModel::load(&d.path("m.json")).unwrap();
+    assert_eq!(m.contexts(), 3);
+    assert_eq!(m.scenes(), 60);
+    // Standard input gives the same fit as the file.
+    let text = std::fs::read_to_string(d.path("c.jsonl")).unwrap();
+    let w = one_json(&d.run(
+        &["fit", "--scenes", "-", "--contexts", "3", "--sweeps", "30", "--seed", "2", "--json"],
+        &text,
+    ));
+    assert_eq!(w["p_object_given_context"], v["p_object_given_context"]);
+    assert_eq!(w["log_likelihood"], v["log_likelihood"]);
+}
+
+#[test]
+fn bad_input_names_file_and_line_or_is_skipped_and_reported() {
+    let d = Dir::new("bad");
+    d.write("s.jsonl", "{\"objects\": [\"cup\", \"plate\"]}\n{\"objects\": [\"cup\", 3]}\nnot json\n{\"things\": []}\n{\"objects\": [\"fridge\"]}\n");
+    let out = d.run(&["fit", "--scenes", "s.jsonl", "--contexts", "2", "--sweeps", "3"], "");
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("s.jsonl:2:"), "{err}");
+    assert!(out.stdout.is_empty());
+    let out = d.run(
+        &["fit", "--scenes", "s.jsonl", "--contexts", "2", "--sweeps", "3", "--skip-bad", "--json"],
+        "",
+    );
+    let v = one_json(&out);
+    assert_eq!(v["scenes"], 2);
+    assert_eq!(v["skipped_lines"], serde_json::json!([2, 3, 4]));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("skipped 3 bad line(s)"), "{err}");
+    // A custom field name.
+    d.write("f.jsonl", "{\"labels\": [\"a\", \"b\"]}\n");
+    let v = one_json(&d.run(
+        &[
+            "fit",
+            "--scenes",
+            "f.jsonl",
+            "--objects-field",
+            "labels",
+            "--contexts",
+            "1",
+            "--sweeps",
+            "1",
+            "--json",
+        ],
+        "",
+    ));
+    assert_eq!(v["objects"], serde_json::json!(["a", "b"]));
+}
+
+#[test]
+fn bad_parameters_and_missing_files_are_clear_errors() {
+    let d = Dir::new("params");
+    for (args, want) in [
+        (&["fit", "--scenes", "nope.jsonl", "--contexts", "2"][..], "nope.jsonl"),
+        (&["fit", "--scenes", "-", "--contexts", "0"][..], "contexts"),
+        (&["synth", "--contexts", "2", "--scenes", "3", "--beta=-1", "--out", "x"][..], "beta"),
+        (
+            &["synth", "--contexts", "2", "--scenes", "3", "--scene-size", "2.5", "--out", "x"][..],
+            "scene-size",
+        ),
+    ] {
+        let out = d.run(args, "");
+        assert!(!out.status.success(), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(want), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+}
+
+#[test]
+fn demo_runs_and_recovers_the_world() {
+    let d = Dir::new("demo");
+    let v = one_json(
+        &d.run(&["demo", "--contexts", "4", "--scenes", "300", "--sweeps", "100", "--json"], ""),
+    );
+    assert_eq!(v["contexts"], 4);
+    assert!(v["mean_tv"].as_f64().unwrap() < 0.1, "{v}");
+}
