@@ -3,4 +3,6 @@
 //! and its policies, and scene reasoning. Knows nothing of the command line.
 #![deny(missing_docs)]
 
+pub mod features;
+
 pub use cinet_lda as lda;
