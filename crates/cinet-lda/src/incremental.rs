@@ -6,7 +6,7 @@
 use crate::gibbs;
 use crate::model::argmax;
 use crate::rng::Rng;
-use crate::LdaModel;
+use crate::{Corpus, LdaModel, LdaParams, Scene};
 
 /// How [`LdaModel::add_scene`] fits a new scene in.
 ///
@@ -39,6 +39,17 @@ pub enum NewContext {
     WorstExplained {
         /// Share of tokens to move, in [0, 1].
         share: f64,
+    },
+    /// Split an existing context: fit two contexts to its tokens alone
+    /// (scenes kept apart) for `sweeps` sweeps and move the smaller half to
+    /// the new context. Targets the context that hides two; unlike moving
+    /// the worst-explained tokens, it does not start the new context from
+    /// whole objects (rare ones), a state Gibbs sampling is slow to leave.
+    Split {
+        /// The context to split.
+        context: usize,
+        /// Sweeps of the two-context sub-fit.
+        sweeps: usize,
     },
 }
 
@@ -101,6 +112,8 @@ impl LdaModel {
         let moved = match init {
             NewContext::Empty => vec![],
             NewContext::WorstExplained { share } => self.worst_explained_tokens(share),
+            NewContext::Split { context, sweeps } if context < k => self.split_tokens(context, sweeps),
+            NewContext::Split { .. } => vec![],
         };
         self.nd = widen(&self.nd, k);
         self.nw = widen(&self.nw, k);
@@ -118,6 +131,27 @@ impl LdaModel {
             self.z[t] = new as u32;
         }
         new
+    }
+
+    /// Token positions of context `c` that a two-context fit of its tokens
+    /// puts in its smaller part.
+    fn split_tokens(&mut self, c: usize, sweeps: usize) -> Vec<usize> {
+        let mut positions = vec![];
+        let mut sub = Corpus { vocabulary: self.vocabulary.clone(), scenes: vec![] };
+        for d in 0..self.scenes() {
+            let mut objects = vec![];
+            for t in self.starts[d]..self.starts[d + 1] {
+                if self.z[t] as usize == c {
+                    positions.push(t);
+                    objects.push(self.objects[t]);
+                }
+            }
+            sub.scenes.push(Scene { objects, category: None });
+        }
+        let params = LdaParams { alpha: self.alpha, beta: self.beta, sweeps, seed: self.rng.next_u64(), ..LdaParams::new(2) };
+        let fit = LdaModel::fit(&sub, &params.check().expect("copied from a valid model"));
+        let smaller = (fit.nk[1] < fit.nk[0]) as u32;
+        positions.into_iter().zip(&fit.z).filter(|&(_, &z)| z == smaller).map(|(t, _)| t).collect()
     }
 
     /// Token positions with the lowest p(o|s), `share` of all, ties by position.

@@ -3,6 +3,7 @@
 //! and its policies, and scene reasoning. Knows nothing of the command line.
 #![deny(missing_docs)]
 
+pub mod dataset;
 pub mod features;
 
 pub use cinet_lda as lda;

@@ -1,0 +1,338 @@
+//! The training-set builder: synthetic worlds with k contexts, each fitted
+//! with k0 = 1..k contexts the way the online loop grows a model (fit at
+//! k0 = 1, then add a context and keep sampling), one labelled pair per fit:
+//! y = 1 iff k0 < k. Worlds are independent units with their own seeds, so a
+//! dataset is the same bit for bit whatever the thread count or sharding.
+//! Storage is in [`store`]; features in [`crate::features`].
+
+pub mod store;
+
+use cinet_lda::rng::{derive_seed, Rng};
+use cinet_lda::synth::{sample_world, SceneSize, WorldParams};
+use cinet_lda::{LdaModel, LdaParams, NewContext};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::features::ContextSummary;
+
+/// Which part of a dataset a world belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Split {
+    /// Trains the network.
+    Train,
+    /// Carved from the training worlds; early stopping and model choice.
+    Validation,
+    /// Held-out worlds, never seen in training.
+    Test,
+}
+
+/// Parameters of a dataset build.
+///
+/// | name | default | purpose |
+/// |---|---|---|
+/// | `k_min..=k_max` | 1..=10 | true context counts; world w has k = k_min + w mod (k_max - k_min + 1) |
+/// | `train_worlds` | 900 | worlds for training and validation |
+/// | `test_worlds` | 100 | held-out worlds (ids 0..test_worlds) |
+/// | `validation_fraction` | 0.1 | share of training worlds set aside for validation |
+/// | `scenes` | 500 | scenes per world |
+/// | `scene_size` | 100 | objects per scene (`Fixed`) |
+/// | `objects` | 1000 | vocabulary of the generator, and the object slots of the features |
+/// | `alpha`, `beta` | 0.9, 0.01 | the generator's priors, also used by every fit |
+/// | `sweeps` | 100 | Gibbs sweeps of the first fit, at k0 = 1 |
+/// | `grow_sweeps` | 40 | sweeps after each added context |
+/// | `seed` | 0 | everything follows from it |
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DatasetParams {
+    /// Smallest true k.
+    pub k_min: usize,
+    /// Largest true k.
+    pub k_max: usize,
+    /// Training and validation worlds.
+    pub train_worlds: usize,
+    /// Test worlds.
+    pub test_worlds: usize,
+    /// Share of training worlds used for validation.
+    pub validation_fraction: f64,
+    /// Scenes per world.
+    pub scenes: usize,
+    /// Objects per scene.
+    pub scene_size: usize,
+    /// Draw scene sizes from a Poisson with mean `scene_size`.
+    pub poisson: bool,
+    /// Each object at most once per scene.
+    pub presence_only: bool,
+    /// Vocabulary size and feature slots.
+    pub objects: usize,
+    /// Scene-context prior.
+    pub alpha: f64,
+    /// Context-object prior.
+    pub beta: f64,
+    /// Sweeps of the k0 = 1 fit.
+    pub sweeps: usize,
+    /// Sweeps after each added context.
+    pub grow_sweeps: usize,
+    /// Seed.
+    pub seed: u64,
+}
+
+impl Default for DatasetParams {
+    fn default() -> Self {
+        DatasetParams {
+            k_min: 1,
+            k_max: 10,
+            train_worlds: 900,
+            test_worlds: 100,
+            validation_fraction: 0.1,
+            scenes: 500,
+            scene_size: 100,
+            poisson: false,
+            presence_only: false,
+            objects: 1000,
+            alpha: 0.9,
+            beta: 0.01,
+            sweeps: 100,
+            grow_sweeps: 40,
+            seed: 0,
+        }
+    }
+}
+
+impl DatasetParams {
+    /// The paper's scale: 27,005 training pairs (4,910 worlds, 491 at each
+    /// k = 1..10, 10% of them for validation) and 3,410 test pairs (620 worlds).
+    pub fn paper() -> Self {
+        DatasetParams { train_worlds: 4910, test_worlds: 620, ..Self::default() }
+    }
+
+    /// All worlds.
+    pub fn worlds(&self) -> usize {
+        self.train_worlds + self.test_worlds
+    }
+
+    /// The true k of world `w`.
+    pub fn k_of(&self, w: usize) -> usize {
+        self.k_min + w % (self.k_max - self.k_min + 1)
+    }
+
+    /// The split of world `w`: ids below `test_worlds` are test worlds; the
+    /// others go to validation by a seeded coin.
+    pub fn split_of(&self, w: usize) -> Split {
+        if w < self.test_worlds {
+            return Split::Test;
+        }
+        let u = Rng::new(derive_seed(self.seed ^ 0x5EED_5011_7000, w as u64)).uniform();
+        if u < self.validation_fraction {
+            Split::Validation
+        } else {
+            Split::Train
+        }
+    }
+
+    /// Checks ranges; the message names the parameter.
+    pub fn check(&self) -> Result<(), String> {
+        if self.k_min == 0 || self.k_max < self.k_min || self.k_max > cinet_lda::MAX_CONTEXTS {
+            return Err(format!("contexts {}..={} must be a range within 1..=4096", self.k_min, self.k_max));
+        }
+        if !(0.0..=1.0).contains(&self.validation_fraction) {
+            return Err("validation fraction must be in [0, 1]".into());
+        }
+        if self.objects == 0 || self.scenes == 0 {
+            return Err("objects and scenes must be at least 1".into());
+        }
+        Ok(())
+    }
+
+    fn world_params(&self, w: usize) -> WorldParams {
+        WorldParams {
+            contexts: self.k_of(w),
+            scenes: self.scenes,
+            objects: self.objects,
+            scene_size: if self.poisson {
+                SceneSize::Poisson(self.scene_size as f64)
+            } else {
+                SceneSize::Fixed(self.scene_size)
+            },
+            alpha: self.alpha,
+            beta: self.beta,
+            presence_only: self.presence_only,
+            seed: derive_seed(self.seed, w as u64),
+        }
+    }
+}
+
+/// One training example: the state of a fit with k0 contexts on a world with k.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Pair {
+    /// The world's id.
+    pub world: u32,
+    /// True number of contexts.
+    pub k: u16,
+    /// Contexts of the fit.
+    pub k0: u16,
+    /// The world's split.
+    pub split: Split,
+    /// What the features are made from.
+    pub summary: ContextSummary,
+}
+
+impl Pair {
+    /// The label: add a context (k0 < k).
+    pub fn label(&self) -> bool {
+        self.k0 < self.k
+    }
+}
+
+/// A built dataset (or one shard of it).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dataset {
+    /// How it was built.
+    pub params: DatasetParams,
+    /// `(i, n)`: built worlds w with w mod n = i; `(0, 1)` for a whole dataset.
+    pub shard: (usize, usize),
+    /// Pairs, by world, then k0.
+    pub pairs: Vec<Pair>,
+}
+
+/// Grows a model on `world`'s corpus from one context to `k_to`, calling
+/// `visit` on the model at every k0. The online loop grows models the same
+/// way (fit at 1, then add the worst-explained tokens as a new context and
+/// keep sampling), so training features match run-time features.
+pub fn grow<F: FnMut(&LdaModel)>(
+    corpus: &cinet_lda::Corpus,
+    params: &DatasetParams,
+    k_to: usize,
+    seed: u64,
+    mut visit: F,
+) {
+    let fit = LdaParams { alpha: params.alpha, beta: params.beta, sweeps: params.sweeps, seed, ..LdaParams::new(1) }
+        .check()
+        .expect("checked dataset parameters");
+    let mut model = LdaModel::fit(corpus, &fit);
+    visit(&model);
+    for k0 in 2..=k_to {
+        model.add_context(NewContext::WorstExplained { share: 1.0 / k0 as f64 });
+        model.run_sweeps(params.grow_sweeps);
+        visit(&model);
+    }
+}
+
+/// The pairs of world `w`.
+pub fn world_pairs(params: &DatasetParams, w: usize) -> Vec<Pair> {
+    let wp = params.world_params(w);
+    let world = sample_world(&wp).expect("checked dataset parameters");
+    let k = wp.contexts;
+    let mut pairs = Vec::with_capacity(k);
+    grow(&world.corpus, params, k, derive_seed(wp.seed, 1), |m| {
+        let summary = ContextSummary::of(m, params.objects, derive_seed(wp.seed, 2 + m.contexts() as u64));
+        pairs.push(Pair { world: w as u32, k: k as u16, k0: m.contexts() as u16, split: params.split_of(w), summary });
+    });
+    pairs
+}
+
+/// Builds shard `(i, n)` of the dataset on the current rayon pool, calling
+/// `progress(done, total)` after each world. Same parameters, same pairs,
+/// whatever the thread count.
+pub fn build(params: &DatasetParams, shard: (usize, usize), progress: &(dyn Fn(usize, usize) + Sync)) -> Result<Dataset, String> {
+    params.check()?;
+    let (i, n) = shard;
+    if n == 0 || i >= n {
+        return Err(format!("shard {i}/{n}: want I/N with 0 <= I < N"));
+    }
+    let worlds: Vec<usize> = (i..params.worlds()).step_by(n).collect();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    // Larger k costs more: start those first so the last worlds to finish are small.
+    let mut order = worlds.clone();
+    order.sort_by_key(|&w| std::cmp::Reverse(params.k_of(w)));
+    let mut per_world: Vec<(usize, Vec<Pair>)> = order
+        .par_iter()
+        .map(|&w| {
+            let p = world_pairs(params, w);
+            progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, worlds.len());
+            (w, p)
+        })
+        .collect();
+    per_world.sort_by_key(|(w, _)| *w);
+    Ok(Dataset { params: params.clone(), shard, pairs: per_world.into_iter().flat_map(|(_, p)| p).collect() })
+}
+
+/// Joins shards of one build into the whole dataset.
+pub fn merge(shards: Vec<Dataset>) -> Result<Dataset, String> {
+    let first = shards.first().ok_or("no shards to merge")?;
+    let (params, n) = (first.params.clone(), first.shard.1);
+    let mut seen = vec![false; n];
+    let mut pairs = vec![];
+    for s in shards {
+        if s.params != params || s.shard.1 != n {
+            return Err(format!("shard {}/{} was built with other parameters", s.shard.0, s.shard.1));
+        }
+        if std::mem::replace(&mut seen[s.shard.0], true) {
+            return Err(format!("shard {}/{n} given twice", s.shard.0));
+        }
+        pairs.extend(s.pairs);
+    }
+    if let Some(missing) = seen.iter().position(|&b| !b) {
+        return Err(format!("shard {missing}/{n} is missing"));
+    }
+    pairs.sort_by_key(|p| (p.world, p.k0));
+    Ok(Dataset { params, shard: (0, 1), pairs })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    pub(crate) fn tiny() -> DatasetParams {
+        DatasetParams {
+            k_min: 1,
+            k_max: 3,
+            train_worlds: 5,
+            test_worlds: 2,
+            scenes: 40,
+            scene_size: 20,
+            objects: 60,
+            sweeps: 10,
+            grow_sweeps: 5,
+            seed: 3,
+            ..DatasetParams::default()
+        }
+    }
+
+    #[test]
+    fn a_world_gives_one_pair_per_k0_with_the_right_labels() {
+        let p = tiny();
+        let pairs = world_pairs(&p, 2);
+        assert_eq!(p.k_of(2), 3);
+        let k0: Vec<u16> = pairs.iter().map(|x| x.k0).collect();
+        assert_eq!(k0, vec![1, 2, 3]);
+        let y: Vec<bool> = pairs.iter().map(Pair::label).collect();
+        assert_eq!(y, vec![true, true, false]);
+        assert_ne!(p.split_of(2), Split::Test);
+        assert!(pairs.iter().all(|x| x.split == p.split_of(2)));
+        assert_eq!(p.split_of(1), Split::Test);
+    }
+
+    #[test]
+    fn the_same_dataset_on_one_and_two_threads_and_from_shards() {
+        let p = tiny();
+        let on = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| build(&p, (0, 1), &|_, _| {}).unwrap())
+        };
+        let (a, b) = (on(1), on(2));
+        assert_eq!(a, b);
+        assert_eq!(a.pairs.len(), (0..7).map(|w| p.k_of(w)).sum::<usize>());
+        let shards = vec![build(&p, (1, 2), &|_, _| {}).unwrap(), build(&p, (0, 2), &|_, _| {}).unwrap()];
+        assert_eq!(merge(shards).unwrap(), a);
+        assert!(merge(vec![build(&p, (0, 2), &|_, _| {}).unwrap()]).unwrap_err().contains("missing"));
+    }
+
+    #[test]
+    fn splits_keep_test_worlds_apart() {
+        let p = DatasetParams { train_worlds: 1000, test_worlds: 50, ..DatasetParams::default() };
+        let splits: Vec<Split> = (0..p.worlds()).map(|w| p.split_of(w)).collect();
+        assert!(splits[..50].iter().all(|&s| s == Split::Test));
+        let val = splits[50..].iter().filter(|&&s| s == Split::Validation).count();
+        assert!((70..130).contains(&val), "{val}");
+        assert!(!splits[50..].contains(&Split::Test));
+    }
+}
