@@ -1,0 +1,71 @@
+//! LSTM step, as `torch.nn.LSTM` (gate blocks i, f, g, o):
+//! `i, f, o = σ(·)`, `g = tanh(·)` of `W_ih x + b_ih + W_hh h + b_hh`,
+//! `c' = f ⊙ c + i ⊙ g`, `h' = o ⊙ tanh(c')`.
+
+use crate::scalar::Scalar;
+
+/// Forward rows. `xp`, `hp`: `n × 4H` projections (`xp` holds `b_ih`, `hp` lacks `b_hh`);
+/// writes activated gates `act` (`n × 4H`), the cell state `c`, `tc = tanh(c)` and `h`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn forward_rows<T: Scalar>(
+    hd: usize,
+    xp: &[T],
+    hp: &[T],
+    b_hh: &[T],
+    cprev: &[T],
+    act: &mut [T],
+    c: &mut [T],
+    tc: &mut [T],
+    h: &mut [T],
+) {
+    let g4 = 4 * hd;
+    for k in 0..h.len() / hd {
+        let (xp, hp, act) = (&xp[k * g4..][..g4], &hp[k * g4..][..g4], &mut act[k * g4..][..g4]);
+        for j in 0..g4 {
+            let s = xp[j] + hp[j] + b_hh[j];
+            act[j] = if (2 * hd..3 * hd).contains(&j) { s.tanh() } else { s.sigmoid() };
+        }
+        let (c, tc, h) = (&mut c[k * hd..][..hd], &mut tc[k * hd..][..hd], &mut h[k * hd..][..hd]);
+        let cprev = &cprev[k * hd..][..hd];
+        for j in 0..hd {
+            let (i, f, g, o) = (act[j], act[hd + j], act[2 * hd + j], act[3 * hd + j]);
+            c[j] = f * cprev[j] + i * g;
+            tc[j] = c[j].tanh();
+            h[j] = o * tc[j];
+        }
+    }
+}
+
+/// Backward rows: from `dh` and the cell-state gradient `dc` arriving from the next step
+/// (`n × H`; zero for a sequence's last step) to the pre-activation gradients `dg` (`n × 4H`),
+/// and `dc_prev = f ⊙ dc_total` when there is a previous step.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn backward_rows<T: Scalar>(
+    hd: usize,
+    act: &[T],
+    cprev: &[T],
+    tc: &[T],
+    dh: &[T],
+    dc: &[T],
+    dg: &mut [T],
+    mut dc_prev: Option<&mut [T]>,
+) {
+    let g4 = 4 * hd;
+    for k in 0..dh.len() / hd {
+        let (act, dg) = (&act[k * g4..][..g4], &mut dg[k * g4..][..g4]);
+        let (cprev, tc) = (&cprev[k * hd..][..hd], &tc[k * hd..][..hd]);
+        let (dh, dc) = (&dh[k * hd..][..hd], &dc[k * hd..][..hd]);
+        let mut dcp = dc_prev.as_deref_mut().map(|d| &mut d[k * hd..][..hd]);
+        for j in 0..hd {
+            let (i, f, g, o) = (act[j], act[hd + j], act[2 * hd + j], act[3 * hd + j]);
+            let dct = dc[j] + dh[j] * o * (T::ONE - tc[j] * tc[j]);
+            dg[j] = dct * g * i * (T::ONE - i);
+            dg[hd + j] = dct * cprev[j] * f * (T::ONE - f);
+            dg[2 * hd + j] = dct * i * (T::ONE - g * g);
+            dg[3 * hd + j] = dh[j] * tc[j] * o * (T::ONE - o);
+            if let Some(d) = dcp.as_deref_mut() {
+                d[j] = dct * f;
+            }
+        }
+    }
+}

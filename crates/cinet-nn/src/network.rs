@@ -1,0 +1,328 @@
+//! The stacked recurrent classifier: 1 to 3 layers of one cell kind and a linear + sigmoid head.
+//!
+//! Owns: [`NetworkConfig`], [`Network`] (configuration plus one flat parameter vector in
+//! PyTorch tensor order), prediction, and the loss gradient of a batch. Does not own: the
+//! training loop (`train`), the optimiser (`optim`) or the file format (`weights`).
+
+use std::ops::Range;
+
+use crate::batch::{pack, Packing};
+use crate::cell::CellKind;
+use crate::error::{NnError, Result};
+use crate::layer::{self, LayerDims, LayerGrads, LayerParams, LayerTape};
+use crate::linear;
+use crate::loss::{batch_loss, sigmoid, Objective};
+use crate::rng::SplitMix64;
+use crate::scalar::Scalar;
+
+/// Shape of a network. The default is the paper's: one LSTM layer of 50 units.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct NetworkConfig {
+    /// The recurrent cell.
+    pub cell: CellKind,
+    /// Stacked layers, 1 to 3.
+    pub layers: usize,
+    /// Hidden units per layer.
+    pub hidden: usize,
+    /// Input dimension (values per step).
+    pub input: usize,
+}
+
+impl Default for NetworkConfig {
+    fn default() -> Self {
+        Self { cell: CellKind::Lstm, layers: 1, hidden: 50, input: 1000 }
+    }
+}
+
+impl NetworkConfig {
+    /// Refuses layers outside 1..=3 and zero sizes.
+    pub fn check(&self) -> Result<()> {
+        let bad = |field, value: usize, expected| {
+            Err(NnError::InvalidConfig { field, value: value.to_string(), expected })
+        };
+        if !(1..=3).contains(&self.layers) {
+            return bad("layers", self.layers, "1..=3");
+        }
+        if self.hidden == 0 {
+            return bad("hidden", 0, "at least 1");
+        }
+        if self.input == 0 {
+            return bad("input", 0, "at least 1");
+        }
+        Ok(())
+    }
+
+    /// The tensors of this shape, in parameter order: per layer `weight_ih_l{k}` `[G·H, I]`,
+    /// `weight_hh_l{k}` `[G·H, H]`, `bias_ih_l{k}`, `bias_hh_l{k}` `[G·H]`, then `head.weight`
+    /// `[1, H]` and `head.bias` `[1]`; exactly `torch.nn.{RNN,GRU,LSTM}` + `torch.nn.Linear`.
+    pub fn tensors(&self) -> Vec<TensorSpec> {
+        let (gh, h) = (self.cell.gates() * self.hidden, self.hidden);
+        let mut out = Vec::new();
+        let mut push = |name: String, shape: Vec<usize>, is_weight| {
+            let start = out.last().map_or(0, |t: &TensorSpec| t.range.end);
+            let range = start..start + shape.iter().product::<usize>();
+            out.push(TensorSpec { name, shape, range, is_weight });
+        };
+        for l in 0..self.layers {
+            let input = if l == 0 { self.input } else { h };
+            push(format!("weight_ih_l{l}"), vec![gh, input], true);
+            push(format!("weight_hh_l{l}"), vec![gh, h], true);
+            push(format!("bias_ih_l{l}"), vec![gh], false);
+            push(format!("bias_hh_l{l}"), vec![gh], false);
+        }
+        push("head.weight".into(), vec![1, h], true);
+        push("head.bias".into(), vec![1], false);
+        out
+    }
+
+    fn dims(&self, l: usize) -> LayerDims {
+        let input = if l == 0 { self.input } else { self.hidden };
+        LayerDims { kind: self.cell, hidden: self.hidden, input }
+    }
+}
+
+/// One named tensor of a network's flat parameter vector.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TensorSpec {
+    /// PyTorch name, e.g. `weight_hh_l1`.
+    pub name: String,
+    /// Row-major shape.
+    pub shape: Vec<usize>,
+    /// Position in [`Network::params`].
+    pub range: Range<usize>,
+    /// A weight matrix (L2-penalised) rather than a bias.
+    pub is_weight: bool,
+}
+
+/// A recurrent sequence classifier: `P(y = 1 | x_1..x_len) = σ(head(h_top[len - 1]))`.
+///
+/// `T` is `f32` for real use; `f64` exists for gradient checks. Sequences are `&[f32]` of
+/// `len × input` values (steps concatenated); a batch may mix lengths.
+///
+/// ```
+/// use cinet_nn::{CellKind, Network, NetworkConfig};
+/// let cfg = NetworkConfig { cell: CellKind::Gru, layers: 2, hidden: 8, input: 3 };
+/// let net: Network = Network::new(cfg, 42).unwrap();
+/// let p = net.predict_one(&[0.1, 0.2, 0.3, 0.0, 1.0, 0.5]).unwrap(); // two steps
+/// assert!(p > 0.0 && p < 1.0);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Network<T: Scalar = f32> {
+    config: NetworkConfig,
+    tensors: Vec<TensorSpec>,
+    params: Vec<T>,
+}
+
+/// Every buffer of one batch, reused across batches.
+#[derive(Debug, Default)]
+pub(crate) struct Tape<T> {
+    pk: Packing,
+    x: Vec<T>,
+    layers: Vec<LayerTape<T>>,
+    logits: Vec<T>,
+    dlogits: Vec<T>,
+}
+
+impl<T: Scalar> Network<T> {
+    /// A network with PyTorch's default initialisation, every parameter uniform in
+    /// `[-1/√H, 1/√H)`, drawn from `seed` (the same values in f32 and f64, up to rounding).
+    pub fn new(config: NetworkConfig, seed: u64) -> Result<Self> {
+        config.check()?;
+        let tensors = config.tensors();
+        let mut rng = SplitMix64::new(seed);
+        let bound = 1.0 / (config.hidden as f64).sqrt();
+        let n = tensors.last().map_or(0, |t| t.range.end);
+        let params = (0..n).map(|_| T::from_f64(rng.symmetric(bound))).collect();
+        Ok(Self { config, tensors, params })
+    }
+
+    /// A network from a flat parameter vector in [`NetworkConfig::tensors`] order.
+    ///
+    /// # Panics
+    /// If `params` has the wrong length.
+    #[track_caller]
+    pub fn from_params(config: NetworkConfig, params: Vec<T>) -> Result<Self> {
+        config.check()?;
+        let tensors = config.tensors();
+        assert_eq!(params.len(), tensors.last().map_or(0, |t| t.range.end), "parameter count");
+        Ok(Self { config, tensors, params })
+    }
+
+    /// The shape.
+    pub fn config(&self) -> &NetworkConfig {
+        &self.config
+    }
+
+    /// The named tensors, in parameter order.
+    pub fn tensors(&self) -> &[TensorSpec] {
+        &self.tensors
+    }
+
+    /// All parameters, flat, in [`Network::tensors`] order.
+    pub fn params(&self) -> &[T] {
+        &self.params
+    }
+
+    /// All parameters, mutable.
+    pub fn params_mut(&mut self) -> &mut [T] {
+        &mut self.params
+    }
+
+    /// One tensor's values by PyTorch name, row-major.
+    pub fn tensor(&self, name: &str) -> Option<&[T]> {
+        self.tensors.iter().find(|t| t.name == name).map(|t| &self.params[t.range.clone()])
+    }
+
+    /// The same network in another precision.
+    pub fn cast<U: Scalar>(&self) -> Network<U> {
+        let params = self.params.iter().map(|&x| U::from_f64(x.to_f64())).collect();
+        Network { config: self.config, tensors: self.tensors.clone(), params }
+    }
+
+    /// The logits `z` (P(y = 1) = σ(z)) for each sequence, in the given order.
+    pub fn logits<S: AsRef<[f32]>>(&self, seqs: &[S]) -> Result<Vec<f64>> {
+        let mut tape = Tape::default();
+        self.run(&as_slices(seqs), &mut tape, false)?;
+        let mut out = vec![0.0; seqs.len()];
+        for (k, &i) in tape.pk.order.iter().enumerate() {
+            out[i] = tape.logits[k].to_f64();
+        }
+        Ok(out)
+    }
+
+    /// P(y = 1) for each sequence, in the given order.
+    pub fn predict<S: AsRef<[f32]>>(&self, seqs: &[S]) -> Result<Vec<f32>> {
+        Ok(self.logits(seqs)?.into_iter().map(|z| sigmoid(z) as f32).collect())
+    }
+
+    /// P(y = 1) for one sequence of `len × input` values.
+    pub fn predict_one(&self, seq: &[f32]) -> Result<f32> {
+        Ok(self.predict(&[seq])?[0])
+    }
+
+    /// The objective on a batch and its gradient with respect to [`Network::params`]
+    /// (`grad` is overwritten; it must have the parameters' length).
+    pub fn loss_and_grad<S: AsRef<[f32]>>(
+        &self,
+        seqs: &[S],
+        labels: &[bool],
+        obj: &Objective,
+        grad: &mut [T],
+    ) -> Result<f64> {
+        self.loss_and_grad_with(&mut Tape::default(), &as_slices(seqs), labels, obj, grad)
+    }
+
+    /// [`Network::loss_and_grad`] reusing the buffers of `tape`.
+    pub(crate) fn loss_and_grad_with(
+        &self,
+        tape: &mut Tape<T>,
+        seqs: &[&[f32]],
+        labels: &[bool],
+        obj: &Objective,
+        grad: &mut [T],
+    ) -> Result<f64> {
+        assert_eq!(labels.len(), seqs.len(), "one label per sequence");
+        assert_eq!(grad.len(), self.params.len(), "gradient length");
+        self.run(seqs, tape, true)?;
+        let Tape { pk, logits, dlogits, .. } = tape;
+        let sorted = pk.order.iter().map(|&i| labels[i]);
+        let loss = batch_loss(obj, logits, sorted, dlogits);
+        self.backprop(tape, grad);
+        Ok(loss + self.add_l2(obj.l2, grad))
+    }
+
+    /// Adds `2λW` to the weight gradients and returns `λ Σ W²`.
+    fn add_l2(&self, l2: f32, grad: &mut [T]) -> f64 {
+        if l2 == 0.0 {
+            return 0.0;
+        }
+        let (l2t, mut sum) = (T::from_f32(l2), 0.0);
+        for t in self.tensors.iter().filter(|t| t.is_weight) {
+            for (g, &w) in grad[t.range.clone()].iter_mut().zip(&self.params[t.range.clone()]) {
+                *g += (l2t + l2t) * w;
+                sum += w.to_f64() * w.to_f64();
+            }
+        }
+        l2 as f64 * sum
+    }
+
+    fn layer_params(&self, l: usize) -> LayerParams<'_, T> {
+        let s = |i: usize| &self.params[self.tensors[4 * l + i].range.clone()];
+        LayerParams { w_ih: s(0), w_hh: s(1), b_ih: s(2), b_hh: s(3) }
+    }
+
+    fn head(&self) -> (&[T], T) {
+        let n = self.tensors.len();
+        let w = &self.params[self.tensors[n - 2].range.clone()];
+        (w, self.params[self.tensors[n - 1].range.start])
+    }
+
+    /// Packs `seqs` and runs every layer and the head, leaving the logits in `tape`.
+    pub(crate) fn run(&self, seqs: &[&[f32]], tape: &mut Tape<T>, train: bool) -> Result<()> {
+        let cfg = &self.config;
+        pack(seqs, cfg.input, &mut tape.pk, &mut tape.x)?;
+        tape.layers.resize_with(cfg.layers, LayerTape::default);
+        for l in 0..cfg.layers {
+            let (lo, hi) = tape.layers.split_at_mut(l);
+            let x = if l == 0 { &tape.x } else { &lo[l - 1].h };
+            hi[0].resize(cfg.dims(l), &tape.pk, train);
+            layer::forward(cfg.dims(l), &self.layer_params(l), x, &tape.pk, &mut hi[0]);
+        }
+        tape.logits.resize(seqs.len(), T::ZERO);
+        tape.dlogits.resize(seqs.len(), T::ZERO);
+        let (w, b) = self.head();
+        let top = &tape.layers[cfg.layers - 1].h;
+        linear::forward(w, b, top, &tape.pk, &mut tape.logits);
+        Ok(())
+    }
+
+    /// Backpropagates `tape.dlogits` after [`Network::run`] with `train`, into `grad`.
+    fn backprop(&self, tape: &mut Tape<T>, grad: &mut [T]) {
+        let cfg = &self.config;
+        let n = self.tensors.len();
+        let (g_layers, g_head) = grad.split_at_mut(self.tensors[n - 2].range.start);
+        let (dw, db) = g_head.split_at_mut(cfg.hidden);
+        let top = &mut tape.layers[cfg.layers - 1];
+        linear::backward(
+            self.head().0,
+            &top.h,
+            &tape.pk,
+            &tape.dlogits,
+            &mut top.dh,
+            dw,
+            &mut db[0],
+        );
+        let mut rest = g_layers;
+        let mut per_layer = Vec::with_capacity(cfg.layers);
+        for l in 0..cfg.layers {
+            let len = self.tensors[4 * l + 3].range.end - self.tensors[4 * l].range.start;
+            let (mine, tail) = rest.split_at_mut(len);
+            per_layer.push(mine);
+            rest = tail;
+        }
+        for (l, g) in per_layer.into_iter().enumerate().rev() {
+            let (lo, hi) = tape.layers.split_at_mut(l);
+            let g = self.split_grads(l, g);
+            let (d, p) = (cfg.dims(l), self.layer_params(l));
+            match lo.last_mut() {
+                None => layer::backward(d, &p, &tape.x, &tape.pk, &mut hi[0], g, None),
+                Some(below) => {
+                    let dx = Some(&mut below.dh[..]);
+                    layer::backward(d, &p, &below.h, &tape.pk, &mut hi[0], g, dx);
+                }
+            }
+        }
+    }
+
+    fn split_grads<'a>(&self, l: usize, g: &'a mut [T]) -> LayerGrads<'a, T> {
+        let len = |i: usize| self.tensors[4 * l + i].range.len();
+        let (w_ih, g) = g.split_at_mut(len(0));
+        let (w_hh, g) = g.split_at_mut(len(1));
+        let (b_ih, b_hh) = g.split_at_mut(len(2));
+        LayerGrads { w_ih, w_hh, b_ih, b_hh }
+    }
+}
+
+fn as_slices<S: AsRef<[f32]>>(seqs: &[S]) -> Vec<&[f32]> {
+    seqs.iter().map(|s| s.as_ref()).collect()
+}
