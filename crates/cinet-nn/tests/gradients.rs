@@ -47,7 +47,7 @@ fn gradients_match_finite_differences_of_the_reference() {
             let ref_loss = reference::loss(&net, &refs, &labels, &objective());
             assert!((loss - ref_loss).abs() < 1e-12, "{cell} x{layers}: loss {loss} vs {ref_loss}");
             let mut worst = 0.0f64;
-            for i in 0..grad.len() {
+            for (i, &g) in grad.iter().enumerate() {
                 let h = 1e-5;
                 let w = net.params()[i];
                 net.params_mut()[i] = w + h;
@@ -56,10 +56,10 @@ fn gradients_match_finite_differences_of_the_reference() {
                 let down = reference::loss(&net, &refs, &labels, &objective());
                 net.params_mut()[i] = w;
                 let fd = (up - down) / (2.0 * h);
-                let gap = (fd - grad[i]).abs() / grad[i].abs().max(1.0);
+                let gap = (fd - g).abs() / g.abs().max(1.0);
                 worst = worst.max(gap);
                 let name = &net.tensors().iter().find(|t| t.range.contains(&i)).unwrap().name;
-                assert!(gap < 1e-7, "{cell} x{layers} param {i} ({name}): fd {fd} vs {}", grad[i]);
+                assert!(gap < 1e-7, "{cell} x{layers} param {i} ({name}): fd {fd} vs {g}");
             }
             println!("{cell} x{layers}: worst relative gap {worst:e} over {} params", grad.len());
         }

@@ -1,0 +1,58 @@
+//! Training throughput on the performance.md workload: batch 100, hidden 50, input 1000,
+//! length 10, BCE + L2, Adam. Prints training sequences per second (median of 3 rounds of one
+//! epoch over 3000 sequences) for LSTM-3, GRU-1 and RNN-1, and LSTM-3 one-sequence inference.
+//!
+//! Run: `cargo run -p cinet-nn --release --example throughput`
+
+use std::time::Instant;
+
+use cinet_nn::rng::SplitMix64;
+use cinet_nn::{train, CellKind, Dataset, Network, NetworkConfig, TrainConfig};
+
+const INPUT: usize = 1000;
+const LEN: usize = 10;
+const N: usize = 3000;
+
+fn dataset() -> Dataset {
+    let mut rng = SplitMix64::new(1);
+    let mut d = Dataset::new(INPUT);
+    for _ in 0..N {
+        let seq: Vec<f32> = (0..LEN * INPUT).map(|_| rng.next_f64() as f32).collect();
+        let label = rng.next_f64() < 0.5;
+        d.push(seq, label).expect("valid sequence");
+    }
+    d
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() {
+    let data = dataset();
+    let cfg = TrainConfig { max_epochs: 1, ..TrainConfig::default() };
+    for (cell, layers) in [(CellKind::Lstm, 3), (CellKind::Gru, 1), (CellKind::Rnn, 1)] {
+        let net_cfg = NetworkConfig { cell, layers, hidden: 50, input: INPUT };
+        let mut net: Network = Network::new(net_cfg, 7).expect("config");
+        let rates = (0..3)
+            .map(|_| {
+                let start = Instant::now();
+                train(&mut net, &cfg, &data, None).expect("training");
+                N as f64 / start.elapsed().as_secs_f64()
+            })
+            .collect();
+        println!("{cell}-{layers}: {:.0} training sequences/s", median(rates));
+    }
+    let net_cfg = NetworkConfig { cell: CellKind::Lstm, layers: 3, hidden: 50, input: INPUT };
+    let net: Network = Network::new(net_cfg, 7).expect("config");
+    let seq = &data.sequences()[0];
+    let times = (0..200)
+        .map(|_| {
+            let start = Instant::now();
+            std::hint::black_box(net.predict_one(seq).expect("predict"));
+            start.elapsed().as_secs_f64() * 1e6
+        })
+        .collect();
+    println!("lstm-3 inference, one sequence: {:.0} us (median of 200)", median(times));
+}

@@ -1,0 +1,116 @@
+//! Training end to end: a separable toy problem is learnt, early stopping keeps the best
+//! weights, and the same seed gives the same weights bit for bit.
+
+use cinet_nn::rng::SplitMix64;
+use cinet_nn::{evaluate, train, CellKind, Dataset, Network, NetworkConfig, StopOn, TrainConfig};
+
+const INPUT: usize = 4;
+
+/// Label = whether the sum over steps of the first feature is positive; lengths 1 to 8.
+fn toy(n: usize, seed: u64) -> Dataset {
+    let mut rng = SplitMix64::new(seed);
+    let mut d = Dataset::new(INPUT);
+    for _ in 0..n {
+        let len = 1 + rng.below(8);
+        let seq: Vec<f32> = (0..len * INPUT).map(|_| rng.symmetric(1.0) as f32).collect();
+        let sum: f32 = seq.iter().step_by(INPUT).sum();
+        d.push(seq, sum > 0.0).unwrap();
+    }
+    d
+}
+
+fn net(cell: CellKind, layers: usize, seed: u64) -> Network {
+    Network::new(NetworkConfig { cell, layers, hidden: 16, input: INPUT }, seed).unwrap()
+}
+
+fn config() -> TrainConfig {
+    TrainConfig {
+        lr: 1e-2,
+        l2: 1e-5,
+        batch: 50,
+        max_epochs: 40,
+        patience: 6,
+        seed: 3,
+        ..Default::default()
+    }
+}
+
+#[test]
+fn every_cell_learns_the_sign_of_a_sum() {
+    let (train_set, valid, test) = (toy(1000, 1), toy(300, 2), toy(500, 3));
+    for cell in CellKind::ALL {
+        let mut n = net(cell, 1, 5);
+        let report = train(&mut n, &config(), &train_set, Some(&valid)).unwrap();
+        let score = evaluate(&n, &test, None).unwrap();
+        println!(
+            "{cell}: test accuracy {:.3} after {} epochs",
+            score.accuracy,
+            report.epochs.len()
+        );
+        assert!(score.accuracy > 0.93, "{cell}: accuracy {}", score.accuracy);
+    }
+}
+
+#[test]
+fn a_stacked_network_learns_too() {
+    let (train_set, valid, test) = (toy(1000, 4), toy(300, 5), toy(500, 6));
+    let mut n = net(CellKind::Lstm, 3, 1);
+    let cfg = TrainConfig { stop_on: StopOn::ValidAccuracy, ..config() };
+    train(&mut n, &cfg, &train_set, Some(&valid)).unwrap();
+    let score = evaluate(&n, &test, None).unwrap();
+    assert!(score.accuracy > 0.9, "lstm-3: accuracy {}", score.accuracy);
+}
+
+#[test]
+fn same_seed_same_weights_bit_for_bit() {
+    let data = toy(300, 7);
+    let run = |seed| {
+        let mut n = net(CellKind::Gru, 2, 9);
+        let cfg = TrainConfig { max_epochs: 3, seed, ..config() };
+        train(&mut n, &cfg, &data, None).unwrap();
+        n.params().iter().map(|x| x.to_bits()).collect::<Vec<u32>>()
+    };
+    assert_eq!(run(1), run(1));
+    assert_ne!(run(1), run(2));
+    let init = |seed| net(CellKind::Lstm, 1, seed).params().to_vec();
+    assert_eq!(init(4), init(4));
+    assert_ne!(init(4), init(5));
+}
+
+#[test]
+fn early_stopping_restores_the_best_epoch() {
+    let (train_set, valid) = (toy(200, 8), toy(100, 9));
+    let mut n = net(CellKind::Rnn, 1, 2);
+    let cfg = TrainConfig { lr: 5e-2, max_epochs: 60, patience: 3, ..config() };
+    let report = train(&mut n, &cfg, &train_set, Some(&valid)).unwrap();
+    let best = report.epochs[report.best_epoch - 1].valid.unwrap();
+    let min = report.epochs.iter().map(|e| e.valid.unwrap().loss).fold(f64::INFINITY, f64::min);
+    assert_eq!(best.loss, min);
+    assert_eq!(evaluate(&n, &valid, None).unwrap(), best);
+    if report.stopped_early {
+        assert_eq!(report.epochs.len(), report.best_epoch + cfg.patience);
+    }
+}
+
+#[test]
+fn class_weights_shift_the_decision_towards_the_heavy_class() {
+    let data = toy(400, 10);
+    let positive_rate = |w: [f32; 2]| {
+        let mut n = net(CellKind::Gru, 1, 3);
+        let cfg = TrainConfig { max_epochs: 5, class_weights: Some(w), ..config() };
+        train(&mut n, &cfg, &data, None).unwrap();
+        let p = n.predict(data.sequences()).unwrap();
+        p.iter().filter(|&&p| p > 0.5).count()
+    };
+    assert!(positive_rate([1.0, 20.0]) > positive_rate([20.0, 1.0]));
+}
+
+#[test]
+fn predict_one_agrees_with_the_batch() {
+    let data = toy(20, 11);
+    let n = net(CellKind::Lstm, 2, 4);
+    let batch = n.predict(data.sequences()).unwrap();
+    for (s, p) in data.sequences().iter().zip(batch) {
+        assert_eq!(n.predict_one(s).unwrap(), p);
+    }
+}

@@ -1,0 +1,169 @@
+//! Weight files: round trips, PyTorch names and shapes, and every refusal.
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+
+use cinet_nn::weights::{from_bytes, load, save, to_bytes};
+use cinet_nn::{CellKind, Network, NetworkConfig, NnError};
+use safetensors::tensor::TensorView;
+use safetensors::Dtype;
+
+fn net(cell: CellKind, layers: usize) -> Network {
+    Network::new(NetworkConfig { cell, layers, hidden: 5, input: 7 }, 1).unwrap()
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("cinet-nn-weights-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn extra() -> BTreeMap<String, String> {
+    [("features", "p_c+p_o"), ("lr", "0.001")].map(|(k, v)| (k.into(), v.into())).into()
+}
+
+/// A safetensors file with the given tensors (all F32 zeros of `shape`) and metadata.
+fn raw_file(tensors: &[(&str, Vec<usize>)], meta: &[(&str, &str)]) -> Vec<u8> {
+    let bufs: Vec<Vec<u8>> =
+        tensors.iter().map(|(_, s)| vec![0u8; 4 * s.iter().product::<usize>()]).collect();
+    let views = tensors
+        .iter()
+        .zip(&bufs)
+        .map(|((n, s), b)| (n.to_string(), TensorView::new(Dtype::F32, s.clone(), b).unwrap()));
+    let meta: HashMap<String, String> =
+        meta.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect();
+    safetensors::serialize(views, Some(meta)).unwrap()
+}
+
+#[test]
+fn round_trip_keeps_every_bit_and_the_metadata() {
+    for cell in CellKind::ALL {
+        for layers in 1..=3 {
+            let n = net(cell, layers);
+            let path = tmp(&format!("{cell}{layers}.safetensors"));
+            save(&n, &path, &extra()).unwrap();
+            let back = load(&path).unwrap();
+            assert_eq!(back.network, n);
+            assert_eq!(back.metadata, extra());
+        }
+    }
+}
+
+#[test]
+fn names_and_shapes_are_pytorchs() {
+    let n = net(CellKind::Lstm, 2);
+    let bytes = to_bytes(&n, &BTreeMap::new()).unwrap();
+    let st = safetensors::SafeTensors::deserialize(&bytes).unwrap();
+    let shape = |name: &str| st.tensor(name).unwrap().shape().to_vec();
+    assert_eq!(shape("weight_ih_l0"), [20, 7]);
+    assert_eq!(shape("weight_hh_l0"), [20, 5]);
+    assert_eq!(shape("bias_ih_l0"), [20]);
+    assert_eq!(shape("bias_hh_l1"), [20]);
+    assert_eq!(shape("weight_ih_l1"), [20, 5]);
+    assert_eq!(shape("head.weight"), [1, 5]);
+    assert_eq!(shape("head.bias"), [1]);
+    let (_, header) = safetensors::SafeTensors::read_metadata(&bytes).unwrap();
+    let meta = header.metadata().clone().unwrap();
+    for (k, v) in [
+        ("format", "cinet-nn"),
+        ("format_version", "1"),
+        ("cell", "lstm"),
+        ("layers", "2"),
+        ("hidden", "5"),
+        ("input", "7"),
+    ] {
+        assert_eq!(meta[k], v, "{k}");
+    }
+    // Row-major PyTorch layout: weight_ih_l0[r][c] is element r * 7 + c.
+    let w = st.tensor("weight_ih_l0").unwrap();
+    let second = f32::from_le_bytes(w.data()[4..8].try_into().unwrap());
+    assert_eq!(second, n.tensor("weight_ih_l0").unwrap()[1]);
+}
+
+fn refuse(bytes: &[u8]) -> NnError {
+    from_bytes(bytes, Path::new("x.safetensors")).unwrap_err()
+}
+
+#[test]
+fn refuses_damaged_files() {
+    let good = to_bytes(&net(CellKind::Gru, 1), &extra()).unwrap();
+    assert!(matches!(refuse(&good[..good.len() - 3]), NnError::Damaged { .. }));
+    assert!(matches!(refuse(&good[..5]), NnError::Damaged { .. }));
+    assert!(matches!(refuse(b""), NnError::Damaged { .. }));
+    let mut flipped = good.clone();
+    let last = flipped.len() - 1;
+    flipped[last] ^= 0x10; // a bit of head.bias
+    let err = refuse(&flipped);
+    assert!(matches!(err, NnError::Damaged { .. }), "{err}");
+    assert!(err.to_string().contains("x.safetensors"), "{err}");
+    let missing = tmp("does-not-exist.safetensors");
+    assert!(matches!(load(&missing), Err(NnError::Io { .. })));
+}
+
+#[test]
+fn refuses_foreign_files_and_other_versions() {
+    let shapes = vec![("weight_ih_l0", vec![5, 7])];
+    let err = refuse(&raw_file(&shapes, &[]));
+    assert!(matches!(err, NnError::ForeignFormat { found: None, .. }), "{err}");
+    let err = refuse(&raw_file(&shapes, &[("format", "pt")]));
+    assert!(matches!(err, NnError::ForeignFormat { found: Some(_), .. }), "{err}");
+    let err = refuse(&raw_file(&shapes, &[("format", "cinet-nn"), ("format_version", "2")]));
+    assert!(matches!(err, NnError::FormatVersion { .. }), "{err}");
+    let err = refuse(&raw_file(&shapes, &[("format", "cinet-nn"), ("format_version", "1")]));
+    assert!(matches!(err, NnError::BadMetadata { key: "cell", .. }), "{err}");
+}
+
+const META: [(&str, &str); 6] = [
+    ("format", "cinet-nn"),
+    ("format_version", "1"),
+    ("cell", "rnn"),
+    ("layers", "1"),
+    ("hidden", "5"),
+    ("input", "7"),
+];
+
+fn rnn_tensors() -> Vec<(&'static str, Vec<usize>)> {
+    vec![
+        ("weight_ih_l0", vec![5, 7]),
+        ("weight_hh_l0", vec![5, 5]),
+        ("bias_ih_l0", vec![5]),
+        ("bias_hh_l0", vec![5]),
+        ("head.weight", vec![1, 5]),
+        ("head.bias", vec![1]),
+    ]
+}
+
+#[test]
+fn refuses_wrong_missing_and_unexpected_tensors() {
+    let mut t = rnn_tensors();
+    t[1].1 = vec![5, 6];
+    let err = refuse(&raw_file(&t, &META));
+    assert!(
+        matches!(&err, NnError::TensorShape { tensor, .. } if tensor == "weight_hh_l0"),
+        "{err}"
+    );
+    let mut t = rnn_tensors();
+    t.remove(5);
+    let err = refuse(&raw_file(&t, &META));
+    assert!(
+        matches!(&err, NnError::MissingTensor { tensor, .. } if tensor == "head.bias"),
+        "{err}"
+    );
+    let mut t = rnn_tensors();
+    t.push(("weight_ih_l1", vec![5, 5]));
+    let err = refuse(&raw_file(&t, &META));
+    assert!(matches!(&err, NnError::UnexpectedTensor { tensor, .. } if tensor == "weight_ih_l1"));
+    let mut meta = META;
+    meta[3] = ("layers", "4");
+    assert!(matches!(refuse(&raw_file(&rnn_tensors(), &meta)), NnError::BadMetadata { .. }));
+    meta[3] = ("layers", "one");
+    assert!(matches!(refuse(&raw_file(&rnn_tensors(), &meta)), NnError::BadMetadata { .. }));
+}
+
+#[test]
+fn refuses_reserved_metadata_keys() {
+    let mut bad = extra();
+    bad.insert("cell".into(), "gru".into());
+    let err = to_bytes(&net(CellKind::Rnn, 1), &bad).unwrap_err();
+    assert!(matches!(err, NnError::InvalidConfig { .. }), "{err}");
+}
