@@ -74,11 +74,14 @@ pub(crate) fn pack<T: Scalar>(
     for t in 0..steps {
         pk.offsets.push(pk.offsets[t] + pk.sizes[t]);
     }
-    x.clear();
-    x.reserve(pk.rows() * input);
+    x.resize(pk.rows() * input, T::ZERO);
+    let mut rows = x.chunks_exact_mut(input);
     for t in 0..steps {
         for &i in &pk.order[..pk.sizes[t]] {
-            x.extend(seqs[i][t * input..(t + 1) * input].iter().map(|&v| T::from_f32(v)));
+            let src = &seqs[i][t * input..(t + 1) * input];
+            for (d, &s) in rows.next().expect("rows() rows").iter_mut().zip(src) {
+                *d = T::from_f32(s);
+            }
         }
     }
     Ok(())

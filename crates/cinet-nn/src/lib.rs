@@ -8,6 +8,7 @@
 //! [`weights`], with PyTorch's tensor names.
 #![deny(missing_docs)]
 
+mod activation;
 mod batch;
 pub mod cell;
 pub mod error;

@@ -51,15 +51,12 @@ pub trait Scalar:
     fn exp(self) -> Self;
     /// ln(x).
     fn ln(self) -> Self;
-    /// Hyperbolic tangent.
+    /// Hyperbolic tangent (f32: the vectorisable approximation of `activation`).
     fn tanh(self) -> Self;
     /// Square root.
     fn sqrt(self) -> Self;
-    /// Logistic sigmoid 1 / (1 + e^-x).
-    #[inline]
-    fn sigmoid(self) -> Self {
-        Self::ONE / (Self::ONE + (-self).exp())
-    }
+    /// Logistic sigmoid 1 / (1 + e^-x) (f32: the approximation of `activation`).
+    fn sigmoid(self) -> Self;
     /// C (m×n, row stride `rsc`, column stride `csc`) = A·B + beta·C, with general strides.
     ///
     /// Callers go through [`gemm_nt`], [`gemm_nn`] and [`gemm_tn`], which check bounds.
@@ -89,7 +86,7 @@ fn check_view(len: usize, r: usize, c: usize, (rs, cs): (usize, usize)) {
 }
 
 macro_rules! impl_scalar {
-    ($t:ty, $gemm:path) => {
+    ($t:ty, $gemm:path, $tanh:path, $sigmoid:path) => {
         impl Scalar for $t {
             const ZERO: Self = 0.0;
             const ONE: Self = 1.0;
@@ -117,9 +114,13 @@ macro_rules! impl_scalar {
             fn ln(self) -> Self {
                 <$t>::ln(self)
             }
-            #[inline]
+            #[inline(always)]
             fn tanh(self) -> Self {
-                <$t>::tanh(self)
+                $tanh(self)
+            }
+            #[inline(always)]
+            fn sigmoid(self) -> Self {
+                $sigmoid(self)
             }
             #[inline]
             fn sqrt(self) -> Self {
@@ -181,8 +182,17 @@ macro_rules! impl_scalar {
     };
 }
 
-impl_scalar!(f32, matrixmultiply::sgemm);
-impl_scalar!(f64, matrixmultiply::dgemm);
+fn sigmoid_f64(x: f64) -> f64 {
+    1.0 / (1.0 + (-x).exp())
+}
+
+impl_scalar!(
+    f32,
+    matrixmultiply::sgemm,
+    crate::activation::tanh_f32,
+    crate::activation::sigmoid_f32
+);
+impl_scalar!(f64, matrixmultiply::dgemm, f64::tanh, sigmoid_f64);
 
 /// C[m×n] = A[m×k] · B[n×k]ᵀ + beta·C, all row-major and contiguous.
 #[inline]

@@ -21,9 +21,12 @@ pub(crate) fn forward_rows<T: Scalar>(
     let g4 = 4 * hd;
     for k in 0..h.len() / hd {
         let (xp, hp, act) = (&xp[k * g4..][..g4], &hp[k * g4..][..g4], &mut act[k * g4..][..g4]);
-        for j in 0..g4 {
-            let s = xp[j] + hp[j] + b_hh[j];
-            act[j] = if (2 * hd..3 * hd).contains(&j) { s.tanh() } else { s.sigmoid() };
+        // Separate loops per activation so that each vectorises.
+        for j in (0..2 * hd).chain(3 * hd..g4) {
+            act[j] = (xp[j] + hp[j] + b_hh[j]).sigmoid();
+        }
+        for j in 2 * hd..3 * hd {
+            act[j] = (xp[j] + hp[j] + b_hh[j]).tanh();
         }
         let (c, tc, h) = (&mut c[k * hd..][..hd], &mut tc[k * hd..][..hd], &mut h[k * hd..][..hd]);
         let cprev = &cprev[k * hd..][..hd];
