@@ -1,8 +1,9 @@
 //! Training throughput on the performance.md workload: batch 100, hidden 50, input 1000,
-//! length 10, BCE + L2, Adam. Prints training sequences per second (median of 3 rounds of one
-//! epoch over 3000 sequences) for LSTM-3, GRU-1 and RNN-1, and LSTM-3 one-sequence inference.
+//! length 10, BCE + L2, Adam. Prints training sequences per second (median and best of 5 rounds of
+//! one epoch over 3000 sequences) for LSTM-3, GRU-1 and RNN-1, and LSTM-3 one-sequence inference.
 //!
-//! Run: `cargo run -p cinet-nn --release --example throughput`
+//! Run: `cargo run -p cinet-nn --release --example throughput [threads]` (default: the
+//! crate's default, `min(2, cores)`; results are bit-identical whatever the count).
 
 use std::time::Instant;
 
@@ -29,20 +30,29 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+fn best(v: &[f64]) -> f64 {
+    v.iter().copied().fold(0.0, f64::max)
+}
+
 fn main() {
+    if let Some(n) = std::env::args().nth(1) {
+        cinet_nn::set_threads(n.parse().expect("thread count"));
+    }
+    println!("threads: {}", cinet_nn::threads());
     let data = dataset();
     let cfg = TrainConfig { max_epochs: 1, ..TrainConfig::default() };
     for (cell, layers) in [(CellKind::Lstm, 3), (CellKind::Gru, 1), (CellKind::Rnn, 1)] {
         let net_cfg = NetworkConfig { cell, layers, hidden: 50, input: INPUT };
         let mut net: Network = Network::new(net_cfg, 7).expect("config");
-        let rates = (0..3)
+        let rates: Vec<f64> = (0..5)
             .map(|_| {
                 let start = Instant::now();
                 train(&mut net, &cfg, &data, None).expect("training");
                 N as f64 / start.elapsed().as_secs_f64()
             })
             .collect();
-        println!("{cell}-{layers}: {:.0} training sequences/s", median(rates));
+        let (b, m) = (best(&rates), median(rates));
+        println!("{cell}-{layers}: {m:.0} training sequences/s (median; best {b:.0})");
     }
     let net_cfg = NetworkConfig { cell: CellKind::Lstm, layers: 3, hidden: 50, input: INPUT };
     let net: Network = Network::new(net_cfg, 7).expect("config");

@@ -28,6 +28,6 @@ pub use error::{NnError, Result};
 pub use loss::Objective;
 pub use network::{Network, NetworkConfig, TensorSpec};
 pub use optim::{Adam, AdamConfig};
-pub use scalar::Scalar;
+pub use scalar::{set_threads, threads, Scalar};
 pub use train::{evaluate, train, Dataset, EpochStats, Score, StopOn, TrainConfig, TrainReport};
 pub use weights::{load, save, Checkpoint};

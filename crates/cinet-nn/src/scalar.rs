@@ -2,11 +2,14 @@
 //! and the three matrix products the cells need, over `matrixmultiply`.
 //!
 //! Owns: the [`Scalar`] trait (sealed), activation functions, safe row-major GEMM wrappers.
-//! Does not own: any layer logic. Products are single-threaded, so results are bit-identical
-//! from run to run whatever the machine's thread count.
+//! Does not own: any layer logic. Large products are split into two fixed row blocks, run on
+//! up to [`threads`] threads; the split never depends on the thread count, so results are
+//! bit-identical with 1 or 2 threads.
 
 use std::fmt::Debug;
+use std::ops::Range;
 use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 mod sealed {
     pub trait Sealed {}
@@ -194,25 +197,80 @@ impl_scalar!(
 );
 impl_scalar!(f64, matrixmultiply::dgemm, f64::tanh, sigmoid_f64);
 
+/// Products with at least this many multiply-adds are split in two row blocks.
+const SPLIT_WORK: usize = 1 << 24;
+
+/// 0 = not set: use [`default_threads`].
+static THREADS: AtomicUsize = AtomicUsize::new(0);
+
+/// `min(2, available cores)`: the workload is two large products per layer, so a third
+/// thread would have little to do.
+fn default_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get().min(2))
+}
+
+/// Sets how many threads the large products use (1 or more; 0 restores the default,
+/// `min(2, cores)`). Results are bit-identical whatever the setting: the split of a product
+/// into row blocks depends only on its shape, and the threads only choose who computes a block.
+pub fn set_threads(n: usize) {
+    THREADS.store(n, Ordering::Relaxed);
+}
+
+/// The number of threads the large products use.
+pub fn threads() -> usize {
+    match THREADS.load(Ordering::Relaxed) {
+        0 => default_threads(),
+        n => n,
+    }
+}
+
+/// Computes the rows of C (`m × n`, contiguous) with `work(rows, c_rows)`, as two fixed row
+/// blocks when the product is large (the split point depends on `m` only, a multiple of 8).
+fn by_rows<T: Scalar>(
+    m: usize,
+    n: usize,
+    k: usize,
+    c: &mut [T],
+    work: impl Fn(Range<usize>, &mut [T]) + Sync,
+) {
+    if m * n * k < SPLIT_WORK || m < 16 {
+        return work(0..m, &mut c[..m * n]);
+    }
+    let s = m.div_ceil(2).next_multiple_of(8);
+    let (c0, c1) = c[..m * n].split_at_mut(s * n);
+    if threads() > 1 {
+        std::thread::scope(|scope| {
+            scope.spawn(|| work(s..m, c1));
+            work(0..s, c0);
+        });
+    } else {
+        work(0..s, c0);
+        work(s..m, c1);
+    }
+}
+
 /// C[m×n] = A[m×k] · B[n×k]ᵀ + beta·C, all row-major and contiguous.
-#[inline]
 #[track_caller]
 pub fn gemm_nt<T: Scalar>(m: usize, n: usize, k: usize, a: &[T], b: &[T], beta: T, c: &mut [T]) {
-    T::gemm_raw(m, k, n, a, (k, 1), b, (1, k), beta, c, (n, 1));
+    by_rows(m, n, k, c, |r, c| {
+        T::gemm_raw(r.len(), k, n, &a[r.start * k..], (k, 1), b, (1, k), beta, c, (n, 1));
+    });
 }
 
 /// C[m×n] = A[m×k] · B[k×n] + beta·C, all row-major and contiguous.
-#[inline]
 #[track_caller]
 pub fn gemm_nn<T: Scalar>(m: usize, n: usize, k: usize, a: &[T], b: &[T], beta: T, c: &mut [T]) {
-    T::gemm_raw(m, k, n, a, (k, 1), b, (n, 1), beta, c, (n, 1));
+    by_rows(m, n, k, c, |r, c| {
+        T::gemm_raw(r.len(), k, n, &a[r.start * k..], (k, 1), b, (n, 1), beta, c, (n, 1));
+    });
 }
 
 /// C[m×n] = A[k×m]ᵀ · B[k×n] + beta·C, all row-major and contiguous.
-#[inline]
 #[track_caller]
 pub fn gemm_tn<T: Scalar>(m: usize, n: usize, k: usize, a: &[T], b: &[T], beta: T, c: &mut [T]) {
-    T::gemm_raw(m, k, n, a, (1, m), b, (n, 1), beta, c, (n, 1));
+    by_rows(m, n, k, c, |r, c| {
+        T::gemm_raw(r.len(), k, n, &a[r.start..], (1, m), b, (n, 1), beta, c, (n, 1));
+    });
 }
 
 #[cfg(test)]
@@ -254,5 +312,28 @@ mod tests {
         for ((x, w), b0) in c.iter().zip(&want).zip(&before) {
             assert!((x - w - b0).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn split_products_are_the_same_with_one_or_two_threads() {
+        let (m, n, k) = (300, 300, 200); // above SPLIT_WORK, so split in two row blocks
+        let a: Vec<f32> = (0..m * k).map(|i| ((i * 7919) % 1000) as f32 / 999.0 - 0.5).collect();
+        let b: Vec<f32> = (0..n * k).map(|i| ((i * 104_729) % 997) as f32 / 996.0 - 0.5).collect();
+        let run = |threads| {
+            set_threads(threads);
+            let mut c = vec![0.0f32; m * n];
+            gemm_nt(m, n, k, &a, &b, 0.0, &mut c);
+            let mut d = vec![0.0f32; m * k];
+            gemm_nn(m, k, n, &c, &b, 0.0, &mut d);
+            let mut e = vec![0.0f32; n * k];
+            gemm_tn(n, k, m, &c, &a, 0.0, &mut e);
+            set_threads(0);
+            (c, d, e)
+        };
+        let (one, two) = (run(1), run(2));
+        assert!(one == two, "thread count changed a product");
+        let want = naive(m, n, k, |i, p| a[i * k + p] as f64, |p, j| b[j * k + p] as f64);
+        let gap = one.0.iter().zip(&want).map(|(x, w)| (*x as f64 - w).abs()).fold(0.0, f64::max);
+        assert!(gap < 1e-4, "gap {gap:e}");
     }
 }
