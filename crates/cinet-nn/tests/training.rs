@@ -114,3 +114,25 @@ fn predict_one_agrees_with_the_batch() {
         assert_eq!(n.predict_one(s).unwrap(), p);
     }
 }
+
+/// Large enough (100 rows × 1000 inputs × 200 gate units) that the input products are split
+/// into row blocks; one thread or two must give the same weights bit for bit.
+#[test]
+fn one_or_two_threads_give_the_same_weights() {
+    let mut rng = SplitMix64::new(12);
+    let mut data = Dataset::new(1000);
+    for i in 0..40 {
+        let seq: Vec<f32> = (0..5 * 1000).map(|_| rng.next_f64() as f32).collect();
+        data.push(seq, i % 2 == 0).unwrap();
+    }
+    let run = |threads| {
+        cinet_nn::set_threads(threads);
+        let cfg = NetworkConfig { cell: CellKind::Lstm, layers: 2, hidden: 50, input: 1000 };
+        let mut n: Network = Network::new(cfg, 1).unwrap();
+        let tc = TrainConfig { max_epochs: 2, batch: 20, ..TrainConfig::default() };
+        train(&mut n, &tc, &data, None).unwrap();
+        cinet_nn::set_threads(0);
+        n.params().iter().map(|x| x.to_bits()).collect::<Vec<u32>>()
+    };
+    assert!(run(1) == run(2), "thread count changed the weights");
+}
