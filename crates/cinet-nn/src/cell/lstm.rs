@@ -2,6 +2,8 @@
 //! `i, f, o = σ(·)`, `g = tanh(·)` of `W_ih x + b_ih + W_hh h + b_hh`,
 //! `c' = f ⊙ c + i ⊙ g`, `h' = o ⊙ tanh(c')`.
 
+use std::ops::Range;
+
 use crate::scalar::Scalar;
 
 /// Forward rows. `xp`, `hp`: `n × 4H` projections (`xp` holds `b_ih`, `hp` lacks `b_hh`);
@@ -22,12 +24,16 @@ pub(crate) fn forward_rows<T: Scalar>(
     for k in 0..h.len() / hd {
         let (xp, hp, act) = (&xp[k * g4..][..g4], &hp[k * g4..][..g4], &mut act[k * g4..][..g4]);
         // Separate loops per activation so that each vectorises.
-        for j in (0..2 * hd).chain(3 * hd..g4) {
-            act[j] = (xp[j] + hp[j] + b_hh[j]).sigmoid();
-        }
-        for j in 2 * hd..3 * hd {
-            act[j] = (xp[j] + hp[j] + b_hh[j]).tanh();
-        }
+        let pre = |a: &mut [T], r: Range<usize>, f: fn(T) -> T| {
+            for (a, ((&x, &h), &b)) in
+                a[r.clone()].iter_mut().zip(xp[r.clone()].iter().zip(&hp[r.clone()]).zip(&b_hh[r]))
+            {
+                *a = f(x + h + b);
+            }
+        };
+        pre(act, 0..2 * hd, T::sigmoid);
+        pre(act, 2 * hd..3 * hd, T::tanh);
+        pre(act, 3 * hd..g4, T::sigmoid);
         let (c, tc, h) = (&mut c[k * hd..][..hd], &mut tc[k * hd..][..hd], &mut h[k * hd..][..hd]);
         let cprev = &cprev[k * hd..][..hd];
         for j in 0..hd {
