@@ -5,7 +5,12 @@
 //! A sequence is a `&[f32]` of `len × input` values (its steps concatenated); batches may mix
 //! lengths. The decision is read at each sequence's own last step. Start at [`Network`]
 //! (shape: [`NetworkConfig`]) and [`train()`] (settings: [`TrainConfig`]); weight files are in
-//! [`weights`], with PyTorch's tensor names.
+//! [`weights`], with PyTorch's tensor names. Large matrix products use up to [`threads`]
+//! threads (see [`set_threads`]); results are bit-identical whatever the count.
+//!
+//! Throughput (`examples/throughput.rs`, batch 100, hidden 50, input 1000, length 10): LSTM-3
+//! about 6,000 training sequences/s on one thread and 6,500-7,100 on two, GRU-1 12,600 / 16,300,
+//! RNN-1 26,000 / 30,000-33,000 (2-core AVX-512 Xeon VM, noisy; see the crate's commit log).
 #![deny(missing_docs)]
 
 mod activation;

@@ -201,7 +201,11 @@ impl<T: Scalar> Network<T> {
     }
 
     /// The objective on a batch and its gradient with respect to [`Network::params`]
-    /// (`grad` is overwritten; it must have the parameters' length).
+    /// (`grad` is overwritten).
+    ///
+    /// # Panics
+    /// If `labels` and `seqs`, or `grad` and the parameters, differ in length.
+    #[track_caller]
     pub fn loss_and_grad<S: AsRef<[f32]>>(
         &self,
         seqs: &[S],
