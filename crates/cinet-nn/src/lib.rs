@@ -1,4 +1,38 @@
 //! Recurrent sequence classifiers for CINet: vanilla RNN, GRU and LSTM cells,
 //! stacked, with backpropagation through time, binary cross-entropy, Adam and
 //! safetensors weights. Knows nothing of LDA or scenes.
+//!
+//! A sequence is a `&[f32]` of `len × input` values (its steps concatenated); batches may mix
+//! lengths. The decision is read at each sequence's own last step. Start at [`Network`]
+//! (shape: [`NetworkConfig`]) and [`train()`] (settings: [`TrainConfig`]); weight files are in
+//! [`weights`], with PyTorch's tensor names. Large matrix products use up to [`threads`]
+//! threads (see [`set_threads`]); results are bit-identical whatever the count.
+//!
+//! Throughput (`examples/throughput.rs`, batch 100, hidden 50, input 1000, length 10): LSTM-3
+//! about 6,000 training sequences/s on one thread and 6,500-7,100 on two, GRU-1 12,600 / 16,300,
+//! RNN-1 26,000 / 30,000-33,000 (2-core AVX-512 Xeon VM, noisy; see the crate's commit log).
 #![deny(missing_docs)]
+
+mod activation;
+mod batch;
+pub mod cell;
+pub mod error;
+mod layer;
+mod linear;
+pub mod loss;
+pub mod network;
+pub mod optim;
+pub mod reference;
+pub mod rng;
+pub mod scalar;
+pub mod train;
+pub mod weights;
+
+pub use cell::CellKind;
+pub use error::{NnError, Result};
+pub use loss::Objective;
+pub use network::{Network, NetworkConfig, TensorSpec};
+pub use optim::{Adam, AdamConfig};
+pub use scalar::{set_threads, threads, Scalar};
+pub use train::{evaluate, train, Dataset, EpochStats, Score, StopOn, TrainConfig, TrainReport};
+pub use weights::{load, save, Checkpoint};
