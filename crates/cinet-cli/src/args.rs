@@ -21,6 +21,165 @@ pub enum Command {
     Fit(FitArgs),
     /// Sample a world with a known number of contexts, fit it, and show what was found.
     Demo(DemoArgs),
+    /// Build a training set for the increment network (or merge shards of one).
+    Dataset(DatasetArgs),
+    /// Train an increment network on a dataset.
+    Train(TrainArgs),
+    /// Score an increment network on a dataset's held-out worlds.
+    Evaluate(EvaluateArgs),
+    /// Reproduce a table or figure of the paper.
+    Reproduce(ReproduceArgs),
+}
+
+/// How a dataset is built.
+#[derive(Args, Debug, Clone)]
+pub struct BuildArgs {
+    /// The paper's scale: 27,005 training pairs (10% validation) and 3,410 test pairs.
+    #[arg(long)]
+    pub paper: bool,
+    #[arg(long, default_value_t = 1)]
+    pub k_min: usize,
+    #[arg(long, default_value_t = 10)]
+    pub k_max: usize,
+    /// Worlds for training and validation (default 900; 4,910 with --paper).
+    #[arg(long)]
+    pub train_worlds: Option<usize>,
+    /// Held-out test worlds (default 100; 620 with --paper).
+    #[arg(long)]
+    pub test_worlds: Option<usize>,
+    /// Scenes per world.
+    #[arg(long, default_value_t = 500)]
+    pub scenes: usize,
+    /// Objects per scene.
+    #[arg(long, default_value_t = 100)]
+    pub scene_size: usize,
+    /// Gibbs sweeps of the first fit (k0 = 1).
+    #[arg(long, default_value_t = 100)]
+    pub sweeps: usize,
+    /// Gibbs sweeps after each added context.
+    #[arg(long, default_value_t = 40)]
+    pub grow_sweeps: usize,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+}
+
+#[derive(Args, Debug)]
+pub struct DatasetArgs {
+    #[command(flatten)]
+    pub build: BuildArgs,
+    /// Build only shard I of N (worlds w with w mod N = I), e.g. `--shard 0/4`.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Instead of building, join these shard files into the whole dataset.
+    #[arg(long, num_args = 1..)]
+    pub merge: Vec<PathBuf>,
+    /// Worker threads (default: all cores). The dataset does not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// The dataset file to write.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Print one JSON object on standard output.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The network and how to train it.
+#[derive(Args, Debug, Clone)]
+pub struct NetArgs {
+    /// rnn, gru or lstm.
+    #[arg(long, default_value = "lstm")]
+    pub cell: String,
+    #[arg(long, default_value_t = 3)]
+    pub layers: usize,
+    #[arg(long, default_value_t = 50)]
+    pub hidden: usize,
+    /// Input design: pc, po, both, pc-masked or stats.
+    #[arg(long, default_value = "pc")]
+    pub input: String,
+    #[arg(long, default_value_t = 1e-3)]
+    pub lr: f32,
+    /// L2 penalty on the weights.
+    #[arg(long, default_value_t = 1e-3)]
+    pub l2: f32,
+    #[arg(long, default_value_t = 100)]
+    pub max_epochs: usize,
+    /// Epochs without a better validation loss before stopping.
+    #[arg(long, default_value_t = 5)]
+    pub patience: usize,
+    /// Weigh both classes equally in the loss (about 82% of labels are "add").
+    #[arg(long)]
+    pub class_weighted: bool,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+}
+
+#[derive(Args, Debug)]
+pub struct TrainArgs {
+    /// A dataset file from `cinet dataset`.
+    #[arg(long)]
+    pub dataset: PathBuf,
+    #[command(flatten)]
+    pub net: NetArgs,
+    /// The weights file to write (safetensors).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Print one JSON object on standard output.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct EvaluateArgs {
+    #[arg(long)]
+    pub dataset: PathBuf,
+    /// A weights file from `cinet train`.
+    #[arg(long)]
+    pub model: PathBuf,
+    /// Which worlds to score: train, validation or test.
+    #[arg(long, default_value = "test")]
+    pub split: String,
+    /// Decide "add" when p exceeds this.
+    #[arg(long, default_value_t = 0.5)]
+    pub threshold: f32,
+    /// Print one JSON object on standard output.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct ReproduceArgs {
+    #[command(subcommand)]
+    pub what: Reproduce,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Reproduce {
+    /// Table I: 3 cells x 3 depths x 3 inputs, and the inputs that hide the objects-seen count.
+    Table1(Table1Args),
+}
+
+#[derive(Args, Debug)]
+pub struct Table1Args {
+    /// Where table1.md, table1.json and the networks go.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Use this dataset instead of building the paper-scale one (and saving it as DIR/dataset.bin).
+    #[arg(long)]
+    pub dataset: Option<PathBuf>,
+    /// Input designs to train, comma-separated.
+    #[arg(long, default_value = "pc,po,both,pc-masked,stats")]
+    pub inputs: String,
+    #[arg(long, default_value = "rnn,gru,lstm")]
+    pub cells: String,
+    #[arg(long, default_value = "1,2,3")]
+    pub layers: String,
+    #[arg(long, default_value_t = 100)]
+    pub max_epochs: usize,
+    #[arg(long, default_value_t = 5)]
+    pub patience: usize,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
 }
 
 /// Where scenes come from and how to read them.

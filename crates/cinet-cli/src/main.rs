@@ -3,10 +3,13 @@
 //! `cinet-lda` and `cinet` crates.
 
 mod args;
+mod dataset;
 mod demo;
 mod fit;
 mod input;
 mod synth;
+mod table1;
+mod train;
 
 use clap::Parser;
 
@@ -16,6 +19,12 @@ fn main() -> std::process::ExitCode {
         args::Command::Synth(a) => synth::run(a),
         args::Command::Fit(a) => fit::run(a),
         args::Command::Demo(a) => demo::run(a),
+        args::Command::Dataset(a) => dataset::run(a),
+        args::Command::Train(a) => train::run(a),
+        args::Command::Evaluate(a) => train::evaluate(a),
+        args::Command::Reproduce(a) => match a.what {
+            args::Reproduce::Table1(t) => table1::run(t),
+        },
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

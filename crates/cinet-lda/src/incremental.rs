@@ -112,7 +112,9 @@ impl LdaModel {
         let moved = match init {
             NewContext::Empty => vec![],
             NewContext::WorstExplained { share } => self.worst_explained_tokens(share),
-            NewContext::Split { context, sweeps } if context < k => self.split_tokens(context, sweeps),
+            NewContext::Split { context, sweeps } if context < k => {
+                self.split_tokens(context, sweeps)
+            }
             NewContext::Split { .. } => vec![],
         };
         self.nd = widen(&self.nd, k);
@@ -148,7 +150,13 @@ impl LdaModel {
             }
             sub.scenes.push(Scene { objects, category: None });
         }
-        let params = LdaParams { alpha: self.alpha, beta: self.beta, sweeps, seed: self.rng.next_u64(), ..LdaParams::new(2) };
+        let params = LdaParams {
+            alpha: self.alpha,
+            beta: self.beta,
+            sweeps,
+            seed: self.rng.next_u64(),
+            ..LdaParams::new(2)
+        };
         let fit = LdaModel::fit(&sub, &params.check().expect("copied from a valid model"));
         let smaller = (fit.nk[1] < fit.nk[0]) as u32;
         positions.into_iter().zip(&fit.z).filter(|&(_, &z)| z == smaller).map(|(t, _)| t).collect()

@@ -204,10 +204,12 @@ fn online_updates_grow_the_vocabulary_and_place_scenes() {
 
 #[test]
 fn splitting_the_merged_context_recovers_both_halves() {
-    let w = synth::sample_world(&synth::WorldParams { seed: 7, ..synth::WorldParams::new(2, 500) }).unwrap();
+    let w = synth::sample_world(&synth::WorldParams { seed: 7, ..synth::WorldParams::new(2, 500) })
+        .unwrap();
     let mut m = LdaModel::fit(&w.corpus, &params(1, 50, 1));
     m.add_context(NewContext::Split { context: 0, sweeps: 30 });
     m.run_sweeps(20);
-    let r = cinet_lda::recover(&m.p_object_given_context(), &w.truth.phi_over(m.vocabulary())).unwrap();
+    let r =
+        cinet_lda::recover(&m.p_object_given_context(), &w.truth.phi_over(m.vocabulary())).unwrap();
     assert!(r.mean_tv < 0.06, "mean TV {} after a split", r.mean_tv);
 }

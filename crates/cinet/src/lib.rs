@@ -5,5 +5,8 @@
 
 pub mod dataset;
 pub mod features;
+pub mod growth;
+pub mod net;
+pub mod training;
 
 pub use cinet_lda as lda;

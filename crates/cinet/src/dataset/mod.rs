@@ -9,10 +9,11 @@ pub mod store;
 
 use cinet_lda::rng::{derive_seed, Rng};
 use cinet_lda::synth::{sample_world, SceneSize, WorldParams};
-use cinet_lda::{LdaModel, LdaParams, NewContext};
+use cinet_lda::{LdaModel, LdaParams};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::features::split::split_gains;
 use crate::features::ContextSummary;
 
 /// Which part of a dataset a world belongs to.
@@ -131,7 +132,10 @@ impl DatasetParams {
     /// Checks ranges; the message names the parameter.
     pub fn check(&self) -> Result<(), String> {
         if self.k_min == 0 || self.k_max < self.k_min || self.k_max > cinet_lda::MAX_CONTEXTS {
-            return Err(format!("contexts {}..={} must be a range within 1..=4096", self.k_min, self.k_max));
+            return Err(format!(
+                "contexts {}..={} must be a range within 1..=4096",
+                self.k_min, self.k_max
+            ));
         }
         if !(0.0..=1.0).contains(&self.validation_fraction) {
             return Err("validation fraction must be in [0, 1]".into());
@@ -193,26 +197,33 @@ pub struct Dataset {
     pub pairs: Vec<Pair>,
 }
 
-/// Grows a model on `world`'s corpus from one context to `k_to`, calling
-/// `visit` on the model at every k0. The online loop grows models the same
-/// way (fit at 1, then add the worst-explained tokens as a new context and
-/// keep sampling), so training features match run-time features.
-pub fn grow<F: FnMut(&LdaModel)>(
+/// Grows a model on `corpus` from one context to `k_to`, calling `visit`
+/// with the model and its contexts' split gains at every k0. Growth is
+/// [`crate::growth::add_context`], as in the online loop.
+pub fn grow<F: FnMut(&LdaModel, &[f64])>(
     corpus: &cinet_lda::Corpus,
     params: &DatasetParams,
     k_to: usize,
     seed: u64,
     mut visit: F,
 ) {
-    let fit = LdaParams { alpha: params.alpha, beta: params.beta, sweeps: params.sweeps, seed, ..LdaParams::new(1) }
-        .check()
-        .expect("checked dataset parameters");
+    let fit = LdaParams {
+        alpha: params.alpha,
+        beta: params.beta,
+        sweeps: params.sweeps,
+        seed,
+        ..LdaParams::new(1)
+    }
+    .check()
+    .expect("checked dataset parameters");
     let mut model = LdaModel::fit(corpus, &fit);
-    visit(&model);
-    for k0 in 2..=k_to {
-        model.add_context(NewContext::WorstExplained { share: 1.0 / k0 as f64 });
-        model.run_sweeps(params.grow_sweeps);
-        visit(&model);
+    loop {
+        let gains = split_gains(&model, derive_seed(seed, model.contexts() as u64));
+        visit(&model, &gains);
+        if model.contexts() >= k_to {
+            return;
+        }
+        crate::growth::add_context(&mut model, &gains, params.grow_sweeps);
     }
 }
 
@@ -222,9 +233,15 @@ pub fn world_pairs(params: &DatasetParams, w: usize) -> Vec<Pair> {
     let world = sample_world(&wp).expect("checked dataset parameters");
     let k = wp.contexts;
     let mut pairs = Vec::with_capacity(k);
-    grow(&world.corpus, params, k, derive_seed(wp.seed, 1), |m| {
-        let summary = ContextSummary::of(m, params.objects, derive_seed(wp.seed, 2 + m.contexts() as u64));
-        pairs.push(Pair { world: w as u32, k: k as u16, k0: m.contexts() as u16, split: params.split_of(w), summary });
+    grow(&world.corpus, params, k, derive_seed(wp.seed, 1), |m, gains| {
+        let summary = ContextSummary::of(m, params.objects, gains);
+        pairs.push(Pair {
+            world: w as u32,
+            k: k as u16,
+            k0: m.contexts() as u16,
+            split: params.split_of(w),
+            summary,
+        });
     });
     pairs
 }
@@ -232,7 +249,11 @@ pub fn world_pairs(params: &DatasetParams, w: usize) -> Vec<Pair> {
 /// Builds shard `(i, n)` of the dataset on the current rayon pool, calling
 /// `progress(done, total)` after each world. Same parameters, same pairs,
 /// whatever the thread count.
-pub fn build(params: &DatasetParams, shard: (usize, usize), progress: &(dyn Fn(usize, usize) + Sync)) -> Result<Dataset, String> {
+pub fn build(
+    params: &DatasetParams,
+    shard: (usize, usize),
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Dataset, String> {
     params.check()?;
     let (i, n) = shard;
     if n == 0 || i >= n {
@@ -252,7 +273,11 @@ pub fn build(params: &DatasetParams, shard: (usize, usize), progress: &(dyn Fn(u
         })
         .collect();
     per_world.sort_by_key(|(w, _)| *w);
-    Ok(Dataset { params: params.clone(), shard, pairs: per_world.into_iter().flat_map(|(_, p)| p).collect() })
+    Ok(Dataset {
+        params: params.clone(),
+        shard,
+        pairs: per_world.into_iter().flat_map(|(_, p)| p).collect(),
+    })
 }
 
 /// Joins shards of one build into the whole dataset.
@@ -263,7 +288,10 @@ pub fn merge(shards: Vec<Dataset>) -> Result<Dataset, String> {
     let mut pairs = vec![];
     for s in shards {
         if s.params != params || s.shard.1 != n {
-            return Err(format!("shard {}/{} was built with other parameters", s.shard.0, s.shard.1));
+            return Err(format!(
+                "shard {}/{} was built with other parameters",
+                s.shard.0, s.shard.1
+            ));
         }
         if std::mem::replace(&mut seen[s.shard.0], true) {
             return Err(format!("shard {}/{n} given twice", s.shard.0));
@@ -321,9 +349,12 @@ mod tests {
         let (a, b) = (on(1), on(2));
         assert_eq!(a, b);
         assert_eq!(a.pairs.len(), (0..7).map(|w| p.k_of(w)).sum::<usize>());
-        let shards = vec![build(&p, (1, 2), &|_, _| {}).unwrap(), build(&p, (0, 2), &|_, _| {}).unwrap()];
+        let shards =
+            vec![build(&p, (1, 2), &|_, _| {}).unwrap(), build(&p, (0, 2), &|_, _| {}).unwrap()];
         assert_eq!(merge(shards).unwrap(), a);
-        assert!(merge(vec![build(&p, (0, 2), &|_, _| {}).unwrap()]).unwrap_err().contains("missing"));
+        assert!(merge(vec![build(&p, (0, 2), &|_, _| {}).unwrap()])
+            .unwrap_err()
+            .contains("missing"));
     }
 
     #[test]

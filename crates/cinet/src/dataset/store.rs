@@ -27,8 +27,12 @@ pub fn to_bytes(d: &Dataset) -> Vec<u8> {
     let mut b = Vec::new();
     b.extend_from_slice(MAGIC);
     b.extend_from_slice(&DATASET_FORMAT_VERSION.to_le_bytes());
-    let header = serde_json::to_vec(&Header { params: d.params.clone(), shard: d.shard, pairs: d.pairs.len() })
-        .expect("a header always serialises");
+    let header = serde_json::to_vec(&Header {
+        params: d.params.clone(),
+        shard: d.shard,
+        pairs: d.pairs.len(),
+    })
+    .expect("a header always serialises");
     b.extend_from_slice(&(header.len() as u32).to_le_bytes());
     b.extend_from_slice(&header);
     for p in &d.pairs {
@@ -41,9 +45,19 @@ pub fn to_bytes(d: &Dataset) -> Vec<u8> {
 
 fn put_pair(b: &mut Vec<u8>, p: &Pair) {
     let s = &p.summary;
-    let u32s = |b: &mut Vec<u8>, xs: &[u32]| xs.iter().for_each(|x| b.extend_from_slice(&x.to_le_bytes()));
+    let u32s =
+        |b: &mut Vec<u8>, xs: &[u32]| xs.iter().for_each(|x| b.extend_from_slice(&x.to_le_bytes()));
     u32s(b, &[p.world, p.k as u32, p.k0 as u32, split_code(p.split)]);
-    u32s(b, &[s.contexts as u32, s.slots as u32, s.beta.to_bits(), s.vocabulary as u32, s.seen.len() as u32]);
+    u32s(
+        b,
+        &[
+            s.contexts as u32,
+            s.slots as u32,
+            s.beta.to_bits(),
+            s.vocabulary as u32,
+            s.seen.len() as u32,
+        ],
+    );
     u32s(b, &s.seen);
     u32s(b, &s.counts);
     u32s(b, &s.totals);
@@ -80,7 +94,9 @@ pub fn from_bytes(bytes: &[u8]) -> Result<Dataset, String> {
     }
     let version = u32::from_le_bytes(bytes[8..12].try_into().unwrap());
     if version != DATASET_FORMAT_VERSION {
-        return Err(format!("dataset format version {version}; this cinet reads version {DATASET_FORMAT_VERSION}"));
+        return Err(format!(
+            "dataset format version {version}; this cinet reads version {DATASET_FORMAT_VERSION}"
+        ));
     }
     let (body, sum) = bytes.split_at(bytes.len() - 8);
     if fnv1a(body) != u64::from_le_bytes(sum.try_into().unwrap()) {
@@ -88,7 +104,8 @@ pub fn from_bytes(bytes: &[u8]) -> Result<Dataset, String> {
     }
     let mut r = Reader { b: body, at: 12 };
     let hlen = r.u32()? as usize;
-    let header: Header = serde_json::from_slice(r.take(hlen)?).map_err(|e| format!("damaged header: {e}"))?;
+    let header: Header =
+        serde_json::from_slice(r.take(hlen)?).map_err(|e| format!("damaged header: {e}"))?;
     let mut pairs = Vec::with_capacity(header.pairs.min(1 << 20));
     for _ in 0..header.pairs {
         pairs.push(r.pair()?);
@@ -106,7 +123,11 @@ struct Reader<'a> {
 
 impl Reader<'_> {
     fn take(&mut self, n: usize) -> Result<&[u8], String> {
-        let end = self.at.checked_add(n).filter(|&e| e <= self.b.len()).ok_or("truncated dataset file")?;
+        let end = self
+            .at
+            .checked_add(n)
+            .filter(|&e| e <= self.b.len())
+            .ok_or("truncated dataset file")?;
         let s = &self.b[self.at..end];
         self.at = end;
         Ok(s)
@@ -126,7 +147,8 @@ impl Reader<'_> {
             2 => Split::Test,
             s => return Err(format!("world {world}: unknown split code {s}")),
         };
-        let [contexts, slots, beta, vocabulary, nseen] = [self.u32()?, self.u32()?, self.u32()?, self.u32()?, self.u32()?];
+        let [contexts, slots, beta, vocabulary, nseen] =
+            [self.u32()?, self.u32()?, self.u32()?, self.u32()?, self.u32()?];
         let (kk, n) = (contexts as usize, nseen as usize);
         if kk != k0 as usize || kk == 0 || k0 > k || k > u16::MAX as u32 {
             return Err(format!("world {world}: inconsistent context counts"));
@@ -154,7 +176,8 @@ impl Reader<'_> {
 
 /// FNV-1a, 64 bits: enough to catch truncation and bit rot, not an adversary.
 fn fnv1a(b: &[u8]) -> u64 {
-    b.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &x| (h ^ x as u64).wrapping_mul(0x0000_0100_0000_01b3))
+    b.iter()
+        .fold(0xcbf2_9ce4_8422_2325u64, |h, &x| (h ^ x as u64).wrapping_mul(0x0000_0100_0000_01b3))
 }
 
 #[cfg(test)]
@@ -171,7 +194,9 @@ mod tests {
         flipped[bytes.len() / 2] ^= 1;
         assert!(from_bytes(&flipped).unwrap_err().contains("checksum"));
         assert!(from_bytes(&bytes[..bytes.len() - 20]).is_err());
-        assert!(from_bytes(b"PK\x03\x04 not a dataset at all").unwrap_err().contains("not a cinet dataset"));
+        assert!(from_bytes(b"PK\x03\x04 not a dataset at all")
+            .unwrap_err()
+            .contains("not a cinet dataset"));
         let mut future = bytes.clone();
         future[8] = 9;
         assert!(from_bytes(&future).unwrap_err().contains("version 9"));

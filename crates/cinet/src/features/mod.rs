@@ -95,11 +95,12 @@ pub struct ContextSummary {
 }
 
 impl ContextSummary {
-    /// Summarises `model`; `seed` drives the split test's sub-fits.
-    pub fn of(model: &LdaModel, slots: usize, seed: u64) -> ContextSummary {
+    /// Summarises `model`, given the split gain of each of its contexts
+    /// (`split::split_gains`; computed by the caller, who also grows by them).
+    pub fn of(model: &LdaModel, slots: usize, gains: &[f64]) -> ContextSummary {
         let k = model.contexts();
         let order = canonical_order(model.context_counts());
-        let stats_by_id = context_stats(model, seed);
+        let stats_by_id = context_stats(model, gains);
         let mut seen = vec![];
         let mut counts = vec![];
         for w in 0..model.vocabulary().len().min(slots) {
@@ -168,9 +169,8 @@ pub fn canonical_order(totals: &[u32]) -> Vec<usize> {
 }
 
 /// [`STATS`] for each context, by context id.
-fn context_stats(model: &LdaModel, seed: u64) -> Vec<[f32; 5]> {
+fn context_stats(model: &LdaModel, gains: &[f64]) -> Vec<[f32; 5]> {
     let k = model.contexts();
-    let gains = split::split_gains(model, seed);
     let phi = model.p_object_given_context();
     let entropy: Vec<f64> = phi.iter().map(|r| cinet_lda::metrics::entropy(r)).collect();
     let mean_h = entropy.iter().sum::<f64>() / k as f64;
@@ -216,7 +216,7 @@ mod tests {
             &w.corpus,
             &LdaParams { sweeps: 20, ..LdaParams::new(k0) }.check().unwrap(),
         );
-        ContextSummary::of(&m, 50, 1)
+        ContextSummary::of(&m, 50, &split::split_gains(&m, 1))
     }
 
     #[test]

@@ -1,0 +1,78 @@
+//! A trained increment network: a `cinet-nn` network plus the input design
+//! and object slots it was trained on, kept together in the weights file's
+//! metadata so a network can never be fed features of another design.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use cinet_nn::Network;
+
+use crate::features::{ContextSummary, Design};
+
+/// A network that answers "add a context?" for a fitted model.
+#[derive(Debug, Clone)]
+pub struct IncrementNet {
+    /// The recurrent classifier.
+    pub network: Network,
+    /// The input design it reads.
+    pub design: Design,
+    /// Object slots of the p(c|o) / p(o|c) designs.
+    pub slots: usize,
+    /// Everything else recorded at training (parameters, scores).
+    pub metadata: BTreeMap<String, String>,
+}
+
+impl IncrementNet {
+    /// p(add a context) for a model summarised as `summary`.
+    pub fn p_increment(&self, summary: &ContextSummary) -> f32 {
+        self.network
+            .predict_one(&summary.features(self.design))
+            .expect("the design fixes the input width")
+    }
+
+    /// Writes the weights file (safetensors, PyTorch tensor names).
+    pub fn save(&self, path: &Path) -> Result<(), String> {
+        cinet_nn::weights::save(&self.network, path, &self.full_metadata())
+            .map_err(|e| e.to_string())
+    }
+
+    fn full_metadata(&self) -> BTreeMap<String, String> {
+        let mut m = self.metadata.clone();
+        m.insert("cinet.design".into(), self.design.name().into());
+        m.insert("cinet.slots".into(), self.slots.to_string());
+        m
+    }
+
+    /// Reads a weights file written by [`IncrementNet::save`].
+    pub fn load(path: &Path) -> Result<IncrementNet, String> {
+        let c = cinet_nn::weights::load(path).map_err(|e| e.to_string())?;
+        Self::from_checkpoint(c).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// Parses the bytes of a weights file (`name` is used in messages).
+    pub fn from_bytes(bytes: &[u8], name: &str) -> Result<IncrementNet, String> {
+        let c = cinet_nn::weights::from_bytes(bytes, Path::new(name)).map_err(|e| e.to_string())?;
+        Self::from_checkpoint(c).map_err(|e| format!("{name}: {e}"))
+    }
+
+    fn from_checkpoint(c: cinet_nn::weights::Checkpoint) -> Result<IncrementNet, String> {
+        let mut metadata = c.metadata;
+        let design = metadata
+            .remove("cinet.design")
+            .ok_or("not a cinet increment network (no cinet.design in its metadata)")?;
+        let design =
+            Design::from_name(&design).ok_or(format!("unknown input design {design:?}"))?;
+        let slots: usize = metadata
+            .remove("cinet.slots")
+            .and_then(|s| s.parse().ok())
+            .ok_or("no valid cinet.slots in the metadata")?;
+        if c.network.config().input != design.width(slots) {
+            return Err(format!(
+                "input width {} does not fit design {} with {slots} slots",
+                c.network.config().input,
+                design.name()
+            ));
+        }
+        Ok(IncrementNet { network: c.network, design, slots, metadata })
+    }
+}
