@@ -10,10 +10,18 @@
 //! the vocabulary size nor the number of contexts: it is a per-context,
 //! per-token quantity, meant to carry over from synthetic to real scenes.
 
-use cinet_lda::{rng::derive_seed, Corpus, LdaModel, LdaParams, Scene, Vocabulary};
+use cinet_lda::rng::{derive_seed, Rng};
+use cinet_lda::{Corpus, LdaModel, LdaParams, Scene, Vocabulary};
 
 /// Sweeps of the two-context sub-fit.
 pub const SPLIT_SWEEPS: usize = 30;
+
+/// At most this many of the context's tokens enter the test, taken scene by
+/// scene in a seeded random order. The cap keeps the test's cost flat as a
+/// corpus grows (the online loop runs it every step), and makes the gain a
+/// quantity of one sample size, whatever the corpus size, in training and
+/// at run time alike.
+pub const SPLIT_MAX_TOKENS: usize = 3000;
 
 /// The split gain of every context of `model`, in context-id order.
 pub fn split_gains(model: &LdaModel, seed: u64) -> Vec<f64> {
@@ -23,7 +31,7 @@ pub fn split_gains(model: &LdaModel, seed: u64) -> Vec<f64> {
 /// The split gain of context `c` (see the module docs). A context with
 /// fewer than two tokens gains nothing: 0.
 pub fn split_gain(model: &LdaModel, c: usize, seed: u64) -> f64 {
-    let sub = tokens_of(model, c);
+    let sub = tokens_of(model, c, SPLIT_MAX_TOKENS, seed);
     let n = sub.tokens();
     if n < 2 {
         return 0.0;
@@ -40,12 +48,22 @@ pub fn split_gain(model: &LdaModel, c: usize, seed: u64) -> f64 {
 }
 
 /// The scenes' tokens assigned to context `c`, as a corpus over the objects
-/// they use (scenes with none dropped; they carry no evidence).
-fn tokens_of(model: &LdaModel, c: usize) -> Corpus {
+/// they use (scenes with none dropped; they carry no evidence): whole scenes
+/// in a seeded random order until `cap` tokens are in.
+fn tokens_of(model: &LdaModel, c: usize, cap: usize, seed: u64) -> Corpus {
     let mut remap = vec![u32::MAX; model.vocabulary().len()];
     let mut vocabulary = Vocabulary::new();
     let mut scenes = vec![];
-    for d in 0..model.scenes() {
+    let mut order: Vec<usize> = (0..model.scenes()).collect();
+    let mut rng = Rng::new(seed ^ 0xC0FF_EE00);
+    for i in (1..order.len()).rev() {
+        order.swap(i, rng.below(i + 1));
+    }
+    let mut taken = 0;
+    for d in order {
+        if taken >= cap {
+            break;
+        }
         let objects: Vec<u32> = model
             .scene_objects(d)
             .iter()
@@ -59,6 +77,7 @@ fn tokens_of(model: &LdaModel, c: usize) -> Corpus {
             })
             .collect();
         if !objects.is_empty() {
+            taken += objects.len();
             scenes.push(Scene { objects, category: None });
         }
     }
