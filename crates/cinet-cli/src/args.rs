@@ -29,6 +29,70 @@ pub enum Command {
     Evaluate(EvaluateArgs),
     /// Reproduce a table or figure of the paper.
     Reproduce(ReproduceArgs),
+    /// Grow a model of a whole corpus from one context until the policy says stop.
+    Estimate(EstimateArgs),
+    /// The online loop: scenes one at a time, in file order; the model grows as the policy says.
+    Run(RunArgs),
+}
+
+/// The policy and the context model's settings.
+#[derive(Args, Debug, Clone)]
+pub struct PolicyArgs {
+    /// A trained network file; without it, the default network inside cinet is used.
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// cinet, rule-ambiguity, rule-entropy, fixed:K, metric:caojuan2009 or metric:deveaud2014.
+    #[arg(long, default_value = "cinet")]
+    pub policy: String,
+    /// The cinet policy adds a context when p exceeds this.
+    #[arg(long, default_value_t = 0.5)]
+    pub threshold: f64,
+    /// Never grow past this many contexts.
+    #[arg(long, default_value_t = 60)]
+    pub max_contexts: usize,
+    #[arg(long, default_value_t = 0.9)]
+    pub alpha: f64,
+    #[arg(long, default_value_t = 0.01)]
+    pub beta: f64,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+}
+
+#[derive(Args, Debug)]
+pub struct EstimateArgs {
+    #[command(flatten)]
+    pub input: ScenesArgs,
+    #[command(flatten)]
+    pub policy: PolicyArgs,
+    /// Evaluate every k0 from 1 to KMAX without stopping (the paper's Figure 4 curve).
+    #[arg(long)]
+    pub sweep: Option<usize>,
+    /// Write the final context model here.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print one JSON object on standard output.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    #[command(flatten)]
+    pub input: ScenesArgs,
+    #[command(flatten)]
+    pub policy: PolicyArgs,
+    /// Continue from a saved context model instead of starting empty.
+    #[arg(long)]
+    pub resume: Option<PathBuf>,
+    /// Ask the policy after every N-th scene only.
+    #[arg(long, default_value_t = 1)]
+    pub decide_every: usize,
+    /// Write the context model here at the end (also when a bad line stops the run).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print one JSON object per scene, then a summary line.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// How a dataset is built.
@@ -59,6 +123,9 @@ pub struct BuildArgs {
     /// Gibbs sweeps after each added context.
     #[arg(long, default_value_t = 40)]
     pub grow_sweeps: usize,
+    /// Vary each world: corpus size, Poisson scene sizes from 8 objects up, presence-only, alpha.
+    #[arg(long)]
+    pub varied: bool,
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
 }

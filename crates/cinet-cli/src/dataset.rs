@@ -57,6 +57,7 @@ pub fn params(b: &BuildArgs) -> DatasetParams {
         scene_size: b.scene_size,
         sweeps: b.sweeps,
         grow_sweeps: b.grow_sweeps,
+        varied: b.varied,
         seed: b.seed,
         ..base
     }

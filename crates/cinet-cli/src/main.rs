@@ -5,8 +5,10 @@
 mod args;
 mod dataset;
 mod demo;
+mod estimate;
 mod fit;
 mod input;
+mod run;
 mod synth;
 mod table1;
 mod train;
@@ -22,6 +24,8 @@ fn main() -> std::process::ExitCode {
         args::Command::Dataset(a) => dataset::run(a),
         args::Command::Train(a) => train::run(a),
         args::Command::Evaluate(a) => train::evaluate(a),
+        args::Command::Estimate(a) => estimate::run(a),
+        args::Command::Run(a) => run::run(a),
         args::Command::Reproduce(a) => match a.what {
             args::Reproduce::Table1(t) => table1::run(t),
         },

@@ -3,10 +3,13 @@
 //! and its policies, and scene reasoning. Knows nothing of the command line.
 #![deny(missing_docs)]
 
+pub mod context_model;
 pub mod dataset;
 pub mod features;
 pub mod growth;
 pub mod net;
+pub mod online;
+pub mod policy;
 pub mod training;
 
 pub use cinet_lda as lda;

@@ -76,3 +76,35 @@ impl IncrementNet {
         Ok(IncrementNet { network: c.network, design, slots, metadata })
     }
 }
+
+/// The network that ships inside cinet (`assets/default-net.safetensors`),
+/// used where no network file is given. How it was made and chosen is in
+/// the README.
+pub fn default_net() -> IncrementNet {
+    static BYTES: &[u8] = include_bytes!("../assets/default-net.safetensors");
+    IncrementNet::from_bytes(BYTES, "the default network").expect("the shipped network is valid")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_network_loads_and_round_trips() {
+        let net = default_net();
+        let dir = std::env::temp_dir().join(format!("cinet-net-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("n.safetensors");
+        net.save(&path).unwrap();
+        let back = IncrementNet::load(&path).unwrap();
+        assert_eq!(back.design, net.design);
+        assert_eq!(back.network.params(), net.network.params());
+        // A network file that is not a cinet increment network is refused.
+        let plain =
+            cinet_nn::Network::new(cinet_nn::NetworkConfig { input: 5, ..Default::default() }, 1)
+                .unwrap();
+        cinet_nn::weights::save(&plain, &path, &BTreeMap::new()).unwrap();
+        assert!(IncrementNet::load(&path).unwrap_err().contains("not a cinet increment network"));
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

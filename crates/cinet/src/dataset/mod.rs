@@ -41,6 +41,7 @@ pub enum Split {
 /// | `alpha`, `beta` | 0.9, 0.01 | the generator's priors, also used by every fit |
 /// | `sweeps` | 100 | Gibbs sweeps of the first fit, at k0 = 1 |
 /// | `grow_sweeps` | 40 | sweeps after each added context |
+/// | `varied` | false | vary each world: scenes uniform in [scenes/4, scenes], Poisson scene sizes with a mean log-uniform in [8, scene_size], presence-only half the time, generator alpha uniform in [0.5, 1.5] (fits keep `alpha`) |
 /// | `seed` | 0 | everything follows from it |
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DatasetParams {
@@ -72,6 +73,9 @@ pub struct DatasetParams {
     pub sweeps: usize,
     /// Sweeps after each added context.
     pub grow_sweeps: usize,
+    /// Vary corpus size, scene size, presence-only and the generator's alpha per world.
+    #[serde(default)]
+    pub varied: bool,
     /// Seed.
     pub seed: u64,
 }
@@ -93,6 +97,7 @@ impl Default for DatasetParams {
             beta: 0.01,
             sweeps: 100,
             grow_sweeps: 40,
+            varied: false,
             seed: 0,
         }
     }
@@ -147,6 +152,23 @@ impl DatasetParams {
     }
 
     fn world_params(&self, w: usize) -> WorldParams {
+        let seed = derive_seed(self.seed, w as u64);
+        if self.varied {
+            let mut r = Rng::new(seed ^ 0x7A21_ED00);
+            let top = self.scene_size.max(8) as f64;
+            return WorldParams {
+                contexts: self.k_of(w),
+                scenes: self.scenes / 4 + r.below(self.scenes - self.scenes / 4 + 1),
+                objects: self.objects,
+                scene_size: SceneSize::Poisson(
+                    (8f64.ln() + r.uniform() * (top.ln() - 8f64.ln())).exp(),
+                ),
+                alpha: 0.5 + r.uniform(),
+                beta: self.beta,
+                presence_only: r.uniform() < 0.5,
+                seed,
+            };
+        }
         WorldParams {
             contexts: self.k_of(w),
             scenes: self.scenes,
@@ -159,7 +181,7 @@ impl DatasetParams {
             alpha: self.alpha,
             beta: self.beta,
             presence_only: self.presence_only,
-            seed: derive_seed(self.seed, w as u64),
+            seed,
         }
     }
 }

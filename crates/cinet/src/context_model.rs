@@ -1,0 +1,237 @@
+//! The incremental context model: an LDA state over a growing vocabulary
+//! that takes scenes one at a time (or a whole corpus), keeps the split test
+//! of each context up to date, grows by one context when asked, and saves
+//! and resumes exactly. *When* to grow is a [`crate::policy::Policy`]'s call;
+//! the loops that ask are in [`crate::online`].
+
+use std::path::Path;
+
+use cinet_lda::metrics::{system_entropy, EntropyOptions, SystemEntropy};
+use cinet_lda::rng::derive_seed;
+use cinet_lda::{Corpus, LdaModel, LdaParams, OnlineParams};
+use serde::{Deserialize, Serialize};
+
+use crate::features::split::split_gain;
+use crate::features::ContextSummary;
+
+/// How the context model fits and grows.
+///
+/// | name | default | purpose |
+/// |---|---|---|
+/// | `alpha`, `beta` | 0.9, 0.01 | LDA priors (the synthetic worlds' values) |
+/// | `online` | 10 sweeps, 20 rejuvenated scenes | the online update of each new scene |
+/// | `fit_sweeps` | 100 | sweeps of a batch fit at one context |
+/// | `grow_sweeps` | 40 | sweeps over every scene after a context is added |
+/// | `max_contexts` | 60 | never grow past this |
+/// | `retest_change` | 0.05 | re-run a context's split test once its token count has changed by this share |
+/// | `seed` | 0 | everything follows from it |
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ContextModelParams {
+    /// Scene-context prior.
+    pub alpha: f64,
+    /// Context-object prior.
+    pub beta: f64,
+    /// The online update.
+    pub scene_sweeps: usize,
+    /// Earlier scenes resampled after each new one.
+    pub rejuvenate_scenes: usize,
+    /// Sweeps of a batch fit.
+    pub fit_sweeps: usize,
+    /// Sweeps after growing.
+    pub grow_sweeps: usize,
+    /// The largest number of contexts.
+    pub max_contexts: usize,
+    /// Relative change of a context's size that triggers a new split test.
+    pub retest_change: f64,
+    /// Seed.
+    pub seed: u64,
+}
+
+impl Default for ContextModelParams {
+    fn default() -> Self {
+        let o = OnlineParams::default();
+        ContextModelParams {
+            alpha: 0.9,
+            beta: 0.01,
+            scene_sweeps: o.scene_sweeps,
+            rejuvenate_scenes: o.rejuvenate_scenes,
+            fit_sweeps: 100,
+            grow_sweeps: 40,
+            max_contexts: 60,
+            retest_change: 0.05,
+            seed: 0,
+        }
+    }
+}
+
+/// The `format` tag of context model files.
+pub const CONTEXT_MODEL_FORMAT: &str = "cinet-context-model";
+/// The context model file version this build reads and writes.
+pub const CONTEXT_MODEL_FORMAT_VERSION: u32 = 1;
+
+/// An LDA model that grows, with each context's split test kept current.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContextModel {
+    lda: LdaModel,
+    params: ContextModelParams,
+    /// Split gain of each context, and the context's token count when tested.
+    gains: Vec<(f64, u32)>,
+    /// Split tests run so far: each gets its own seed.
+    tests: u64,
+}
+
+impl ContextModel {
+    /// An empty model with one context, for scenes that arrive one by one.
+    pub fn new(params: ContextModelParams) -> Self {
+        Self::fit(&Corpus::new(), params)
+    }
+
+    /// A model of `corpus` fitted with one context.
+    pub fn fit(corpus: &Corpus, params: ContextModelParams) -> Self {
+        let lp = LdaParams {
+            alpha: params.alpha,
+            beta: params.beta,
+            sweeps: params.fit_sweeps,
+            seed: params.seed,
+            ..LdaParams::new(1)
+        };
+        let lda = LdaModel::fit(corpus, &lp.check().expect("context model priors are positive"));
+        let mut m = ContextModel { lda, params, gains: vec![], tests: 0 };
+        m.retest_all();
+        m
+    }
+
+    /// The LDA state.
+    pub fn lda(&self) -> &LdaModel {
+        &self.lda
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &ContextModelParams {
+        &self.params
+    }
+
+    /// The number of contexts.
+    pub fn contexts(&self) -> usize {
+        self.lda.contexts()
+    }
+
+    /// The split gain of each context (`features::split`), as last tested.
+    pub fn gains(&self) -> Vec<f64> {
+        self.gains.iter().map(|g| g.0).collect()
+    }
+
+    /// Adds one scene by the online update, then re-tests at most one
+    /// context: the one whose size moved most since its test, if by more
+    /// than `retest_change`. Returns the scene's index.
+    pub fn observe<S: AsRef<str>>(&mut self, labels: &[S]) -> usize {
+        let online = OnlineParams {
+            scene_sweeps: self.params.scene_sweeps,
+            rejuvenate_scenes: self.params.rejuvenate_scenes,
+        };
+        let d = self.lda.add_scene(labels, &online);
+        let counts = self.lda.context_counts();
+        let change = |c: usize| {
+            let (then, now) = (self.gains[c].1 as f64, counts[c] as f64);
+            (now - then).abs() / then.max(1.0)
+        };
+        if let Some(c) = (0..self.contexts()).max_by(|&a, &b| change(a).total_cmp(&change(b))) {
+            if change(c) > self.params.retest_change {
+                self.retest(c);
+            }
+        }
+        d
+    }
+
+    fn retest(&mut self, c: usize) {
+        self.tests += 1;
+        let g = split_gain(&self.lda, c, derive_seed(self.params.seed, self.tests));
+        self.gains[c] = (g, self.lda.context_counts()[c]);
+    }
+
+    /// Re-runs every context's split test.
+    pub fn retest_all(&mut self) {
+        self.gains = vec![(0.0, 0); self.contexts()];
+        for c in 0..self.contexts() {
+            self.retest(c);
+        }
+    }
+
+    /// Adds one context (`growth::add_context`, on fresh split tests) unless
+    /// the model is at `max_contexts`; returns whether it grew.
+    pub fn grow(&mut self) -> bool {
+        if self.contexts() >= self.params.max_contexts {
+            return false;
+        }
+        self.retest_all();
+        let gains = self.gains();
+        crate::growth::add_context(&mut self.lda, &gains, self.params.grow_sweeps);
+        self.retest_all();
+        true
+    }
+
+    /// What the increment network reads, over `slots` object slots.
+    pub fn summary(&self, slots: usize) -> ContextSummary {
+        ContextSummary::of(&self.lda, slots, &self.gains())
+    }
+
+    /// The paper's system entropy of the model now (nats, rho = 0.9, contexts weighted by p(c)).
+    pub fn entropy(&self) -> SystemEntropy {
+        let m = &self.lda;
+        system_entropy(
+            &m.p_object_given_context(),
+            &m.p_context(),
+            &m.p_context_given_scene(),
+            &EntropyOptions::default(),
+        )
+        .expect("the model's matrices agree in shape")
+    }
+
+    /// The model as the JSON text of a context model file.
+    pub fn to_json(&self) -> String {
+        let lda: serde_json::Value = serde_json::from_str(&self.lda.to_json()).expect("valid JSON");
+        serde_json::json!({
+            "format": CONTEXT_MODEL_FORMAT,
+            "format_version": CONTEXT_MODEL_FORMAT_VERSION,
+            "params": self.params,
+            "gains": self.gains,
+            "tests": self.tests,
+            "lda": lda,
+        })
+        .to_string()
+    }
+
+    /// Writes the context model file.
+    pub fn save(&self, path: &Path) -> Result<(), String> {
+        std::fs::write(path, self.to_json()).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// Reads a context model file.
+    pub fn load(path: &Path) -> Result<ContextModel, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        Self::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// Parses a context model file's text.
+    pub fn from_json(text: &str) -> Result<ContextModel, String> {
+        let v: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
+        if v.get("format").and_then(|f| f.as_str()) != Some(CONTEXT_MODEL_FORMAT) {
+            return Err("not a cinet context model file".into());
+        }
+        let version = v.get("format_version").and_then(|f| f.as_u64());
+        if version != Some(CONTEXT_MODEL_FORMAT_VERSION as u64) {
+            return Err(format!("context model format version {version:?}; this cinet reads version {CONTEXT_MODEL_FORMAT_VERSION}"));
+        }
+        let params: ContextModelParams = serde_json::from_value(v["params"].clone())
+            .map_err(|e| format!("damaged parameters: {e}"))?;
+        let gains: Vec<(f64, u32)> = serde_json::from_value(v["gains"].clone())
+            .map_err(|e| format!("damaged gains: {e}"))?;
+        let tests = v["tests"].as_u64().ok_or("damaged file: no test count")?;
+        let lda = LdaModel::from_json(&v["lda"].to_string())?;
+        if gains.len() != lda.contexts() {
+            return Err("one split gain per context expected".into());
+        }
+        Ok(ContextModel { lda, params, gains, tests })
+    }
+}
