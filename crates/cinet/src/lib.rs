@@ -4,3 +4,4 @@
 #![deny(missing_docs)]
 
 pub use cinet_lda as lda;
+pub mod reasoning;

@@ -1,0 +1,321 @@
+//! Scene reasoning with a fitted context model, its contexts (phi) held
+//! fixed: the context distribution of a scene, the objects most likely
+//! missing from it ([`missing`]), the object least explained by the rest
+//! ([`outlier`]), the baselines they are measured against ([`baselines`]),
+//! and the `reproduce reasoning` experiment ([`experiment`]).
+//!
+//! It owns the query side only. Fitting and growing models is `cinet-lda`'s;
+//! reading files and printing JSON is the CLI's.
+
+pub mod baselines;
+pub mod experiment;
+pub mod missing;
+pub mod outlier;
+
+use cinet_lda::incremental::fold_in_ids;
+use cinet_lda::{LdaModel, Vocabulary};
+
+pub use missing::Missing;
+pub use outlier::Outlier;
+
+/// How a scene's context distribution theta_s = p(c|s) is estimated with
+/// phi = p(o|c) held fixed.
+///
+/// | variant | deterministic | cost per scene of n tokens |
+/// |---|---|---|
+/// | `FixedPoint` (default) | yes | about 10-30 iterations of n K |
+/// | `Gibbs` | given the seed | 50 sweeps of n K |
+///
+/// `FixedPoint` iterates
+///
+/// theta_c <- (alpha + Σ_t r_tc) / (n + K alpha),  r_tc = theta_c phi_{c,o_t} / Σ_c' theta_c' phi_{c',o_t}
+///
+/// from the uniform theta until no entry moves by more than
+/// [`FIXED_POINT_TOLERANCE`] (at most [`FIXED_POINT_MAX_ITERATIONS`]). It is
+/// EM for the maximum of Σ_t ln Σ_c theta_c phi_{c,o_t} + alpha Σ_c ln theta_c,
+/// a concave function of theta for alpha > 0, so the answer does not depend on
+/// the starting point; [`outlier`] uses that to warm-start its leave-one-out
+/// fits from the whole scene's theta. The token sum is the same expectation
+/// that the collapsed Gibbs fold-in estimates by sampling, without its noise.
+///
+/// `Gibbs` is `cinet_lda::incremental::fold_in_ids`: 50 sweeps of collapsed
+/// Gibbs sampling with theta averaged over the second half, seeded per call.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FoldInMethod {
+    /// Deterministic fixed-point (EM) iterations; seeds are ignored.
+    #[default]
+    FixedPoint,
+    /// Collapsed Gibbs fold-in, as `LdaModel::fold_in` does it.
+    Gibbs,
+}
+
+impl FoldInMethod {
+    /// The method's name as the CLI spells it: `fixed-point` or `gibbs`.
+    pub fn name(self) -> &'static str {
+        match self {
+            FoldInMethod::FixedPoint => "fixed-point",
+            FoldInMethod::Gibbs => "gibbs",
+        }
+    }
+}
+
+/// [`FoldInMethod::FixedPoint`] stops when no entry of theta moves by more.
+pub const FIXED_POINT_TOLERANCE: f64 = 1e-6;
+/// [`FoldInMethod::FixedPoint`] stops after this many iterations at most.
+pub const FIXED_POINT_MAX_ITERATIONS: usize = 200;
+
+/// A scene's labels split into those the model knows (as ids, in input order,
+/// repeats kept) and those it does not (labels, in input order, repeats kept).
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct Resolved {
+    /// Ids of the known labels.
+    pub ids: Vec<u32>,
+    /// Labels the model never saw.
+    pub unknown: Vec<String>,
+}
+
+/// A scene's context distribution.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneContext {
+    /// p(c|s) over the model's K contexts; uniform for a scene with no known label.
+    pub theta: Vec<f64>,
+    /// Labels left out because the model never saw them.
+    pub unknown: Vec<String>,
+}
+
+/// A fitted model frozen for queries: phi laid out object-major, the
+/// vocabulary, alpha, and the fold-in method.
+///
+/// Every query works on the labels the model knows. Unknown labels are
+/// never an error: they are left out of the fold-in and returned beside the
+/// answer, so a caller can say "never seen" rather than guess.
+///
+/// ```
+/// use cinet::reasoning::{FoldInMethod, Reasoner};
+/// use cinet_lda::{synth, LdaModel, LdaParams};
+/// let world = synth::sample_world(&synth::WorldParams::new(3, 60)).unwrap();
+/// let model = LdaModel::fit(&world.corpus, &LdaParams::new(3).check().unwrap());
+/// let r = Reasoner::new(&model, FoldInMethod::FixedPoint);
+/// let ctx = r.context(&["o001", "o002", "no such object"], 0);
+/// assert_eq!(ctx.theta.len(), 3);
+/// assert_eq!(ctx.unknown, ["no such object"]);
+/// ```
+#[derive(Debug, Clone)]
+pub struct Reasoner {
+    vocabulary: Vocabulary,
+    /// phi, V rows of K: `phi[o * k + c]` = p(o|c).
+    phi: Vec<f64>,
+    k: usize,
+    alpha: f64,
+    method: FoldInMethod,
+}
+
+impl Reasoner {
+    /// A reasoner over `model`'s contexts, folding scenes in by `method`.
+    pub fn new(model: &LdaModel, method: FoldInMethod) -> Self {
+        Reasoner {
+            vocabulary: model.vocabulary().clone(),
+            phi: model.phi_by_object(),
+            k: model.contexts(),
+            alpha: model.alpha(),
+            method,
+        }
+    }
+
+    /// The number of contexts K.
+    pub fn contexts(&self) -> usize {
+        self.k
+    }
+
+    /// The objects the model knows.
+    pub fn vocabulary(&self) -> &Vocabulary {
+        &self.vocabulary
+    }
+
+    /// The fold-in method.
+    pub fn method(&self) -> FoldInMethod {
+        self.method
+    }
+
+    /// p(o|c) for every context c of object `o`.
+    ///
+    /// # Panics
+    /// If `o` is not an id of the vocabulary.
+    #[track_caller]
+    pub fn phi_row(&self, o: u32) -> &[f64] {
+        &self.phi[o as usize * self.k..(o as usize + 1) * self.k]
+    }
+
+    /// Splits labels into known ids and unknown labels.
+    pub fn resolve<S: AsRef<str>>(&self, labels: &[S]) -> Resolved {
+        let mut r = Resolved::default();
+        for l in labels {
+            match self.vocabulary.id(l.as_ref()) {
+                Some(id) => r.ids.push(id),
+                None => r.unknown.push(l.as_ref().to_owned()),
+            }
+        }
+        r
+    }
+
+    /// theta_s = p(c|s) of the scene of known ids `ids` (repeats count
+    /// twice), with phi fixed. An empty scene gets the uniform 1/K. `seed`
+    /// only matters for [`FoldInMethod::Gibbs`].
+    pub fn theta_ids(&self, ids: &[u32], seed: u64) -> Vec<f64> {
+        match self.method {
+            FoldInMethod::Gibbs => fold_in_ids(&self.phi, self.k, self.alpha, ids, seed),
+            FoldInMethod::FixedPoint => {
+                let rows = self.gather(ids);
+                let mut theta = vec![1.0 / self.k as f64; self.k];
+                fixed_point(&rows, self.k, self.alpha, &mut theta);
+                theta
+            }
+        }
+    }
+
+    /// The context distribution of a scene given as labels: see
+    /// [`Reasoner::theta_ids`]; unknown labels are left out and listed.
+    pub fn context<S: AsRef<str>>(&self, labels: &[S], seed: u64) -> SceneContext {
+        let r = self.resolve(labels);
+        SceneContext { theta: self.theta_ids(&r.ids, seed), unknown: r.unknown }
+    }
+
+    /// p(o|s) = Σ_c p(o|c) theta_sc for object `o`.
+    pub fn p_object(&self, o: u32, theta: &[f64]) -> f64 {
+        self.phi_row(o).iter().zip(theta).map(|(p, t)| p * t).sum()
+    }
+
+    /// The phi rows of `ids`, one after another (n x K), for cache-friendly loops.
+    fn gather(&self, ids: &[u32]) -> Vec<f64> {
+        let mut rows = Vec::with_capacity(ids.len() * self.k);
+        for &o in ids {
+            rows.extend_from_slice(self.phi_row(o));
+        }
+        rows
+    }
+}
+
+/// Runs the fixed-point iterations of [`FoldInMethod::FixedPoint`] on the
+/// gathered phi rows `rows` (n x K), starting from and updating `theta`.
+/// Returns the iterations run. With no rows theta becomes uniform.
+pub(crate) fn fixed_point(rows: &[f64], k: usize, alpha: f64, theta: &mut [f64]) -> usize {
+    let n = rows.len() / k;
+    let norm = n as f64 + k as f64 * alpha;
+    let mut acc = vec![0.0; k];
+    for it in 1..=FIXED_POINT_MAX_ITERATIONS {
+        acc.iter_mut().for_each(|a| *a = 0.0);
+        for row in rows.chunks_exact(k) {
+            let z: f64 = row.iter().zip(theta.iter()).map(|(p, t)| p * t).sum();
+            let inv = 1.0 / z;
+            for ((a, p), t) in acc.iter_mut().zip(row).zip(theta.iter()) {
+                *a += p * t * inv;
+            }
+        }
+        let mut moved = 0.0f64;
+        for (t, a) in theta.iter_mut().zip(&acc) {
+            let new = (alpha + a) / norm;
+            moved = moved.max((new - *t).abs());
+            *t = new;
+        }
+        if moved <= FIXED_POINT_TOLERANCE {
+            return it;
+        }
+    }
+    FIXED_POINT_MAX_ITERATIONS
+}
+
+/// Distinct values of `ids` in first-seen order.
+pub(crate) fn distinct(ids: &[u32]) -> Vec<u32> {
+    let mut out: Vec<u32> = Vec::with_capacity(ids.len());
+    for &o in ids {
+        if !out.contains(&o) {
+            out.push(o);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+pub(crate) mod test_world {
+    //! The well-separated world the reasoning tests share: context c owns the
+    //! 8 objects `c{c}o{j}`; each scene takes 5 distinct objects of one
+    //! context, and one scene in ten also one object of another context.
+    use cinet_lda::rng::Rng;
+    use cinet_lda::{Corpus, LdaModel, LdaParams};
+
+    /// The world: its scenes as labels, each with its context.
+    pub struct World {
+        /// (labels, context) per scene.
+        pub scenes: Vec<(Vec<String>, usize)>,
+    }
+
+    /// The label of object `j` of context `c`.
+    pub fn label(c: usize, j: usize) -> String {
+        format!("c{c}o{j}")
+    }
+
+    /// A world of `k` contexts and 400 scenes, and LDA fitted with the true k.
+    pub fn world_and_model(k: usize, seed: u64) -> (World, LdaModel) {
+        let mut rng = Rng::new(seed);
+        let mut scenes = vec![];
+        for _ in 0..400 {
+            let c = rng.below(k);
+            let mut js: Vec<usize> = (0..8).collect();
+            for i in (1..8).rev() {
+                js.swap(i, rng.below(i + 1));
+            }
+            let mut labels: Vec<String> = js[..5].iter().map(|&j| label(c, j)).collect();
+            if rng.below(10) == 0 {
+                labels.push(label((c + 1 + rng.below(k - 1)) % k, rng.below(8)));
+            }
+            scenes.push((labels, c));
+        }
+        let mut corpus = Corpus::new();
+        for c in 0..k {
+            (0..8).for_each(|j| {
+                corpus.vocabulary.insert(&label(c, j));
+            });
+        }
+        for (labels, _) in &scenes {
+            corpus.push_labels(labels, None);
+        }
+        let fit = LdaParams { alpha: 0.1, beta: 0.01, sweeps: 200, seed, ..LdaParams::new(k) };
+        (World { scenes }, LdaModel::fit(&corpus, &fit.check().unwrap()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fixed_point_matches_gibbs_on_average_and_is_deterministic() {
+        let (world, model) = test_world::world_and_model(4, 3);
+        let fp = Reasoner::new(&model, FoldInMethod::FixedPoint);
+        let gb = Reasoner::new(&model, FoldInMethod::Gibbs);
+        let mut gap = 0.0;
+        for (labels, _) in world.scenes.iter().take(50) {
+            let ids = fp.resolve(labels).ids;
+            let a = fp.theta_ids(&ids, 0);
+            assert_eq!(a, fp.theta_ids(&ids, 99), "fixed point ignores the seed");
+            assert!((a.iter().sum::<f64>() - 1.0).abs() < 1e-9);
+            let b = gb.theta_ids(&ids, 7);
+            gap += a.iter().zip(&b).map(|(x, y)| (x - y).abs()).sum::<f64>() / 2.0;
+        }
+        assert!(gap / 50.0 < 0.1, "mean TV between fold-ins {}", gap / 50.0);
+    }
+
+    #[test]
+    fn empty_and_unknown_scenes_get_the_uniform_prior() {
+        let (_, model) = test_world::world_and_model(3, 4);
+        for m in [FoldInMethod::FixedPoint, FoldInMethod::Gibbs] {
+            let r = Reasoner::new(&model, m);
+            let c = r.context::<&str>(&[], 1);
+            assert!(c.unknown.is_empty());
+            assert!(c.theta.iter().all(|t| (t - 1.0 / 3.0).abs() < 1e-12));
+            let c = r.context(&["nope", "nope"], 1);
+            assert_eq!(c.unknown, ["nope", "nope"]);
+            assert!(c.theta.iter().all(|t| (t - 1.0 / 3.0).abs() < 1e-12));
+        }
+    }
+}
