@@ -21,6 +21,12 @@ pub enum Command {
     Fit(FitArgs),
     /// Sample a world with a known number of contexts, fit it, and show what was found.
     Demo(DemoArgs),
+    /// For each scene, the objects most likely missing from it.
+    Missing(MissingArgs),
+    /// For each scene, the object least explained by the rest of it.
+    Outlier(OutlierArgs),
+    /// Run one of the project's experiments and write its report.
+    Reproduce(ReproduceArgs),
 }
 
 /// Where scenes come from and how to read them.
@@ -111,6 +117,79 @@ pub struct DemoArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Print one JSON object on standard output.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// A model and the scenes to ask it about (`missing`, `outlier`).
+#[derive(Args, Debug)]
+pub struct QueryArgs {
+    /// The context model file (`cinet fit --out`).
+    #[arg(long)]
+    pub model: PathBuf,
+    #[command(flatten)]
+    pub input: ScenesArgs,
+    /// How a scene's contexts are estimated with the model's fixed: `fixed-point`
+    /// (deterministic EM) or `gibbs` (50 sweeps, seeded per scene).
+    #[arg(long, default_value = "fixed-point", value_parser = ["fixed-point", "gibbs"])]
+    pub fold_in: String,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Print one JSON object per scene, one per line, on standard output.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct MissingArgs {
+    #[command(flatten)]
+    pub query: QueryArgs,
+    /// How many objects to list per scene.
+    #[arg(long, default_value_t = 10)]
+    pub top: usize,
+}
+
+#[derive(Args, Debug)]
+pub struct OutlierArgs {
+    #[command(flatten)]
+    pub query: QueryArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct ReproduceArgs {
+    #[command(subcommand)]
+    pub what: ReproduceWhat,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum ReproduceWhat {
+    /// Missing object, out-of-context object and scene category, LDA against baselines.
+    Reasoning(ReproduceReasoningArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct ReproduceReasoningArgs {
+    /// The scene file (JSON Lines). A `split` field of train/test is used as the split.
+    #[arg(long)]
+    pub data: PathBuf,
+    /// The directory to write reasoning.md and reasoning.csv to.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The category field; by default `scene_type` (SUN RGB-D), else `room_type` (AI2-THOR).
+    #[arg(long)]
+    pub category_field: Option<String>,
+    /// The field holding each scene's array of object labels.
+    #[arg(long, default_value = "objects")]
+    pub objects_field: String,
+    /// Gibbs sweeps of every LDA fit.
+    #[arg(long, default_value_t = 300)]
+    pub sweeps: usize,
+    /// Test scenes are reused with fresh draws until each task has this many trials.
+    #[arg(long, default_value_t = 1000)]
+    pub min_trials: usize,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Print one JSON object (where the report went) on standard output.
     #[arg(long)]
     pub json: bool,
 }

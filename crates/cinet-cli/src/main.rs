@@ -6,6 +6,10 @@ mod args;
 mod demo;
 mod fit;
 mod input;
+mod missing;
+mod outlier;
+mod query;
+mod reproduce;
 mod synth;
 
 use clap::Parser;
@@ -16,6 +20,9 @@ fn main() -> std::process::ExitCode {
         args::Command::Synth(a) => synth::run(a),
         args::Command::Fit(a) => fit::run(a),
         args::Command::Demo(a) => demo::run(a),
+        args::Command::Missing(a) => missing::run(a),
+        args::Command::Outlier(a) => outlier::run(a),
+        args::Command::Reproduce(a) => reproduce::run(a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

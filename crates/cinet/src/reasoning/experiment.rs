@@ -650,6 +650,13 @@ impl Report {
              train by missing top-5, never on test; table below). Seed {}.\n",
             p.sweeps, self.priors.0, self.priors.1, p.validation_share * 100.0, p.seed
         );
+        let half = 1.96 * (0.25 / self.trials.max(1) as f64).sqrt();
+        let _ = writeln!(
+            s,
+            "Accuracies are shares of the {} trials; the 95% binomial half-width is at most {half:.3} \
+             (all methods see the same trials, so their differences are paired and somewhat tighter).\n",
+            self.trials
+        );
         let _ = writeln!(s, "| method | K | missing top-1 | top-5 | top-10 | out of context (uniform) | (popular) | category kNN | category centroid |");
         let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
         for r in &self.rows {

@@ -1,0 +1,29 @@
+//! `cinet missing`: for each scene, the objects most likely missing from it.
+
+use anyhow::Result;
+use serde_json::json;
+
+use crate::args::MissingArgs;
+use crate::query;
+
+pub fn run(a: MissingArgs) -> Result<()> {
+    let r = query::reasoner(&a.query)?;
+    let (seed, json) = (a.query.seed, a.query.json);
+    query::each_scene(&a.query, |i, line, labels| {
+        let m = r.missing(labels, a.top, query::scene_seed(seed, i));
+        if json {
+            let missing: Vec<_> =
+                m.missing.iter().map(|(o, p)| json!({ "object": o, "p": p })).collect();
+            json!({ "scene": i, "line": line, "missing": missing, "unknown": m.unknown })
+                .to_string()
+        } else {
+            let top: Vec<String> = m.missing.iter().map(|(o, p)| format!("{o} {p:.3}")).collect();
+            let unknown = if m.unknown.is_empty() {
+                String::new()
+            } else {
+                format!(" (never seen: {})", m.unknown.join(", "))
+            };
+            format!("scene {i}: {}{unknown}", top.join(", "))
+        }
+    })
+}

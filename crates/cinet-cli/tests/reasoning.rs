@@ -1,0 +1,176 @@
+//! `cinet missing` and `cinet outlier` against the contract of `design.md`:
+//! one JSON object per scene, in order, with the contract's fields; unknown
+//! labels reported, never a crash; and `reproduce reasoning` writing its report.
+
+mod util;
+
+use serde_json::Value;
+use util::Dir;
+
+/// Two contexts of four objects each (`k*` kitchen, `b*` bath), 60 scenes.
+fn training_scenes() -> String {
+    let mut s = String::new();
+    for i in 0..60 {
+        let p = if i % 2 == 0 { "k" } else { "b" };
+        let objs: Vec<String> =
+            (0..4).filter(|j| (i / 2 + j) % 4 != 3).map(|j| format!("\"{p}{j}\"")).collect();
+        let cat = if p == "k" { "kitchen" } else { "bathroom" };
+        let split = if i < 40 { "train" } else { "test" };
+        s += &format!(
+            "{{\"objects\": [{}], \"room_type\": \"{cat}\", \"split\": \"{split}\"}}\n",
+            objs.join(", ")
+        );
+    }
+    s
+}
+
+/// A directory with a model fitted to [`training_scenes`] at `model.json`.
+fn fitted(name: &str) -> Dir {
+    let d = Dir::new(name);
+    d.write("train.jsonl", &training_scenes());
+    let out = d.run(
+        &[
+            "fit",
+            "--scenes",
+            "train.jsonl",
+            "--contexts",
+            "2",
+            "--alpha",
+            "0.1",
+            "--out",
+            "model.json",
+            "--json",
+        ],
+        "",
+    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    d
+}
+
+/// Standard output as one JSON object per line.
+fn json_lines(out: &std::process::Output) -> Vec<Value> {
+    assert!(out.status.success(), "failed: {}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout.clone())
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("{e}: {l:?}")))
+        .collect()
+}
+
+const QUERIES: &str = "{\"objects\": [\"k0\", \"k1\", \"k2\"]}\n\
+    {\"objects\": [\"k0\", \"zebra\", \"k1\", \"b2\"]}\n\
+    \n\
+    {\"objects\": []}\n\
+    {\"objects\": [\"b1\"]}\n";
+
+fn keys(v: &Value) -> Vec<&str> {
+    v.as_object().unwrap().keys().map(|k| k.as_str()).collect()
+}
+
+#[test]
+fn missing_prints_one_object_per_scene_as_the_contract_says() {
+    let d = fitted("missing");
+    let out = d.run(
+        &["missing", "--model", "model.json", "--scenes", "-", "--top", "3", "--json"],
+        QUERIES,
+    );
+    let v = json_lines(&out);
+    assert_eq!(v.len(), 4, "one line per scene, blank lines carry none");
+    for (i, s) in v.iter().enumerate() {
+        assert_eq!(s["scene"], i);
+        assert_eq!(keys(s), ["line", "missing", "scene", "unknown"]);
+        let m = s["missing"].as_array().unwrap();
+        assert_eq!(m.len(), 3);
+        for x in m {
+            assert_eq!(keys(x), ["object", "p"]);
+            assert!(x["p"].as_f64().unwrap() > 0.0);
+        }
+    }
+    assert_eq!(v[0]["missing"][0]["object"], "k3", "the kitchen's fourth object");
+    assert_eq!(v[1]["unknown"], serde_json::json!(["zebra"]));
+    assert_eq!(v[3]["line"], 5);
+    let listed: Vec<&str> =
+        v[0]["missing"].as_array().unwrap().iter().map(|x| x["object"].as_str().unwrap()).collect();
+    assert!(!listed.contains(&"k0") && !listed.contains(&"k1"));
+}
+
+#[test]
+fn outlier_prints_one_object_per_scene_as_the_contract_says() {
+    let d = fitted("outlier");
+    let out = d.run(&["outlier", "--model", "model.json", "--scenes", "-", "--json"], QUERIES);
+    let v = json_lines(&out);
+    assert_eq!(v.len(), 4);
+    for (i, s) in v.iter().enumerate() {
+        assert_eq!(s["scene"], i);
+        assert_eq!(keys(s), ["line", "outlier", "scene", "scores", "unknown"]);
+    }
+    assert_eq!(v[1]["outlier"], "b2", "the bathroom object in a kitchen");
+    assert_eq!(keys(&v[1]["scores"]), ["b2", "k0", "k1"]);
+    assert_eq!(v[1]["unknown"], serde_json::json!(["zebra"]));
+    let s = &v[1]["scores"];
+    assert!(s["b2"].as_f64().unwrap() < s["k0"].as_f64().unwrap());
+    // Empty and one-object scenes: nothing to compare, no outlier.
+    for s in &v[2..] {
+        assert_eq!(s["outlier"], Value::Null);
+        assert_eq!(s["scores"], serde_json::json!({}));
+    }
+    // Same seed, same answer, with either fold-in.
+    for fold in ["fixed-point", "gibbs"] {
+        let args =
+            ["outlier", "--model", "model.json", "--scenes", "-", "--json", "--fold-in", fold];
+        let (a, b) = (d.run(&args, QUERIES), d.run(&args, QUERIES));
+        assert_eq!(a.stdout, b.stdout);
+        assert_eq!(json_lines(&a)[1]["outlier"], "b2");
+    }
+}
+
+#[test]
+fn bad_lines_fail_or_are_skipped_and_reported() {
+    let d = fitted("bad");
+    let input = "{\"objects\": [\"k0\", \"k1\"]}\nnot json\n{\"objects\": [\"b0\", \"b1\"]}\n";
+    let out = d.run(&["outlier", "--model", "model.json", "--scenes", "-", "--json"], input);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("-:2: not valid JSON"));
+    let out = d
+        .run(&["missing", "--model", "model.json", "--scenes", "-", "--json", "--skip-bad"], input);
+    let v = json_lines(&out);
+    assert_eq!(
+        (v[0]["scene"].clone(), v[1]["scene"].clone(), v[1]["line"].clone()),
+        (0.into(), 1.into(), 3.into())
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("skipped 1 bad line"));
+    // A missing model file is an error (input from a file: the command stops
+    // before it reads standard input).
+    d.write("q.jsonl", input);
+    let out = d.run(&["missing", "--model", "nope.json", "--scenes", "q.jsonl"], "");
+    assert!(!out.status.success());
+}
+
+#[test]
+fn reproduce_reasoning_writes_its_report() {
+    let d = Dir::new("reproduce");
+    d.write("data.jsonl", &training_scenes());
+    let out = d.run(
+        &[
+            "reproduce",
+            "reasoning",
+            "--data",
+            "data.jsonl",
+            "--out",
+            "res",
+            "--sweeps",
+            "30",
+            "--min-trials",
+            "50",
+            "--json",
+        ],
+        "",
+    );
+    let v = util::one_json(&out);
+    assert!(v["trials"].as_u64().unwrap() >= 50);
+    let md = std::fs::read_to_string(d.path("res/reasoning.md")).unwrap();
+    assert!(md.contains("official split") && md.contains("| popularity |"), "{md}");
+    let csv = std::fs::read_to_string(d.path("res/reasoning.csv")).unwrap();
+    assert!(csv.starts_with("dataset,method,"));
+    assert!(csv.contains("cinet-grown: not yet available"));
+}
