@@ -199,6 +199,17 @@ impl Reasoner {
 /// gathered phi rows `rows` (n x K), starting from and updating `theta`.
 /// Returns the iterations run. With no rows theta becomes uniform.
 pub(crate) fn fixed_point(rows: &[f64], k: usize, alpha: f64, theta: &mut [f64]) -> usize {
+    fixed_point_to(rows, k, alpha, theta, FIXED_POINT_TOLERANCE)
+}
+
+/// [`fixed_point`] stopping at tolerance `tol`.
+pub(crate) fn fixed_point_to(
+    rows: &[f64],
+    k: usize,
+    alpha: f64,
+    theta: &mut [f64],
+    tol: f64,
+) -> usize {
     let n = rows.len() / k;
     let norm = n as f64 + k as f64 * alpha;
     let mut acc = vec![0.0; k];
@@ -217,7 +228,7 @@ pub(crate) fn fixed_point(rows: &[f64], k: usize, alpha: f64, theta: &mut [f64])
             moved = moved.max((new - *t).abs());
             *t = new;
         }
-        if moved <= FIXED_POINT_TOLERANCE {
+        if moved <= tol {
             return it;
         }
     }

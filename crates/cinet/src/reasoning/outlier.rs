@@ -4,7 +4,13 @@
 
 use cinet_lda::rng::derive_seed;
 
-use super::{distinct, fixed_point, FoldInMethod, Reasoner};
+use super::{distinct, fixed_point_to, FoldInMethod, Reasoner};
+
+/// The tolerance of each leave-one-out fixed-point fit (the whole scene's
+/// fit uses [`super::FIXED_POINT_TOLERANCE`]): looser, because a scene of n
+/// objects needs n of them, and a score moves by at most about tolerance
+/// times max_c p(o|c), far below the gaps that decide the outlier.
+pub const LEAVE_ONE_OUT_TOLERANCE: f64 = 1e-4;
 
 /// The object of a scene least explained by the rest of it.
 ///
@@ -28,7 +34,8 @@ use super::{distinct, fixed_point, FoldInMethod, Reasoner};
 ///   caller who treats an unseen object as out of place can read `unknown`.
 ///
 /// With [`FoldInMethod::FixedPoint`] each leave-one-out fit starts from the
-/// whole scene's theta (the same optimum, reached in fewer iterations); with
+/// whole scene's theta (the same optimum, reached in fewer iterations) and
+/// stops at [`LEAVE_ONE_OUT_TOLERANCE`]; with
 /// [`FoldInMethod::Gibbs`] the fit leaving out the j-th distinct object uses
 /// seed `derive_seed(seed, j)`.
 #[derive(Debug, Clone, PartialEq)]
@@ -79,7 +86,13 @@ impl Reasoner {
                         rows.clear();
                         rest.iter().for_each(|&x| rows.extend_from_slice(self.phi_row(x)));
                         let mut theta = full.clone();
-                        fixed_point(&rows, self.contexts(), self.alpha, &mut theta);
+                        fixed_point_to(
+                            &rows,
+                            self.contexts(),
+                            self.alpha,
+                            &mut theta,
+                            LEAVE_ONE_OUT_TOLERANCE,
+                        );
                         theta
                     }
                 };
