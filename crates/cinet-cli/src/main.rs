@@ -8,6 +8,10 @@ mod demo;
 mod estimate;
 mod fit;
 mod input;
+mod missing;
+mod outlier;
+mod query;
+mod reproduce;
 mod run;
 mod synth;
 mod table1;
@@ -26,9 +30,9 @@ fn main() -> std::process::ExitCode {
         args::Command::Evaluate(a) => train::evaluate(a),
         args::Command::Estimate(a) => estimate::run(a),
         args::Command::Run(a) => run::run(a),
-        args::Command::Reproduce(a) => match a.what {
-            args::Reproduce::Table1(t) => table1::run(t),
-        },
+        args::Command::Missing(a) => missing::run(a),
+        args::Command::Outlier(a) => outlier::run(a),
+        args::Command::Reproduce(a) => reproduce::run(a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -13,3 +13,4 @@ pub mod policy;
 pub mod training;
 
 pub use cinet_lda as lda;
+pub mod reasoning;
