@@ -1,11 +1,21 @@
 //! The collapsed Gibbs step (Griffiths & Steyvers 2004) on raw count arrays:
-//! a plain reference version and the fast one the models use. Both do the
-//! same f32 arithmetic in the same order, so they agree bit for bit; the
-//! equivalence test at the foot holds them to it. The model state lives in
-//! [`crate::LdaModel`].
+//! a plain reference version and the fast ones the models use. All of them
+//! do the same f32 arithmetic in the same order, so they agree bit for bit;
+//! the equivalence test at the foot holds every path to it. The model state
+//! lives in [`crate::LdaModel`].
 //!
 //! For a token of object w in scene d, with the token's own count removed:
 //! p(z = k) ∝ (n_dk + alpha) (n_wk + beta) / (n_k + V beta).
+//!
+//! The arithmetic, defined by [`resample_plain`] and [`block_prefix`]:
+//! weight_k = ((n_dk + alpha) * (n_wk + beta)) * (1 / (n_k + V beta)); the
+//! cumulative weights are summed in blocks of four lanes (a two-step
+//! Hillis-Steele scan inside each block, zero-padded, plus the running total
+//! of the earlier blocks); total = the sum of the block sums in order;
+//! u = uniform_f32 * total; the draw is the number of k < K - 1 whose
+//! cumulative weight is at most u. The blocks are what a 128-bit SIMD
+//! register holds, so the vector kernel and the scalar code compute the very
+//! same operations.
 
 use crate::rng::Rng;
 
@@ -34,6 +44,34 @@ pub(crate) struct Tokens<'a> {
     pub starts: &'a [usize],
 }
 
+/// Weights to cumulative weights, in place, blocked in fours; returns the
+/// total. Within a block (padded with zeros) the local sums are
+/// `[x0, x1 + x0, (x2 + x1) + x0, (x3 + x2) + (x1 + x0)]`, and each entry
+/// gets the total of the earlier blocks added (`carry + local`). This is the
+/// reference for the SIMD scan, which does exactly these operations.
+pub(crate) fn block_prefix(x: &mut [f32]) -> f32 {
+    let mut carry = 0.0f32;
+    for blk in x.chunks_mut(4) {
+        let g = |i: usize| blk.get(i).copied().unwrap_or(0.0);
+        let (x0, x1, x2, x3) = (g(0), g(1), g(2), g(3));
+        let (s1, s2, s3) = (x1 + x0, x2 + x1, x3 + x2);
+        let local = [x0, s1, s2 + x0, s3 + s1];
+        for (c, l) in blk.iter_mut().zip(local) {
+            *c = carry + l;
+        }
+        carry += local[3];
+    }
+    carry
+}
+
+/// The draw for uniform `u` (already scaled by the total): the number of
+/// cumulative weights among the first K - 1 at or below `u`. Equal to the
+/// inverse-CDF search when the sums never decrease, and well defined even if
+/// rounding in the blocked sums makes one step down by an ulp.
+fn count_below(cdf: &[f32], u: f32) -> usize {
+    cdf[..cdf.len() - 1].iter().map(|&c| (c <= u) as usize).sum()
+}
+
 /// The reference step, written for clarity: resamples the context of one
 /// token of object `w` in the scene whose counts are `nd`.
 pub(crate) fn resample_plain(
@@ -48,17 +86,13 @@ pub(crate) fn resample_plain(
     nd[old] -= 1;
     nw[old] -= 1;
     nk[old] -= 1;
-    let mut total = 0.0f32;
     for k in 0..nd.len() {
         let inv = 1.0 / (nk[k] as f32 + pr.vbeta);
-        total += (nd[k] as f32 + pr.alpha) * (nw[k] as f32 + pr.beta) * inv;
-        cdf[k] = total;
+        cdf[k] = (nd[k] as f32 + pr.alpha) * (nw[k] as f32 + pr.beta) * inv;
     }
+    let total = block_prefix(cdf);
     let u = rng.uniform_f32() * total;
-    let mut new = 0;
-    while new + 1 < cdf.len() && cdf[new] <= u {
-        new += 1;
-    }
+    let new = count_below(cdf, u);
     nd[new] += 1;
     nw[new] += 1;
     nk[new] += 1;
@@ -81,14 +115,62 @@ pub(crate) fn sweep_plain(rng: &mut Rng, pr: Priors, c: Counts, t: Tokens, first
     }
 }
 
+/// The kernels [`sweep_fast`] chooses between; all give the same draws.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Path {
+    /// Scalar, any K, any target.
+    Scalar,
+    /// 128-bit SSE2 blocks held in registers, K up to 32.
+    #[cfg(target_arch = "x86_64")]
+    Sse2,
+    /// The same kernel compiled with AVX2 (VEX encoding, POPCNT).
+    #[cfg(target_arch = "x86_64")]
+    Avx2,
+}
+
 /// One sweep, fast: the same draws as [`sweep_plain`].
-///
-/// Why it is faster: 1 / (n_k + V beta) is kept per context and refreshed
-/// only for the two contexts a step changes, taking the division out of the
-/// dependency chain; the sampled context is found by counting the cumulative
-/// weights at or below u (branchless, and equal to the linear search because
-/// the weights are positive, so the cumulative sums never decrease).
 pub(crate) fn sweep_fast(rng: &mut Rng, pr: Priors, c: Counts, t: Tokens, first: usize) {
+    sweep_with(best_path(&c, &t), rng, pr, c, t, first)
+}
+
+/// The fastest path for this sweep. The register kernel copies nw into a
+/// padded layout, which a sweep of a few scenes does not repay.
+fn best_path(c: &Counts, t: &Tokens) -> Path {
+    #[cfg(target_arch = "x86_64")]
+    if c.k <= 4 * simd::MAX_BLOCKS && t.objects.len() * 16 >= c.nw.len() {
+        return if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("popcnt") {
+            Path::Avx2
+        } else {
+            Path::Sse2
+        };
+    }
+    let _ = (c, t);
+    Path::Scalar
+}
+
+/// One sweep on the given path.
+pub(crate) fn sweep_with(
+    path: Path,
+    rng: &mut Rng,
+    pr: Priors,
+    c: Counts,
+    t: Tokens,
+    first: usize,
+) {
+    match path {
+        Path::Scalar => sweep_scalar(rng, pr, c, t, first),
+        #[cfg(target_arch = "x86_64")]
+        Path::Sse2 => simd::sweep(false, rng, pr, c, t, first),
+        #[cfg(target_arch = "x86_64")]
+        Path::Avx2 => simd::sweep(true, rng, pr, c, t, first),
+    }
+}
+
+/// The scalar sweep for any K: 1 / (n_k + V beta) is kept per context and
+/// refreshed only for the two contexts a step changes, taking the division
+/// out of the dependency chain; the blocked scan and the counting draw are
+/// shorter chains than a serial sum and a search.
+fn sweep_scalar(rng: &mut Rng, pr: Priors, c: Counts, t: Tokens, first: usize) {
     let k = c.k;
     let mut inv: Vec<f32> = c.nk.iter().map(|&n| 1.0 / (n as f32 + pr.vbeta)).collect();
     let mut cdf = vec![0.0f32; k];
@@ -103,14 +185,12 @@ pub(crate) fn sweep_fast(rng: &mut Rng, pr: Priors, c: Counts, t: Tokens, first:
             nw[old] -= 1;
             c.nk[old] -= 1;
             inv[old] = 1.0 / (c.nk[old] as f32 + pr.vbeta);
-            let mut total = 0.0f32;
             for (((cd, &a), &b), &v) in cdf.iter_mut().zip(&*nd).zip(&*nw).zip(&inv) {
-                total += (a as f32 + pr.alpha) * (b as f32 + pr.beta) * v;
-                *cd = total;
+                *cd = (a as f32 + pr.alpha) * (b as f32 + pr.beta) * v;
             }
+            let total = block_prefix(&mut cdf);
             let u = rng.uniform_f32() * total;
-            let below: usize = cdf.iter().map(|&x| (x <= u) as usize).sum();
-            let new = below.min(k - 1);
+            let new = count_below(&cdf, u);
             nd[new] += 1;
             nw[new] += 1;
             c.nk[new] += 1;
@@ -120,23 +200,250 @@ pub(crate) fn sweep_fast(rng: &mut Rng, pr: Priors, c: Counts, t: Tokens, first:
     }
 }
 
+/// The register kernel: K <= 32 contexts as up to eight 128-bit blocks.
+///
+/// Why it is fast: from one draw to the next the only dependency is the drawn
+/// context itself. Each step computes its weights twice, as if the previous
+/// draw were not yet counted (`w0`) and as if it were counted in every lane
+/// (`w1`: n_dk + 1 within the same scene, n_k + 1), and picks lane by lane
+/// with the previous draw's one-hot mask; both are off the critical path,
+/// which is left with the blend, the blocked scan, u * total, the compare,
+/// and turning the count back into a mask, all in vector registers. The
+/// scene's nd row and nk live in registers; nw rows (padded to whole blocks)
+/// are loaded and stored whole, so store-to-load forwarding always meets a
+/// same-size store. Only SSE2 operations are used, so the baseline build and
+/// the AVX2 build run the same arithmetic; there is no FMA.
+#[cfg(target_arch = "x86_64")]
+mod simd {
+    use super::{Counts, Priors, Tokens};
+    use crate::rng::Rng;
+    use std::arch::x86_64::*;
+
+    /// Blocks of four contexts the kernel holds in registers.
+    pub(super) const MAX_BLOCKS: usize = 8;
+
+    /// One sweep with `k.div_ceil(4)` blocks; `avx2` only if the CPU has
+    /// AVX2 and POPCNT.
+    pub(super) fn sweep(avx2: bool, rng: &mut Rng, pr: Priors, c: Counts, t: Tokens, first: usize) {
+        let k = c.k;
+        let nb = k.div_ceil(4);
+        assert!((1..=MAX_BLOCKS).contains(&nb), "k = {k} out of the kernel's range");
+        assert!(!avx2 || (is_x86_feature_detected!("avx2") && is_x86_feature_detected!("popcnt")));
+        let kp = 4 * nb;
+        // Padded copies: every row a whole number of blocks, padding zero.
+        let mut nw = vec![0u32; c.nw.len() / k * kp];
+        for (dst, src) in nw.chunks_exact_mut(kp).zip(c.nw.chunks_exact(k)) {
+            dst[..k].copy_from_slice(src);
+        }
+        let mut nk = [[0u32; 4]; MAX_BLOCKS];
+        for (j, &n) in c.nk.iter().enumerate() {
+            nk[j / 4][j % 4] = n;
+        }
+        macro_rules! dispatch {
+            ($($n:literal)*) => {
+                match (nb, avx2) {
+                    $(
+                        // SAFETY: avx2 is set only when AVX2 and POPCNT were
+                        // detected (asserted above).
+                        ($n, true) => unsafe {
+                            kernel_avx2::<$n>(rng, pr, k, c.nd, &mut nw, &mut nk, t, first)
+                        },
+                        // SAFETY: SSE2 is part of the x86_64 baseline.
+                        ($n, false) => unsafe {
+                            kernel_sse2::<$n>(rng, pr, k, c.nd, &mut nw, &mut nk, t, first)
+                        },
+                    )*
+                    _ => unreachable!(),
+                }
+            };
+        }
+        dispatch!(1 2 3 4 5 6 7 8);
+        for (src, dst) in nw.chunks_exact(kp).zip(c.nw.chunks_exact_mut(k)) {
+            dst.copy_from_slice(&src[..k]);
+        }
+        for (j, n) in c.nk.iter_mut().enumerate() {
+            *n = nk[j / 4][j % 4];
+        }
+    }
+
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    fn load(a: &[u32; 4]) -> __m128i {
+        // SAFETY: `a` is 16 readable bytes; loadu has no alignment demand.
+        unsafe { _mm_loadu_si128(a.as_ptr().cast()) }
+    }
+
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    fn store(a: &mut [u32; 4], v: __m128i) {
+        // SAFETY: `a` is 16 writable bytes; storeu has no alignment demand.
+        unsafe { _mm_storeu_si128(a.as_mut_ptr().cast(), v) }
+    }
+
+    // The kernel is written once and compiled twice: for the baseline
+    // (SSE2) and with AVX2 enabled, which gives VEX three-operand encodings
+    // of the very same operations.
+    macro_rules! define_kernel {
+        ($name:ident, $features:literal) => {
+            /// `nd` is D x K unpadded, `nw` is V x 4NB padded with zeros, `nk` holds
+            /// K counts in its first NB blocks, padding zero.
+            #[allow(clippy::too_many_arguments)]
+            #[target_feature(enable = $features)]
+            fn $name<const NB: usize>(
+                rng: &mut Rng,
+                pr: Priors,
+                k: usize,
+                nd: &mut [u32],
+                nw: &mut [u32],
+                nk: &mut [[u32; 4]; MAX_BLOCKS],
+                t: Tokens,
+                first: usize,
+            ) {
+                use std::array::from_fn;
+                debug_assert!(k <= 4 * NB && k + 4 > 4 * NB);
+                // Lane indices, their negatives, and the lane masks.
+                let iota: [__m128i; NB] = from_fn(|b| {
+                    let i = 4 * b as i32;
+                    _mm_setr_epi32(i, i + 1, i + 2, i + 3)
+                });
+                let neg_iota: [__m128i; NB] =
+                    from_fn(|b| _mm_sub_epi32(_mm_setzero_si128(), iota[b]));
+                let kv = _mm_set1_epi32(k as i32);
+                // Real contexts: their weights; the padding weighs zero.
+                let valid: [__m128; NB] =
+                    from_fn(|b| _mm_castsi128_ps(_mm_cmplt_epi32(iota[b], kv)));
+                // Contexts 0..K-1 count towards the draw (it is capped at K - 1).
+                let kv1 = _mm_set1_epi32(k as i32 - 1);
+                let counted: [__m128i; NB] = from_fn(|b| _mm_cmplt_epi32(iota[b], kv1));
+                let alpha = _mm_set1_ps(pr.alpha);
+                let beta = _mm_set1_ps(pr.beta);
+                let vbeta = _mm_set1_ps(pr.vbeta);
+                let one = _mm_set1_ps(1.0);
+                let one_i = _mm_set1_epi32(1);
+                let all = _mm_set1_epi32(-1);
+
+                // Counts without the previous draw, which is `e_prev` (-1 in its lane).
+                let mut nk_v: [__m128i; NB] = from_fn(|b| load(&nk[b]));
+                let mut e_prev = [_mm_setzero_si128(); NB];
+                let kp = 4 * NB;
+                for (i, bounds) in t.starts.windows(2).enumerate() {
+                    let (lo, hi) = (bounds[0], bounds[1]);
+                    if lo == hi {
+                        continue;
+                    }
+                    let d = first + i;
+                    let row_d = &mut nd[d * k..(d + 1) * k];
+                    let mut buf = [[0u32; 4]; NB];
+                    for (j, &n) in row_d.iter().enumerate() {
+                        buf[j / 4][j % 4] = n;
+                    }
+                    let mut nd_v: [__m128i; NB] = from_fn(|b| load(&buf[b]));
+                    // All ones once this scene has a draw: the previous draw is then
+                    // in this scene's nd too.
+                    let mut same = _mm_setzero_si128();
+                    for j in lo..hi {
+                        let old = t.z[j] as i32;
+                        let w = t.objects[j] as usize;
+                        let oldv = _mm_set1_epi32(old);
+                        let eo: [__m128i; NB] = from_fn(|b| _mm_cmpeq_epi32(iota[b], oldv));
+                        // Remove the token (adding -1 in its lane).
+                        let nd0: [__m128i; NB] = from_fn(|b| _mm_add_epi32(nd_v[b], eo[b]));
+                        let nk0: [__m128i; NB] = from_fn(|b| _mm_add_epi32(nk_v[b], eo[b]));
+                        let row: &mut [u32] = &mut nw[w * kp..][..kp];
+                        let row0: [__m128i; NB] = from_fn(|b| {
+                            let r: &[u32; 4] = row[4 * b..4 * b + 4].try_into().unwrap();
+                            _mm_add_epi32(load(r), eo[b])
+                        });
+                        let wts: [__m128; NB] = from_fn(|b| {
+                            let inv0 = _mm_div_ps(one, _mm_add_ps(_mm_cvtepi32_ps(nk0[b]), vbeta));
+                            let nk1 = _mm_add_epi32(nk0[b], one_i);
+                            let inv1 = _mm_div_ps(one, _mm_add_ps(_mm_cvtepi32_ps(nk1), vbeta));
+                            let a0 = _mm_add_ps(_mm_cvtepi32_ps(nd0[b]), alpha);
+                            let nd1 = _mm_sub_epi32(nd0[b], same);
+                            let a1 = _mm_add_ps(_mm_cvtepi32_ps(nd1), alpha);
+                            let bw = _mm_add_ps(_mm_cvtepi32_ps(row0[b]), beta);
+                            let w0 = _mm_and_ps(_mm_mul_ps(_mm_mul_ps(a0, bw), inv0), valid[b]);
+                            let w1 = _mm_and_ps(_mm_mul_ps(_mm_mul_ps(a1, bw), inv1), valid[b]);
+                            let flip = _mm_and_ps(_mm_xor_ps(w0, w1), _mm_castsi128_ps(e_prev[b]));
+                            _mm_xor_ps(w0, flip)
+                        });
+                        // The blocked scan of `block_prefix`: shift by one lane and
+                        // add, by two and add, then the carry of earlier blocks.
+                        let local: [__m128; NB] = from_fn(|b| {
+                            let x = wts[b];
+                            let s = _mm_add_ps(
+                                x,
+                                _mm_castsi128_ps(_mm_slli_si128::<4>(_mm_castps_si128(x))),
+                            );
+                            _mm_add_ps(
+                                s,
+                                _mm_castsi128_ps(_mm_slli_si128::<8>(_mm_castps_si128(s))),
+                            )
+                        });
+                        let mut cdf = local;
+                        let mut carry = _mm_setzero_ps();
+                        for b in 1..NB {
+                            let tb = _mm_shuffle_ps::<0xFF>(local[b - 1], local[b - 1]);
+                            carry = if b == 1 { tb } else { _mm_add_ps(carry, tb) };
+                            cdf[b] = _mm_add_ps(local[b], carry);
+                        }
+                        let total = _mm_shuffle_ps::<0xFF>(cdf[NB - 1], cdf[NB - 1]);
+                        let u = _mm_mul_ps(_mm_set1_ps(rng.uniform_f32()), total);
+                        // -1 per counted lane at or below u; their sum is -(draw) ...
+                        let le: [__m128i; NB] = from_fn(|b| {
+                            _mm_and_si128(_mm_castps_si128(_mm_cmple_ps(cdf[b], u)), counted[b])
+                        });
+                        let mut neg = le[0];
+                        for l in &le[1..] {
+                            neg = _mm_add_epi32(neg, *l);
+                        }
+                        // ... summed across the four lanes into every lane.
+                        neg = _mm_add_epi32(neg, _mm_shuffle_epi32::<0x4E>(neg));
+                        neg = _mm_add_epi32(neg, _mm_shuffle_epi32::<0xB1>(neg));
+                        let e: [__m128i; NB] = from_fn(|b| _mm_cmpeq_epi32(neg, neg_iota[b]));
+                        let new = -_mm_cvtsi128_si32(neg);
+                        debug_assert!((0..k as i32).contains(&new));
+                        for b in 0..NB {
+                            let r: &mut [u32; 4] = (&mut row[4 * b..4 * b + 4]).try_into().unwrap();
+                            store(r, _mm_sub_epi32(row0[b], e[b]));
+                        }
+                        // Count the previous draw now (subtracting its -1).
+                        nk_v = from_fn(|b| _mm_sub_epi32(nk0[b], e_prev[b]));
+                        nd_v = from_fn(|b| _mm_sub_epi32(nd0[b], _mm_and_si128(e_prev[b], same)));
+                        t.z[j] = new as u32;
+                        e_prev = e;
+                        same = all;
+                    }
+                    // The scene's last draw goes into its nd row.
+                    for b in 0..NB {
+                        store(&mut buf[b], _mm_sub_epi32(nd_v[b], e_prev[b]));
+                    }
+                    for (j, n) in row_d.iter_mut().enumerate() {
+                        *n = buf[j / 4][j % 4];
+                    }
+                }
+                for b in 0..NB {
+                    store(&mut nk[b], _mm_sub_epi32(nk_v[b], e_prev[b]));
+                }
+            }
+        };
+    }
+
+    define_kernel!(kernel_sse2, "sse2");
+    define_kernel!(kernel_avx2, "avx2,popcnt");
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// A small random state: counts consistent with random assignments.
-    fn state(
-        k: usize,
-        v: usize,
-        d: usize,
-        len: usize,
-        seed: u64,
-    ) -> (Vec<u32>, Vec<u32>, Vec<usize>) {
+    /// A small random state: scenes of the given lengths, random assignments.
+    fn state(k: usize, v: usize, lens: &[usize], seed: u64) -> (Vec<u32>, Vec<u32>, Vec<usize>) {
         let mut rng = Rng::new(seed);
         let mut objects = vec![];
         let mut z = vec![];
         let mut starts = vec![0];
-        for _ in 0..d {
+        for &len in lens {
             for _ in 0..len {
                 objects.push(rng.below(v) as u32);
                 z.push(rng.below(k) as u32);
@@ -160,31 +467,77 @@ mod tests {
         [nd, nw, nk]
     }
 
+    /// Every path the machine can run, plus the dispatching `sweep_fast`.
+    fn paths(k: usize) -> Vec<Option<Path>> {
+        let mut p = vec![None, Some(Path::Scalar)];
+        #[cfg(target_arch = "x86_64")]
+        if k <= 4 * simd::MAX_BLOCKS {
+            p.push(Some(Path::Sse2));
+            if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("popcnt") {
+                p.push(Some(Path::Avx2));
+            }
+        }
+        p
+    }
+
     #[test]
     fn fast_and_plain_sweeps_agree_bit_for_bit() {
-        for (k, seed) in [(1, 1), (2, 2), (3, 3), (10, 4), (17, 5)] {
-            let (objects, z0, starts) = state(k, 40, 30, 25, seed);
-            let pr = Priors { alpha: 0.9, beta: 0.01, vbeta: 0.4 };
-            let run = |fast: bool| {
+        // Varied scene lengths, empty ones among them (first, inner, last).
+        let lens = [0, 25, 1, 0, 0, 40, 3, 2, 60, 0, 17, 1, 33, 0];
+        let ks = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 16, 17, 20, 24, 25, 29, 32, 33, 40];
+        for (seed, k) in ks.into_iter().enumerate() {
+            let v = 30;
+            let (objects, z0, starts) = state(k, v, &lens, seed as u64 + 1);
+            let pr = Priors { alpha: 0.9, beta: 0.01, vbeta: 0.3 };
+            // Five whole sweeps, then one over scenes 2..9 only (`first` > 0).
+            let run = |path: Option<Option<Path>>| {
                 let mut z = z0.clone();
-                let [mut nd, mut nw, mut nk] = counts(k, 40, &objects, &z, &starts);
+                let [mut nd, mut nw, mut nk] = counts(k, v, &objects, &z, &starts);
                 let mut rng = Rng::new(99);
-                for _ in 0..5 {
-                    let c = Counts { k, nd: &mut nd, nw: &mut nw, nk: &mut nk };
-                    let t = Tokens { objects: &objects, z: &mut z, starts: &starts };
-                    if fast {
-                        sweep_fast(&mut rng, pr, c, t, 0)
-                    } else {
-                        sweep_plain(&mut rng, pr, c, t, 0)
+                let mut sweep = |z: &mut [u32], nd: &mut [u32], a: usize, b: usize| {
+                    let (s, e) = (starts[a], starts[b]);
+                    let st: Vec<usize> = starts[a..=b].iter().map(|x| x - s).collect();
+                    let c = Counts { k, nd, nw: &mut nw, nk: &mut nk };
+                    let t = Tokens { objects: &objects[s..e], z: &mut z[s..e], starts: &st };
+                    match path {
+                        None => sweep_plain(&mut rng, pr, c, t, a),
+                        Some(None) => sweep_fast(&mut rng, pr, c, t, a),
+                        Some(Some(p)) => sweep_with(p, &mut rng, pr, c, t, a),
                     }
+                };
+                for _ in 0..5 {
+                    sweep(&mut z, &mut nd, 0, lens.len());
                 }
+                sweep(&mut z, &mut nd, 2, 9);
                 (z, nd, nw, nk)
             };
-            let (a, b) = (run(false), run(true));
-            assert_eq!(a, b, "k = {k}");
-            // And the counts still describe the assignments.
-            assert_eq!(counts(k, 40, &objects, &a.0, &starts), [a.1, a.2, a.3]);
+            let want = run(None);
+            if k > 1 {
+                assert_ne!(want.0, z0, "k = {k}: the sweeps moved nothing");
+            }
+            // The counts still describe the assignments.
+            assert_eq!(counts(k, v, &objects, &want.0, &starts), [want.1.clone(), want.2, want.3]);
+            let want = run(None);
+            for p in paths(k) {
+                assert_eq!(run(Some(p)), want, "k = {k}, path {p:?}");
+            }
         }
+    }
+
+    #[test]
+    fn the_blocked_scan_is_the_running_sum() {
+        let x: Vec<f32> = (1..=11).map(|i| i as f32).collect();
+        let mut c = x.clone();
+        let total = block_prefix(&mut c);
+        let want: Vec<f32> = x
+            .iter()
+            .scan(0.0, |s, v| {
+                *s += v;
+                Some(*s)
+            })
+            .collect();
+        assert_eq!(c, want);
+        assert_eq!(total, 66.0);
     }
 
     #[test]
