@@ -46,16 +46,20 @@ pub(crate) struct Tokens<'a> {
 
 /// Weights to cumulative weights, in place, blocked in fours; returns the
 /// total. Within a block (padded with zeros) the local sums are
-/// `[x0, x1 + x0, (x2 + x1) + x0, (x3 + x2) + (x1 + x0)]`, and each entry
-/// gets the total of the earlier blocks added (`carry + local`). This is the
-/// reference for the SIMD scan, which does exactly these operations.
+/// `[x0, x1 + x0, x2 + (x1 + x0), (x3 + x2) + (x1 + x0)]`, two adds deep, and
+/// each entry gets the total of the earlier blocks added (`carry + local`).
+/// This is the reference for the SIMD scan, which does exactly these
+/// operations. Rounding is monotone, so for non-negative weights the result
+/// never decreases (`x2 + s1 >= s1`, `(x3 + x2) + s1 >= x2 + s1`, and a block
+/// starts at `carry + x0 >= carry`, the previous block's last entry), which
+/// the SIMD draw relies on.
 pub(crate) fn block_prefix(x: &mut [f32]) -> f32 {
     let mut carry = 0.0f32;
     for blk in x.chunks_mut(4) {
         let g = |i: usize| blk.get(i).copied().unwrap_or(0.0);
         let (x0, x1, x2, x3) = (g(0), g(1), g(2), g(3));
-        let (s1, s2, s3) = (x1 + x0, x2 + x1, x3 + x2);
-        let local = [x0, s1, s2 + x0, s3 + s1];
+        let (s1, s3) = (x1 + x0, x3 + x2);
+        let local = [x0, s1, x2 + s1, s3 + s1];
         for (c, l) in blk.iter_mut().zip(local) {
             *c = carry + l;
         }
@@ -65,9 +69,8 @@ pub(crate) fn block_prefix(x: &mut [f32]) -> f32 {
 }
 
 /// The draw for uniform `u` (already scaled by the total): the number of
-/// cumulative weights among the first K - 1 at or below `u`. Equal to the
-/// inverse-CDF search when the sums never decrease, and well defined even if
-/// rounding in the blocked sums makes one step down by an ulp.
+/// cumulative weights among the first K - 1 at or below `u`, which (as they
+/// never decrease) is the inverse-CDF search capped at K - 1.
 fn count_below(cdf: &[f32], u: f32) -> usize {
     cdf[..cdf.len() - 1].iter().map(|&c| (c <= u) as usize).sum()
 }
@@ -137,7 +140,7 @@ pub(crate) fn sweep_fast(rng: &mut Rng, pr: Priors, c: Counts, t: Tokens, first:
 /// padded layout, which a sweep of a few scenes does not repay.
 fn best_path(c: &Counts, t: &Tokens) -> Path {
     #[cfg(target_arch = "x86_64")]
-    if c.k <= 4 * simd::MAX_BLOCKS && t.objects.len() * 16 >= c.nw.len() {
+    if c.k <= 4 * simd::MAX_BLOCKS && t.objects.len() * 16 >= c.nw.len() && simd::fits(c.nk) {
         return if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("popcnt") {
             Path::Avx2
         } else {
@@ -222,6 +225,12 @@ mod simd {
     /// Blocks of four contexts the kernel holds in registers.
     pub(super) const MAX_BLOCKS: usize = 8;
 
+    /// Whether the kernel's f32 shortcuts are exact: fewer than 2^24 tokens
+    /// in all (so in any scene or context), so float(n) + 1 = float(n + 1).
+    pub(super) fn fits(nk: &[u32]) -> bool {
+        nk.iter().map(|&n| n as u64).sum::<u64>() < 1 << 24
+    }
+
     /// One sweep with `k.div_ceil(4)` blocks; `avx2` only if the CPU has
     /// AVX2 and POPCNT.
     pub(super) fn sweep(avx2: bool, rng: &mut Rng, pr: Priors, c: Counts, t: Tokens, first: usize) {
@@ -229,6 +238,7 @@ mod simd {
         let nb = k.div_ceil(4);
         assert!((1..=MAX_BLOCKS).contains(&nb), "k = {k} out of the kernel's range");
         assert!(!avx2 || (is_x86_feature_detected!("avx2") && is_x86_feature_detected!("popcnt")));
+        assert!(fits(c.nk), "too many tokens for the f32 kernel");
         let kp = 4 * nb;
         // Padded copies: every row a whole number of blocks, padding zero.
         let mut nw = vec![0u32; c.nw.len() / k * kp];
@@ -286,7 +296,9 @@ mod simd {
     macro_rules! define_kernel {
         ($name:ident, $features:literal) => {
             /// `nd` is D x K unpadded, `nw` is V x 4NB padded with zeros, `nk` holds
-            /// K counts in its first NB blocks, padding zero.
+            /// K counts in its first NB blocks, padding zero. Every scene and
+            /// the whole of nk hold fewer than 2^24 tokens, so counts plus one
+            /// are exact in f32.
             #[allow(clippy::too_many_arguments)]
             #[target_feature(enable = $features)]
             fn $name<const NB: usize>(
@@ -301,26 +313,36 @@ mod simd {
             ) {
                 use std::array::from_fn;
                 debug_assert!(k <= 4 * NB && k + 4 > 4 * NB);
-                // Lane indices, their negatives, and the lane masks.
                 let iota: [__m128i; NB] = from_fn(|b| {
                     let i = 4 * b as i32;
                     _mm_setr_epi32(i, i + 1, i + 2, i + 3)
                 });
-                let neg_iota: [__m128i; NB] =
-                    from_fn(|b| _mm_sub_epi32(_mm_setzero_si128(), iota[b]));
+                // alpha in real lanes, 0 in the padding: padding weights are
+                // then (0 + 0) * ... = 0 (the previous-draw mask never selects
+                // a padding lane, so w1 there does not matter).
                 let kv = _mm_set1_epi32(k as i32);
-                // Real contexts: their weights; the padding weighs zero.
-                let valid: [__m128; NB] =
-                    from_fn(|b| _mm_castsi128_ps(_mm_cmplt_epi32(iota[b], kv)));
-                // Contexts 0..K-1 count towards the draw (it is capped at K - 1).
+                let alpha: [__m128; NB] = from_fn(|b| {
+                    let real = _mm_castsi128_ps(_mm_cmplt_epi32(iota[b], kv));
+                    _mm_and_ps(_mm_set1_ps(pr.alpha), real)
+                });
+                // All-ones (a NaN) in lanes K-1 and up: OR-ed into u, they
+                // make `cdf <= u` false there, so the draw is capped at K - 1.
                 let kv1 = _mm_set1_epi32(k as i32 - 1);
-                let counted: [__m128i; NB] = from_fn(|b| _mm_cmplt_epi32(iota[b], kv1));
-                let alpha = _mm_set1_ps(pr.alpha);
+                let uncounted: [__m128; NB] = from_fn(|b| {
+                    _mm_castsi128_ps(_mm_cmpgt_epi32(
+                        iota[b],
+                        _mm_sub_epi32(kv1, _mm_set1_epi32(1)),
+                    ))
+                });
+                // Lane 0 of block 0 has "all at or below u" before it.
+                let lead = _mm_setr_epi32(-1, 0, 0, 0);
+                let odd = _mm_castsi128_ps(_mm_setr_epi32(0, -1, 0, -1));
                 let beta = _mm_set1_ps(pr.beta);
                 let vbeta = _mm_set1_ps(pr.vbeta);
                 let one = _mm_set1_ps(1.0);
-                let one_i = _mm_set1_epi32(1);
-                let all = _mm_set1_epi32(-1);
+                let zero = _mm_setzero_ps();
+                // A local copy keeps the generator's state in registers.
+                let mut r = rng.clone();
 
                 // Counts without the previous draw, which is `e_prev` (-1 in its lane).
                 let mut nk_v: [__m128i; NB] = from_fn(|b| load(&nk[b]));
@@ -338,9 +360,10 @@ mod simd {
                         buf[j / 4][j % 4] = n;
                     }
                     let mut nd_v: [__m128i; NB] = from_fn(|b| load(&buf[b]));
-                    // All ones once this scene has a draw: the previous draw is then
-                    // in this scene's nd too.
+                    // Once this scene has a draw, the previous draw is in its
+                    // nd too: `same` is then all ones, `same_f` 1.0.
                     let mut same = _mm_setzero_si128();
+                    let mut same_f = zero;
                     for j in lo..hi {
                         let old = t.z[j] as i32;
                         let w = t.objects[j] as usize;
@@ -351,68 +374,71 @@ mod simd {
                         let nk0: [__m128i; NB] = from_fn(|b| _mm_add_epi32(nk_v[b], eo[b]));
                         let row: &mut [u32] = &mut nw[w * kp..][..kp];
                         let row0: [__m128i; NB] = from_fn(|b| {
-                            let r: &[u32; 4] = row[4 * b..4 * b + 4].try_into().unwrap();
-                            _mm_add_epi32(load(r), eo[b])
+                            let q: &[u32; 4] = row[4 * b..4 * b + 4].try_into().unwrap();
+                            _mm_add_epi32(load(q), eo[b])
                         });
+                        // w0: the previous draw not counted; w1: counted in
+                        // this lane. Counts below 2^24: float(n) + 1 = float(n + 1).
                         let wts: [__m128; NB] = from_fn(|b| {
-                            let inv0 = _mm_div_ps(one, _mm_add_ps(_mm_cvtepi32_ps(nk0[b]), vbeta));
-                            let nk1 = _mm_add_epi32(nk0[b], one_i);
-                            let inv1 = _mm_div_ps(one, _mm_add_ps(_mm_cvtepi32_ps(nk1), vbeta));
-                            let a0 = _mm_add_ps(_mm_cvtepi32_ps(nd0[b]), alpha);
-                            let nd1 = _mm_sub_epi32(nd0[b], same);
-                            let a1 = _mm_add_ps(_mm_cvtepi32_ps(nd1), alpha);
+                            let fk = _mm_cvtepi32_ps(nk0[b]);
+                            let inv0 = _mm_div_ps(one, _mm_add_ps(fk, vbeta));
+                            let inv1 = _mm_div_ps(one, _mm_add_ps(_mm_add_ps(fk, one), vbeta));
+                            let fd = _mm_cvtepi32_ps(nd0[b]);
+                            let a0 = _mm_add_ps(fd, alpha[b]);
+                            let a1 = _mm_add_ps(_mm_add_ps(fd, same_f), alpha[b]);
                             let bw = _mm_add_ps(_mm_cvtepi32_ps(row0[b]), beta);
-                            let w0 = _mm_and_ps(_mm_mul_ps(_mm_mul_ps(a0, bw), inv0), valid[b]);
-                            let w1 = _mm_and_ps(_mm_mul_ps(_mm_mul_ps(a1, bw), inv1), valid[b]);
+                            let w0 = _mm_mul_ps(_mm_mul_ps(a0, bw), inv0);
+                            let w1 = _mm_mul_ps(_mm_mul_ps(a1, bw), inv1);
                             let flip = _mm_and_ps(_mm_xor_ps(w0, w1), _mm_castsi128_ps(e_prev[b]));
                             _mm_xor_ps(w0, flip)
                         });
-                        // The blocked scan of `block_prefix`: shift by one lane and
-                        // add, by two and add, then the carry of earlier blocks.
+                        // The blocked scan of `block_prefix`: odd lanes add
+                        // their left neighbour, the upper pair adds lane 1,
+                        // then the carry of earlier blocks.
                         let local: [__m128; NB] = from_fn(|b| {
                             let x = wts[b];
-                            let s = _mm_add_ps(
-                                x,
-                                _mm_castsi128_ps(_mm_slli_si128::<4>(_mm_castps_si128(x))),
-                            );
-                            _mm_add_ps(
-                                s,
-                                _mm_castsi128_ps(_mm_slli_si128::<8>(_mm_castps_si128(s))),
-                            )
+                            let left = _mm_castsi128_ps(_mm_slli_si128::<4>(_mm_castps_si128(x)));
+                            let s = _mm_add_ps(x, _mm_and_ps(left, odd));
+                            _mm_add_ps(s, _mm_shuffle_ps::<0x50>(zero, s))
                         });
                         let mut cdf = local;
-                        let mut carry = _mm_setzero_ps();
+                        let mut carry = zero;
                         for b in 1..NB {
                             let tb = _mm_shuffle_ps::<0xFF>(local[b - 1], local[b - 1]);
                             carry = if b == 1 { tb } else { _mm_add_ps(carry, tb) };
                             cdf[b] = _mm_add_ps(local[b], carry);
                         }
                         let total = _mm_shuffle_ps::<0xFF>(cdf[NB - 1], cdf[NB - 1]);
-                        let u = _mm_mul_ps(_mm_set1_ps(rng.uniform_f32()), total);
-                        // -1 per counted lane at or below u; their sum is -(draw) ...
+                        let u = _mm_mul_ps(_mm_set1_ps(r.uniform_f32()), total);
+                        // The cumulative weights never decrease, so the lanes
+                        // at or below u are a prefix, and the draw is the
+                        // first lane outside it: one-hot without counting.
                         let le: [__m128i; NB] = from_fn(|b| {
-                            _mm_and_si128(_mm_castps_si128(_mm_cmple_ps(cdf[b], u)), counted[b])
+                            _mm_castps_si128(_mm_cmple_ps(cdf[b], _mm_or_ps(u, uncounted[b])))
                         });
-                        let mut neg = le[0];
-                        for l in &le[1..] {
-                            neg = _mm_add_epi32(neg, *l);
+                        let e: [__m128i; NB] = from_fn(|b| {
+                            let before =
+                                if b == 0 { lead } else { _mm_srli_si128::<12>(le[b - 1]) };
+                            let prev = _mm_or_si128(_mm_slli_si128::<4>(le[b]), before);
+                            _mm_andnot_si128(le[b], prev)
+                        });
+                        let mut bits = 0u32;
+                        for (b, l) in le.iter().enumerate() {
+                            bits |= (_mm_movemask_ps(_mm_castsi128_ps(*l)) as u32) << (4 * b);
                         }
-                        // ... summed across the four lanes into every lane.
-                        neg = _mm_add_epi32(neg, _mm_shuffle_epi32::<0x4E>(neg));
-                        neg = _mm_add_epi32(neg, _mm_shuffle_epi32::<0xB1>(neg));
-                        let e: [__m128i; NB] = from_fn(|b| _mm_cmpeq_epi32(neg, neg_iota[b]));
-                        let new = -_mm_cvtsi128_si32(neg);
-                        debug_assert!((0..k as i32).contains(&new));
+                        let new = bits.count_ones();
+                        debug_assert!(new < k as u32 && bits == (1 << new) - 1, "{bits:b}");
                         for b in 0..NB {
-                            let r: &mut [u32; 4] = (&mut row[4 * b..4 * b + 4]).try_into().unwrap();
-                            store(r, _mm_sub_epi32(row0[b], e[b]));
+                            let q: &mut [u32; 4] = (&mut row[4 * b..4 * b + 4]).try_into().unwrap();
+                            store(q, _mm_sub_epi32(row0[b], e[b]));
                         }
                         // Count the previous draw now (subtracting its -1).
                         nk_v = from_fn(|b| _mm_sub_epi32(nk0[b], e_prev[b]));
                         nd_v = from_fn(|b| _mm_sub_epi32(nd0[b], _mm_and_si128(e_prev[b], same)));
-                        t.z[j] = new as u32;
+                        t.z[j] = new;
                         e_prev = e;
-                        same = all;
+                        same = _mm_set1_epi32(-1);
+                        same_f = one;
                     }
                     // The scene's last draw goes into its nd row.
                     for b in 0..NB {
@@ -425,6 +451,7 @@ mod simd {
                 for b in 0..NB {
                     store(&mut nk[b], _mm_sub_epi32(nk_v[b], e_prev[b]));
                 }
+                *rng = r;
             }
         };
     }
