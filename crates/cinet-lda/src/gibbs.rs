@@ -335,7 +335,7 @@ mod simd {
                     ))
                 });
                 // Lane 0 of block 0 has "all at or below u" before it.
-                let lead = _mm_setr_epi32(-1, 0, 0, 0);
+                let lead = _mm_castsi128_ps(_mm_set1_epi32(-1));
                 let odd = _mm_castsi128_ps(_mm_setr_epi32(0, -1, 0, -1));
                 let beta = _mm_set1_ps(pr.beta);
                 let vbeta = _mm_set1_ps(pr.vbeta);
@@ -397,8 +397,10 @@ mod simd {
                         // then the carry of earlier blocks.
                         let local: [__m128; NB] = from_fn(|b| {
                             let x = wts[b];
+                            // [0, x0, 0, x2].
                             let left = _mm_castsi128_ps(_mm_slli_si128::<4>(_mm_castps_si128(x)));
-                            let s = _mm_add_ps(x, _mm_and_ps(left, odd));
+                            let left = _mm_and_ps(left, odd);
+                            let s = _mm_add_ps(x, left);
                             _mm_add_ps(s, _mm_shuffle_ps::<0x50>(zero, s))
                         });
                         let mut cdf = local;
@@ -409,22 +411,27 @@ mod simd {
                             cdf[b] = _mm_add_ps(local[b], carry);
                         }
                         let total = _mm_shuffle_ps::<0xFF>(cdf[NB - 1], cdf[NB - 1]);
-                        let u = _mm_mul_ps(_mm_set1_ps(r.uniform_f32()), total);
+                        let uni = _mm_set1_ps(r.uniform_f32());
                         // The cumulative weights never decrease, so the lanes
                         // at or below u are a prefix, and the draw is the
                         // first lane outside it: one-hot without counting.
-                        let le: [__m128i; NB] = from_fn(|b| {
-                            _mm_castps_si128(_mm_cmple_ps(cdf[b], _mm_or_ps(u, uncounted[b])))
+                        // (The NaN lanes enter before the multiply, keeping
+                        // the OR off the critical path.)
+                        let le: [__m128; NB] = from_fn(|b| {
+                            let u = _mm_mul_ps(_mm_or_ps(uni, uncounted[b]), total);
+                            _mm_cmple_ps(cdf[b], u)
                         });
+                        // prev = the lane to the left (across blocks; all
+                        // ones left of lane 0), by two float shuffles.
                         let e: [__m128i; NB] = from_fn(|b| {
-                            let before =
-                                if b == 0 { lead } else { _mm_srli_si128::<12>(le[b - 1]) };
-                            let prev = _mm_or_si128(_mm_slli_si128::<4>(le[b]), before);
-                            _mm_andnot_si128(le[b], prev)
+                            let before = if b == 0 { lead } else { le[b - 1] };
+                            let t = _mm_shuffle_ps::<0x0F>(before, le[b]);
+                            let prev = _mm_shuffle_ps::<0x98>(t, le[b]);
+                            _mm_castps_si128(_mm_andnot_ps(le[b], prev))
                         });
                         let mut bits = 0u32;
                         for (b, l) in le.iter().enumerate() {
-                            bits |= (_mm_movemask_ps(_mm_castsi128_ps(*l)) as u32) << (4 * b);
+                            bits |= (_mm_movemask_ps(*l) as u32) << (4 * b);
                         }
                         let new = bits.count_ones();
                         debug_assert!(new < k as u32 && bits == (1 << new) - 1, "{bits:b}");
