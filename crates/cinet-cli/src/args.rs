@@ -91,6 +91,11 @@ pub struct RunArgs {
     /// Ask the policy after every N-th scene only.
     #[arg(long, default_value_t = 1)]
     pub decide_every: usize,
+    /// Scenes to learn from before the policy is first asked: the network was
+    /// trained on corpora of 250 scenes and more, and on a handful of scenes no
+    /// decision has evidence behind it.
+    #[arg(long, default_value_t = 100)]
+    pub warmup: usize,
     /// Write the context model here at the end (also when a bad line stops the run).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -320,14 +325,18 @@ pub struct FitArgs {
 #[derive(Args, Debug)]
 pub struct DemoArgs {
     /// The true number of contexts of the sampled world.
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = 6)]
     pub contexts: usize,
-    #[arg(long, default_value_t = 1440)]
+    #[arg(long, default_value_t = 800)]
     pub scenes: usize,
-    #[arg(long, default_value_t = 200)]
-    pub sweeps: usize,
+    /// Scenes before the network is first asked.
+    #[arg(long, default_value_t = 100)]
+    pub warmup: usize,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Where the plot goes.
+    #[arg(long, default_value = "cinet-demo")]
+    pub out: PathBuf,
     /// Print one JSON object on standard output.
     #[arg(long)]
     pub json: bool,
@@ -379,6 +388,61 @@ pub enum ReproduceWhat {
     Table1(Table1Args),
     /// Missing object, out-of-context object and scene category, LDA against baselines.
     Reasoning(ReproduceReasoningArgs),
+    /// The number of contexts each policy finds on worlds the network never saw.
+    Estimate(EstimateExperimentArgs),
+    /// Figure 4: p(add a context) over k0 at true k = 5, 7, 10, 15, 20.
+    Fig4(Fig4Args),
+    /// Figure 5: system entropy and contexts as scenes arrive, per policy.
+    Fig5(Fig5Args),
+}
+
+#[derive(Args, Debug)]
+pub struct EstimateExperimentArgs {
+    #[arg(long)]
+    pub out: PathBuf,
+    /// A network file instead of the default network.
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Worlds at each k = 3..10.
+    #[arg(long, default_value_t = 2)]
+    pub seeds: usize,
+    /// Worlds at k = 15 and 20.
+    #[arg(long, default_value_t = 3)]
+    pub big_seeds: usize,
+    #[arg(long, default_value_t = 1000)]
+    pub scenes: usize,
+    /// Grow every model to this many contexts.
+    #[arg(long, default_value_t = 30)]
+    pub kmax: usize,
+}
+
+#[derive(Args, Debug)]
+pub struct Fig4Args {
+    #[arg(long)]
+    pub out: PathBuf,
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Worlds at each true k.
+    #[arg(long, default_value_t = 3)]
+    pub worlds: usize,
+    #[arg(long, default_value_t = 1000)]
+    pub scenes: usize,
+}
+
+#[derive(Args, Debug)]
+pub struct Fig5Args {
+    #[arg(long)]
+    pub out: PathBuf,
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// True numbers of contexts, one world each.
+    #[arg(long, value_delimiter = ',', default_value = "5,10")]
+    pub truths: Vec<usize>,
+    #[arg(long, default_value_t = 1000)]
+    pub scenes: usize,
+    /// Ask each policy after every N-th scene.
+    #[arg(long, default_value_t = 10)]
+    pub decide_every: usize,
 }
 
 #[derive(Args, Debug)]

@@ -1,59 +1,89 @@
 //! `cinet demo`: the first thing a new user runs. Samples a world with a
-//! known number of contexts, fits LDA at that number, and shows how well the
-//! true contexts were recovered. (The online loop that also finds the number
-//! of contexts joins it when the incremental context model lands.)
+//! known number of contexts, runs the online loop with the default network
+//! over its scenes, shows the contexts growing scene by scene and where the
+//! loop stopped against the truth, and plots it.
 
 use std::time::Instant;
 
 use anyhow::Result;
-use cinet_lda::{recovery, synth, LdaModel, LdaParams};
+use cinet::context_model::{ContextModel, ContextModelParams};
+use cinet::online;
+use cinet::policy::{CinetPolicy, Policy};
+use cinet_lda::{recovery, synth};
 use serde_json::json;
 
 use crate::args::DemoArgs;
 
 pub fn run(a: DemoArgs) -> Result<()> {
-    let world = synth::sample_world(&synth::WorldParams {
-        seed: a.seed,
-        ..synth::WorldParams::new(a.contexts, a.scenes)
-    })?;
-    let params =
-        LdaParams { sweeps: a.sweeps, seed: a.seed, ..LdaParams::new(a.contexts) }.check()?;
     let start = Instant::now();
-    let model = LdaModel::fit(&world.corpus, &params);
+    let world = synth::sample_world(&synth::WorldParams { seed: a.seed, ..synth::WorldParams::new(a.contexts, a.scenes) })?;
+    let vocab = &world.corpus.vocabulary;
+    let mut model = ContextModel::new(ContextModelParams { seed: a.seed, ..ContextModelParams::default() });
+    let mut policy = CinetPolicy { net: cinet::net::default_net(), threshold: 0.5 };
+    if !a.json {
+        println!(
+            "A world with {} contexts (hidden from the robot): {} scenes of 100 objects from a vocabulary of 1000.",
+            a.contexts, a.scenes
+        );
+        println!("The robot starts with one context and asks its network after each scene from scene {} on.\n", a.warmup);
+    }
+    let mut steps = vec![];
+    for (i, s) in world.corpus.scenes.iter().enumerate() {
+        let labels: Vec<&str> = s.objects.iter().map(|&o| vocab.label(o)).collect();
+        let st = online::step(&mut model, &labels, &mut policy, i + 1 >= a.warmup);
+        if !a.json && (st.grew || (i + 1) % 100 == 0) {
+            let bar = "#".repeat(st.contexts);
+            let what = if st.grew { format!("p(add) = {:.2}: added a context", st.p_increment) } else { format!("p(add) = {:.2}", st.p_increment) };
+            println!("scene {:4}: {:2} contexts {bar:<12} {what}", i + 1, st.contexts);
+        }
+        steps.push(st);
+    }
+    let found = model.contexts();
+    let lda = model.lda();
+    let r = recovery::recover(&lda.p_object_given_context(), &world.truth.phi_over(lda.vocabulary()))?;
+    std::fs::create_dir_all(&a.out)?;
+    let series = |name: &str, f: &dyn Fn(&online::Step) -> f64| crate::plot::Series {
+        name: name.into(),
+        points: steps.iter().map(|s| ((s.scene + 1) as f64, f(s))).collect(),
+        band: vec![],
+    };
+    let panels = [
+        crate::plot::Plot {
+            title: format!("contexts as scenes arrive (true k = {})", a.contexts),
+            x_label: "scenes seen".into(),
+            y_label: "contexts".into(),
+            series: vec![series("cinet", &|s| s.contexts as f64)],
+            y_range: Some((0.0, (found.max(a.contexts) + 2) as f64)),
+            x_range: None,
+            vlines: vec![(a.warmup as f64, "first decision".into())],
+        },
+        crate::plot::Plot {
+            title: "system entropy".into(),
+            x_label: "scenes seen".into(),
+            y_label: "H (nats)".into(),
+            series: vec![series("cinet", &|s| s.entropy)],
+            y_range: None,
+            x_range: None,
+            vlines: vec![],
+        },
+    ];
+    let stem = a.out.join("demo");
+    crate::plot::write_panels(&panels, 2, &stem)?;
     let seconds = start.elapsed().as_secs_f64();
-    let phi = model.p_object_given_context();
-    let r = recovery::recover(&phi, &world.truth.phi_over(model.vocabulary()))?;
-    let tps = (a.sweeps * model.tokens()) as f64 / seconds.max(1e-12);
     if a.json {
         crate::print_json(&json!({
-            "contexts": a.contexts, "scenes": a.scenes, "tokens": model.tokens(),
-            "sweeps": a.sweeps, "seconds": seconds, "tokens_per_second": tps,
-            "mean_tv": r.mean_tv, "worst_tv": r.worst_tv,
+            "true_contexts": a.contexts, "contexts": found, "scenes": a.scenes,
+            "increments": steps.iter().filter(|s| s.grew).map(|s| s.scene).collect::<Vec<_>>(),
+            "mean_tv": r.mean_tv, "worst_tv": r.worst_tv, "seconds": seconds, "policy": policy.name(),
         }));
         return Ok(());
     }
+    let verdict = if found == a.contexts { "exactly the truth".to_string() } else { format!("the truth is {}", a.contexts) };
+    println!("\nThe loop settled on {found} contexts: {verdict}.");
     println!(
-        "sampled a world: {} contexts, {} scenes, {} objects seen ({} tokens)",
-        a.contexts,
-        a.scenes,
-        world
-            .corpus
-            .scenes
-            .iter()
-            .flat_map(|s| &s.objects)
-            .collect::<std::collections::BTreeSet<_>>()
-            .len(),
-        model.tokens()
-    );
-    println!(
-        "fitted LDA with {} contexts: {} sweeps in {seconds:.2} s ({:.1} M tokens/s)",
-        a.contexts,
-        a.sweeps,
-        tps / 1e6
-    );
-    println!(
-        "recovered the true contexts to a mean total variation of {:.3} (worst {:.3}; 0 is exact, 1 disjoint)",
+        "Its contexts match the true ones to a mean total variation of {:.3} (worst {:.3}; 0 is exact, 1 disjoint).",
         r.mean_tv, r.worst_tv
     );
+    println!("Plot: {}.png and .svg ({seconds:.1} s in all).", stem.display());
     Ok(())
 }

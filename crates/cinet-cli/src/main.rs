@@ -6,6 +6,7 @@ mod args;
 mod dataset;
 mod demo;
 mod estimate;
+mod experiments;
 mod fit;
 mod input;
 mod missing;

@@ -14,6 +14,9 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
     match a.what {
         ReproduceWhat::Table1(t) => crate::table1::run(t),
         ReproduceWhat::Reasoning(r) => reasoning(r),
+        ReproduceWhat::Estimate(e) => crate::experiments::estimate(e),
+        ReproduceWhat::Fig4(f) => crate::experiments::fig4(f),
+        ReproduceWhat::Fig5(f) => crate::experiments::fig5(f),
     }
 }
 

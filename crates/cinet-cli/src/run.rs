@@ -53,7 +53,8 @@ pub fn run(a: RunArgs) -> Result<()> {
                 break;
             }
         };
-        let ask = a.decide_every <= 1 || (seen + 1) % a.decide_every == 0;
+        let n = model.lda().scenes() + 1;
+        let ask = n >= a.warmup && (a.decide_every <= 1 || n % a.decide_every == 0);
         let s = online::step(&mut model, &raw.labels, policy.as_mut(), ask);
         seen += 1;
         if s.grew {

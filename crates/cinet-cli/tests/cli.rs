@@ -180,11 +180,11 @@ fn bad_parameters_and_missing_files_are_clear_errors() {
 }
 
 #[test]
-fn demo_runs_and_recovers_the_world() {
+fn demo_grows_to_the_true_number_of_contexts_and_plots_it() {
     let d = Dir::new("demo");
-    let v = one_json(
-        &d.run(&["demo", "--contexts", "4", "--scenes", "300", "--sweeps", "100", "--json"], ""),
-    );
-    assert_eq!(v["contexts"], 4);
+    let v = one_json(&d.run(&["demo", "--contexts", "3", "--scenes", "300", "--out", "plots", "--json"], ""));
+    assert_eq!(v["true_contexts"], 3);
+    assert_eq!(v["contexts"], 3, "{v}");
     assert!(v["mean_tv"].as_f64().unwrap() < 0.1, "{v}");
+    assert!(d.path("plots/demo.png").exists() && d.path("plots/demo.svg").exists());
 }

@@ -14,3 +14,4 @@ pub mod training;
 
 pub use cinet_lda as lda;
 pub mod reasoning;
+pub mod sweep;

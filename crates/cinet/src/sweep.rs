@@ -1,0 +1,151 @@
+//! A sweep: one model of a corpus grown from one context to KMAX, with every
+//! decider's evidence recorded at each k0. Since every decider reads the
+//! same sequence of models, one sweep per corpus answers for all of them
+//! (the network, both rules, both metrics), and the comparison is like for
+//! like. The experiments that print these are in the command line crate.
+
+use serde::Serialize;
+
+use crate::context_model::{ContextModel, ContextModelParams};
+use crate::net::IncrementNet;
+use crate::policy::{AmbiguityRule, Metric, Policy, RULE_EPSILON, RULE_TAU_H, RULE_TAU_L};
+
+/// The evidence at one k0 of a sweep.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepPoint {
+    /// Contexts of the model.
+    pub contexts: usize,
+    /// The network's p(add a context).
+    pub p_cinet: f64,
+    /// System entropy (nats).
+    pub entropy: f64,
+    /// Cao Juan 2009 (smaller is better).
+    pub cao_juan: f64,
+    /// Deveaud 2014 (larger is better).
+    pub deveaud: f64,
+    /// Rule (A) on the whole corpus: the share of ambiguous scenes at the default threshold.
+    pub ambiguity_share: f64,
+    /// The same share at each threshold of [`TAU_H_GRID`], for tuning the rule.
+    pub ambiguity_shares: Vec<f64>,
+}
+
+/// Thresholds of rule (A) tried when tuning it.
+pub const TAU_H_GRID: [f64; 10] = [0.5, 0.55, 0.6, 0.65, 0.7, 0.75, 0.8, 0.85, 0.9, 0.95];
+/// Entropy drops (nats) of rule (B) tried when tuning it.
+pub const EPSILON_GRID: [f64; 10] = [0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.03, 0.05, 0.1, 0.2];
+
+/// The share of scenes whose normalised context entropy exceeds each `taus`.
+fn ambiguous_shares(model: &ContextModel, taus: &[f64]) -> Vec<f64> {
+    let lda = model.lda();
+    let k = lda.contexts();
+    let n = lda.scenes().max(1) as f64;
+    let h: Vec<f64> = if k < 2 {
+        vec![]
+    } else {
+        (0..lda.scenes()).map(|d| cinet_lda::metrics::entropy(&lda.theta(d)) / (k as f64).ln()).collect()
+    };
+    taus.iter().map(|&t| h.iter().filter(|&&x| x > t).count() as f64 / n).collect()
+}
+
+/// Grows a model of `corpus` from 1 to `kmax` contexts and records the evidence.
+pub fn sweep(corpus: &cinet_lda::Corpus, params: ContextModelParams, net: &IncrementNet, kmax: usize) -> Vec<SweepPoint> {
+    let params = ContextModelParams { max_contexts: kmax.max(1), ..params };
+    let mut model = ContextModel::fit(corpus, params);
+    let mut rule = AmbiguityRule::new(RULE_TAU_H, RULE_TAU_L);
+    let mut points = vec![];
+    loop {
+        points.push(SweepPoint {
+            contexts: model.contexts(),
+            p_cinet: net.p_increment(&model.summary(net.slots)) as f64,
+            entropy: model.entropy().total,
+            cao_juan: -Metric::CaoJuan2009.score(&model),
+            deveaud: Metric::Deveaud2014.score(&model),
+            ambiguity_share: rule.p_increment(&model, None),
+            ambiguity_shares: ambiguous_shares(&model, &TAU_H_GRID),
+        });
+        if !model.grow() {
+            return points;
+        }
+    }
+}
+
+/// The number of contexts each decider picks from a sweep.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Choices {
+    /// The first k0 where the network's p <= `threshold`; the sweep's last k0 if none.
+    pub cinet: usize,
+    /// The k0 of the smallest Cao Juan 2009 (first on ties).
+    pub cao_juan: usize,
+    /// The k0 of the largest Deveaud 2014 (first on ties).
+    pub deveaud: usize,
+    /// Rule (A): the first k0 whose ambiguous share is <= 0.5.
+    pub rule_ambiguity: usize,
+    /// Rule (B): the first k0 whose next model does not lower the entropy by more than epsilon.
+    pub rule_entropy: usize,
+}
+
+/// What each decider picks from `points` (one sweep), the network stopping
+/// at p <= `threshold`, the rules at their defaults.
+///
+/// # Panics
+/// If `points` is empty.
+#[track_caller]
+pub fn choose(points: &[SweepPoint], threshold: f64) -> Choices {
+    let tau = TAU_H_GRID.iter().position(|&t| (t - RULE_TAU_H).abs() < 1e-9).expect("the default is on the grid");
+    choose_with(points, threshold, tau, RULE_EPSILON)
+}
+
+/// [`choose`] with rule (A) at `TAU_H_GRID[tau]` and rule (B) at `epsilon`.
+///
+/// # Panics
+/// If `points` is empty.
+#[track_caller]
+pub fn choose_with(points: &[SweepPoint], threshold: f64, tau: usize, epsilon: f64) -> Choices {
+    let last = points.last().expect("a sweep has at least one point").contexts;
+    let first = |f: &dyn Fn(usize) -> bool| (0..points.len()).find(|&i| f(i)).map_or(last, |i| points[i].contexts);
+    let best = |key: &dyn Fn(&SweepPoint) -> f64| {
+        let mut b = 0;
+        for i in 1..points.len() {
+            if key(&points[i]) > key(&points[b]) {
+                b = i;
+            }
+        }
+        points[b].contexts
+    };
+    Choices {
+        cinet: first(&|i| points[i].p_cinet <= threshold),
+        cao_juan: best(&|p| -p.cao_juan),
+        deveaud: best(&|p| p.deveaud),
+        rule_ambiguity: first(&|i| points[i].ambiguity_shares.get(tau).copied().unwrap_or(0.0) <= 0.5),
+        rule_entropy: first(&|i| i + 1 < points.len() && points[i + 1].entropy >= points[i].entropy - epsilon),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(contexts: usize, p: f64, entropy: f64, deveaud: f64) -> SweepPoint {
+        SweepPoint { contexts, p_cinet: p, entropy, cao_juan: -deveaud, deveaud, ambiguity_share: p, ambiguity_shares: vec![p; 10] }
+    }
+
+    #[test]
+    fn choices_read_the_sweep() {
+        let pts = vec![point(1, 0.9, 5.0, 0.0), point(2, 0.8, 4.0, 2.0), point(3, 0.2, 3.0, 3.0), point(4, 0.1, 2.995, 1.0)];
+        let c = choose(&pts, 0.5);
+        assert_eq!(c, Choices { cinet: 3, cao_juan: 3, deveaud: 3, rule_ambiguity: 3, rule_entropy: 3 });
+        let never = vec![point(1, 0.9, 5.0, 0.0), point(2, 0.9, 4.0, 0.0)];
+        assert_eq!(choose(&never, 0.5).cinet, 2);
+    }
+
+    #[test]
+    fn the_default_network_finds_k_on_a_clean_world() {
+        let w = cinet_lda::synth::sample_world(&cinet_lda::synth::WorldParams { seed: 77, ..cinet_lda::synth::WorldParams::new(4, 400) })
+            .unwrap();
+        let pts = sweep(&w.corpus, ContextModelParams::default(), &crate::net::default_net(), 6);
+        assert_eq!(pts.len(), 6);
+        let c = choose(&pts, 0.5);
+        assert_eq!(c.cinet, 4, "{pts:?}");
+        assert_eq!(c.deveaud, 4, "{pts:?}");
+    }
+}
