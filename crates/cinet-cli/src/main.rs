@@ -10,6 +10,8 @@ mod fit;
 mod input;
 mod missing;
 mod outlier;
+#[cfg_attr(not(test), allow(dead_code))]
+mod plot;
 mod query;
 mod reproduce;
 mod run;
