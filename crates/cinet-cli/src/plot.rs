@@ -5,15 +5,20 @@
 //! axis ranges) and nothing about what is plotted: callers build a [`Plot`]
 //! from their results. The PNG's text is drawn with a font embedded in the
 //! binary (Ubuntu Light from `epaint_default_fonts`), so rendering needs no
-//! system font library; the SVG names the generic `sans-serif` family.
+//! system font library; the SVG names the generic `sans-serif` family. The
+//! PNG's glyphs are placed by [`GlyphText`], not by plotters' own ab_glyph
+//! code, which drops each glyph's side bearing (squeezing spaces away).
 
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+use ab_glyph::{Font, FontRef, ScaleFont};
 use anyhow::{ensure, Context};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, VPos};
+use plotters_backend::{self as backend, BackendColor, BackendCoord, DrawingErrorKind};
 
 /// One line of a plot: its points `(x, y)` and, optionally, a spread band
 /// `(x, low, high)` drawn as a light shaded area in the line's colour (or as
@@ -96,7 +101,7 @@ pub fn write_panels(panels: &[Plot], columns: usize, stem: &Path) -> anyhow::Res
         .with_context(|| format!("drawing {}", svg.display()))?;
 
     let png = with_suffix(stem, ".png");
-    let root = BitMapBackend::new(&png, size).into_drawing_area();
+    let root = GlyphText(BitMapBackend::new(&png, size)).into_drawing_area();
     draw_grid(panels, rows, columns, &root)
         .with_context(|| format!("drawing {}", png.display()))?;
     Ok(())
@@ -107,6 +112,15 @@ fn with_suffix(stem: &Path, suffix: &str) -> PathBuf {
     let mut s = OsString::from(stem.as_os_str());
     s.push(suffix);
     PathBuf::from(s)
+}
+
+/// The embedded font, parsed once.
+fn font() -> &'static FontRef<'static> {
+    static FONT: OnceLock<FontRef<'static>> = OnceLock::new();
+    FONT.get_or_init(|| {
+        FontRef::try_from_slice(epaint_default_fonts::UBUNTU_LIGHT)
+            .expect("the embedded font parses (checked by register_font)")
+    })
 }
 
 /// Registers the embedded font as [`FAMILY`] for the text layout of both
@@ -123,6 +137,171 @@ fn register_font() -> anyhow::Result<()> {
     });
     ensure!(ok, "the embedded plot font failed to load");
     Ok(())
+}
+
+/// The bitmap backend with text drawn from [`font`]: glyphs at their
+/// advance, kerning and side bearing, baseline at the font's ascent below
+/// the top of the text box. Everything else goes to the bitmap backend.
+struct GlyphText<'a>(BitMapBackend<'a>);
+
+impl GlyphText<'_> {
+    /// Width and height (ascent to descent) of `text` at `size`.
+    fn measure(size: f64, text: &str) -> (f32, f32) {
+        let font = font().as_scaled(size as f32);
+        let mut width = 0.0;
+        let mut prev = None;
+        for c in text.chars() {
+            let id = font.glyph_id(c);
+            if let Some(p) = prev {
+                width += font.kern(p, id);
+            }
+            width += font.h_advance(id);
+            prev = Some(id);
+        }
+        (width, font.height())
+    }
+}
+
+impl DrawingBackend for GlyphText<'_> {
+    type ErrorType = <BitMapBackend<'static> as DrawingBackend>::ErrorType;
+
+    fn get_size(&self) -> (u32, u32) {
+        self.0.get_size()
+    }
+
+    fn ensure_prepared(&mut self) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.ensure_prepared()
+    }
+
+    fn present(&mut self) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.present()
+    }
+
+    fn draw_pixel(
+        &mut self,
+        point: BackendCoord,
+        color: BackendColor,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.draw_pixel(point, color)
+    }
+
+    fn draw_line<S: backend::BackendStyle>(
+        &mut self,
+        from: BackendCoord,
+        to: BackendCoord,
+        style: &S,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.draw_line(from, to, style)
+    }
+
+    fn draw_rect<S: backend::BackendStyle>(
+        &mut self,
+        upper_left: BackendCoord,
+        bottom_right: BackendCoord,
+        style: &S,
+        fill: bool,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.draw_rect(upper_left, bottom_right, style, fill)
+    }
+
+    fn draw_path<S: backend::BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+        &mut self,
+        path: I,
+        style: &S,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.draw_path(path, style)
+    }
+
+    fn draw_circle<S: backend::BackendStyle>(
+        &mut self,
+        center: BackendCoord,
+        radius: u32,
+        style: &S,
+        fill: bool,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.draw_circle(center, radius, style, fill)
+    }
+
+    fn fill_polygon<S: backend::BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+        &mut self,
+        vert: I,
+        style: &S,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.fill_polygon(vert, style)
+    }
+
+    fn blit_bitmap(
+        &mut self,
+        pos: BackendCoord,
+        size: (u32, u32),
+        src: &[u8],
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.blit_bitmap(pos, size, src)
+    }
+
+    fn estimate_text_size<TStyle: backend::BackendTextStyle>(
+        &self,
+        text: &str,
+        style: &TStyle,
+    ) -> Result<(u32, u32), DrawingErrorKind<Self::ErrorType>> {
+        let (w, h) = Self::measure(style.size(), text);
+        Ok((w.ceil() as u32, h.ceil() as u32))
+    }
+
+    fn draw_text<TStyle: backend::BackendTextStyle>(
+        &mut self,
+        text: &str,
+        style: &TStyle,
+        pos: BackendCoord,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        let color = style.color();
+        if color.alpha == 0.0 {
+            return Ok(());
+        }
+        let (w, h) = Self::measure(style.size(), text);
+        let dx = match style.anchor().h_pos {
+            HPos::Left => 0.0,
+            HPos::Center => -w / 2.0,
+            HPos::Right => -w,
+        };
+        let dy = match style.anchor().v_pos {
+            VPos::Top => 0.0,
+            VPos::Center => -h / 2.0,
+            VPos::Bottom => -h,
+        };
+        let font = font().as_scaled(style.size() as f32);
+        let transform = style.transform();
+        let (width, height) = self.get_size();
+        let mut coverage: Vec<(i32, i32, f32)> = Vec::new();
+        let mut caret = dx;
+        let mut prev = None;
+        for c in text.chars() {
+            let id = font.glyph_id(c);
+            if let Some(p) = prev {
+                caret += font.kern(p, id);
+            }
+            prev = Some(id);
+            let glyph = id
+                .with_scale_and_position(font.scale(), ab_glyph::point(caret, dy + font.ascent()));
+            caret += font.h_advance(id);
+            let Some(outline) = font.outline_glyph(glyph) else { continue };
+            let bounds = outline.px_bounds();
+            outline.draw(|gx, gy, cov| {
+                let x = bounds.min.x as i32 + gx as i32;
+                let y = bounds.min.y as i32 + gy as i32;
+                let (x, y) = transform.transform(x, y);
+                coverage.push((pos.0 + x, pos.1 + y, cov));
+            });
+        }
+        for (x, y, cov) in coverage {
+            let inside = x >= 0 && y >= 0 && x < width as i32 && y < height as i32;
+            if inside && cov > 0.0 {
+                let alpha = color.alpha * f64::from(cov.min(1.0));
+                self.0.draw_pixel((x, y), BackendColor { alpha, rgb: color.rgb })?;
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Fills the root white, draws each panel into its cell and saves the file.
@@ -166,6 +345,8 @@ where
         .axis_desc_style((FAMILY, 18))
         .x_labels(8)
         .y_labels(8)
+        .x_label_formatter(&tick_label)
+        .y_label_formatter(&tick_label)
         .bold_line_style(BLACK.mix(0.12))
         .light_line_style(BLACK.mix(0.04))
         .draw()?;
@@ -183,15 +364,12 @@ where
         band.sort_by(|a, b| a.0.total_cmp(&b.0));
         if band.len() == 1 {
             let (x, lo, hi) = band[0];
-            let mid = (lo + hi) / 2.0;
-            chart.draw_series(std::iter::once(ErrorBar::new_vertical(
-                x,
-                lo,
-                mid,
-                hi,
-                colour.mix(0.6).stroke_width(2),
-                10,
-            )))?;
+            let style = colour.mix(0.6).stroke_width(2);
+            let cap = move |y: f64| {
+                EmptyElement::at((x, y)) + PathElement::new(vec![(-6, 0), (6, 0)], style)
+            };
+            chart.draw_series(std::iter::once(PathElement::new(vec![(x, lo), (x, hi)], style)))?;
+            chart.draw_series([cap(lo), cap(hi)])?;
         } else if band.len() > 1 {
             let outline: Vec<(f64, f64)> = band
                 .iter()
@@ -295,6 +473,21 @@ fn axis_range(fixed: Option<(f64, f64)>, values: Vec<f64>) -> (f64, f64) {
     (lo - margin, hi + margin)
 }
 
+/// A tick value without float noise or trailing zeros: `2`, `0.25`, `1e-7`.
+fn tick_label(v: &f64) -> String {
+    let v = *v;
+    if v != 0.0 && v.abs() < 1e-4 {
+        return format!("{v:.2e}");
+    }
+    let s = format!("{v:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" {
+        "0".to_string()
+    } else {
+        s.to_string()
+    }
+}
+
 fn clamp(v: f64, lo: f64, hi: f64) -> f64 {
     v.max(lo).min(hi)
 }
@@ -374,11 +567,20 @@ fn legend_position(plot: &Plot, xr: (f64, f64), yr: (f64, f64)) -> SeriesLabelPo
 mod tests {
     use super::*;
 
+    /// A fresh directory for one test's figures; removed by [`done`].
     fn temp_dir(name: &str) -> PathBuf {
         let dir = std::env::temp_dir().join(format!("cinet-plot-{name}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
         dir
+    }
+
+    /// Removes a passing test's figures, unless `CINET_KEEP_PLOTS` is set
+    /// (to look at them).
+    fn done(dir: &Path) {
+        if std::env::var_os("CINET_KEEP_PLOTS").is_none() {
+            std::fs::remove_dir_all(dir).unwrap();
+        }
     }
 
     /// Width and height from the PNG's IHDR chunk, after checking the signature.
@@ -419,6 +621,7 @@ mod tests {
         for text in ["cinet", "fixed", "true k", "number of contexts k"] {
             assert!(svg.contains(text), "SVG lacks {text}");
         }
+        done(&dir);
     }
 
     #[test]
@@ -436,6 +639,7 @@ mod tests {
         write_panels(&panels[..2], 4, &dir.join("two")).unwrap();
         assert_eq!(png_size(&dir.join("two.png")), (1600, 500));
         assert!(write_panels(&[], 2, &dir.join("none")).is_err());
+        done(&dir);
     }
 
     #[test]
@@ -476,6 +680,7 @@ mod tests {
             assert_eq!(png_size(&dir.join(format!("{stem}.png"))), (800, 500));
             assert!(dir.join(format!("{stem}.svg")).exists());
         }
+        done(&dir);
     }
 
     #[test]
@@ -487,6 +692,10 @@ mod tests {
         assert_eq!(axis_range(Some((2.0, 1.0)), vec![0.0, 10.0]), (-0.5, 10.5));
         let clipped = clip_polyline(&[(0.0, 0.0), (2.0, 2.0), (4.0, 0.0)], (0.0, 4.0), (0.0, 1.0));
         assert_eq!(clipped, vec![vec![(0.0, 0.0), (1.0, 1.0)], vec![(3.0, 1.0), (4.0, 0.0)]]);
+        assert_eq!(tick_label(&2.0), "2");
+        assert_eq!(tick_label(&(0.1 + 0.2)), "0.3");
+        assert_eq!(tick_label(&-0.0), "0");
+        assert_eq!(tick_label(&-12.5), "-12.5");
         assert_eq!(with_suffix(Path::new("d/fig.k5"), ".svg"), PathBuf::from("d/fig.k5.svg"));
     }
 }
