@@ -123,8 +123,8 @@ fn font() -> &'static FontRef<'static> {
     })
 }
 
-/// Registers the embedded font as [`FAMILY`] for the text layout of both
-/// backends and the PNG's glyphs; once per process.
+/// Registers the embedded font as [`FAMILY`] with plotters, whose own text
+/// layout (chart areas, the SVG's text anchoring) needs it; once per process.
 fn register_font() -> anyhow::Result<()> {
     static OK: OnceLock<bool> = OnceLock::new();
     let ok = *OK.get_or_init(|| {
@@ -412,8 +412,16 @@ where
             grey.stroke_width(2),
         ))?;
         if !label.is_empty() {
+            // On a light backing, so a line passing under it stays readable.
+            let (w, h) = GlyphText::measure(15.0, label);
+            let backing = Rectangle::new(
+                [(3, 4), (w.ceil() as i32 + 7, h.ceil() as i32 + 5)],
+                WHITE.mix(0.8).filled(),
+            );
             chart.draw_series(std::iter::once(
-                EmptyElement::at((*x, y1)) + Text::new(label.clone(), (5, 5), (FAMILY, 15)),
+                EmptyElement::at((*x, y1))
+                    + backing
+                    + Text::new(label.clone(), (5, 5), (FAMILY, 15).into_font().color(&grey)),
             ))?;
         }
     }
