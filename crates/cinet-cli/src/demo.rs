@@ -16,9 +16,13 @@ use crate::args::DemoArgs;
 
 pub fn run(a: DemoArgs) -> Result<()> {
     let start = Instant::now();
-    let world = synth::sample_world(&synth::WorldParams { seed: a.seed, ..synth::WorldParams::new(a.contexts, a.scenes) })?;
+    let world = synth::sample_world(&synth::WorldParams {
+        seed: a.seed,
+        ..synth::WorldParams::new(a.contexts, a.scenes)
+    })?;
     let vocab = &world.corpus.vocabulary;
-    let mut model = ContextModel::new(ContextModelParams { seed: a.seed, ..ContextModelParams::default() });
+    let mut model =
+        ContextModel::new(ContextModelParams { seed: a.seed, ..ContextModelParams::default() });
     let mut policy = CinetPolicy { net: cinet::net::default_net(), threshold: 0.5 };
     if !a.json {
         println!(
@@ -33,14 +37,19 @@ pub fn run(a: DemoArgs) -> Result<()> {
         let st = online::step(&mut model, &labels, &mut policy, i + 1 >= a.warmup);
         if !a.json && (st.grew || (i + 1) % 100 == 0) {
             let bar = "#".repeat(st.contexts);
-            let what = if st.grew { format!("p(add) = {:.2}: added a context", st.p_increment) } else { format!("p(add) = {:.2}", st.p_increment) };
+            let what = if st.grew {
+                format!("p(add) = {:.2}: added a context", st.p_increment)
+            } else {
+                format!("p(add) = {:.2}", st.p_increment)
+            };
             println!("scene {:4}: {:2} contexts {bar:<12} {what}", i + 1, st.contexts);
         }
         steps.push(st);
     }
     let found = model.contexts();
     let lda = model.lda();
-    let r = recovery::recover(&lda.p_object_given_context(), &world.truth.phi_over(lda.vocabulary()))?;
+    let r =
+        recovery::recover(&lda.p_object_given_context(), &world.truth.phi_over(lda.vocabulary()))?;
     std::fs::create_dir_all(&a.out)?;
     let series = |name: &str, f: &dyn Fn(&online::Step) -> f64| crate::plot::Series {
         name: name.into(),
@@ -78,7 +87,11 @@ pub fn run(a: DemoArgs) -> Result<()> {
         }));
         return Ok(());
     }
-    let verdict = if found == a.contexts { "exactly the truth".to_string() } else { format!("the truth is {}", a.contexts) };
+    let verdict = if found == a.contexts {
+        "exactly the truth".to_string()
+    } else {
+        format!("the truth is {}", a.contexts)
+    };
     println!("\nThe loop settled on {found} contexts: {verdict}.");
     println!(
         "Its contexts match the true ones to a mean total variation of {:.3} (worst {:.3}; 0 is exact, 1 disjoint).",

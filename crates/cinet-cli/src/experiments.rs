@@ -18,6 +18,9 @@ use rayon::prelude::*;
 
 use crate::args::{EstimateExperimentArgs, Fig4Args, Fig5Args};
 
+/// Reads one method's answer from a sweep's choices.
+type Pick = fn(&Choices) -> usize;
+
 /// The world of true k and seed index `s`, in one of the two corpus kinds.
 /// Seeds are 9,000,000 + 1,000 k + s (+ 500 for presence-only): never those
 /// of a training set, whose worlds are seeded through `derive_seed`.
@@ -39,7 +42,13 @@ fn net(path: &Option<std::path::PathBuf>) -> Result<IncrementNet> {
 }
 
 /// Sweeps of many worlds, two at a time (one thread each).
-fn sweeps(jobs: &[(usize, usize)], scenes: usize, presence: bool, kmax: &(dyn Fn(usize) -> usize + Sync), net: &IncrementNet) -> Result<Vec<Vec<SweepPoint>>> {
+fn sweeps(
+    jobs: &[(usize, usize)],
+    scenes: usize,
+    presence: bool,
+    kmax: &(dyn Fn(usize) -> usize + Sync),
+    net: &IncrementNet,
+) -> Result<Vec<Vec<SweepPoint>>> {
     cinet_nn::set_threads(1);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build()?;
     pool.install(|| {
@@ -65,20 +74,36 @@ pub fn estimate(a: EstimateExperimentArgs) -> Result<()> {
     for k in [15, 20] {
         jobs.extend((0..a.big_seeds).map(|s| (k, s)));
     }
-    let mut csv = String::from("corpus,k,world,cinet,metric:caojuan2009,metric:deveaud2014,rule-ambiguity,rule-entropy\n");
+    let mut csv = String::from(
+        "corpus,k,world,cinet,metric:caojuan2009,metric:deveaud2014,rule-ambiguity,rule-entropy\n",
+    );
     let mut md = String::new();
     let _ = writeln!(md, "# The number of contexts each method finds\n");
     let _ = writeln!(md, "Worlds the network never saw, {} scenes each; every method reads the same models, grown from 1 to {} contexts by splitting (one sweep per world). Exact: share of worlds where the method's k equals the truth; MAE: mean absolute error.\n", a.scenes, a.kmax);
     for presence in [false, true] {
-        let kind = if presence { "presence-only, Poisson(12) objects per scene" } else { "paper defaults, 100 objects per scene" };
+        let kind = if presence {
+            "presence-only, Poisson(12) objects per scene"
+        } else {
+            "paper defaults, 100 objects per scene"
+        };
         // The rules' thresholds are tuned on other worlds of the same kind (seeds 100 on).
-        let tuning_jobs: Vec<(usize, usize)> = (3..=10).flat_map(|k| (0..a.seeds).map(move |s| (k, 100 + s))).collect();
+        let tuning_jobs: Vec<(usize, usize)> =
+            (3..=10).flat_map(|k| (0..a.seeds).map(move |s| (k, 100 + s))).collect();
         let tuning = sweeps(&tuning_jobs, a.scenes, presence, &|k| k + 5, &net)?;
         let (tau, epsilon) = tune(&tuning_jobs, &tuning);
         let all = sweeps(&jobs, a.scenes, presence, &|_| a.kmax, &net)?;
         let choices: Vec<Choices> = all.iter().map(|p| choose_with(p, 0.5, tau, epsilon)).collect();
         for (&(k, s), c) in jobs.iter().zip(&choices) {
-            let _ = writeln!(csv, "{},{k},{s},{},{},{},{},{}", if presence { "presence" } else { "paper" }, c.cinet, c.cao_juan, c.deveaud, c.rule_ambiguity, c.rule_entropy);
+            let _ = writeln!(
+                csv,
+                "{},{k},{s},{},{},{},{},{}",
+                if presence { "presence" } else { "paper" },
+                c.cinet,
+                c.cao_juan,
+                c.deveaud,
+                c.rule_ambiguity,
+                c.rule_entropy
+            );
         }
         let _ = writeln!(md, "## {kind}\n");
         let _ = writeln!(
@@ -90,7 +115,7 @@ pub fn estimate(a: EstimateExperimentArgs) -> Result<()> {
         );
         let _ = writeln!(md, "| method | exact, k = 3..10 | MAE, k = 3..10 | answers at k = 15 | answers at k = 20 |");
         let _ = writeln!(md, "|---|---|---|---|---|");
-        let pick: [(&str, fn(&Choices) -> usize); 5] = [
+        let pick: [(&str, Pick); 5] = [
             ("cinet", |c| c.cinet),
             ("metric:caojuan2009", |c| c.cao_juan),
             ("metric:deveaud2014", |c| c.deveaud),
@@ -98,13 +123,30 @@ pub fn estimate(a: EstimateExperimentArgs) -> Result<()> {
             ("rule-entropy", |c| c.rule_entropy),
         ];
         for (name, f) in pick {
-            let small: Vec<(usize, usize)> = jobs.iter().zip(&choices).filter(|((k, _), _)| *k <= 10).map(|(&(k, _), c)| (k, f(c))).collect();
+            let small: Vec<(usize, usize)> = jobs
+                .iter()
+                .zip(&choices)
+                .filter(|((k, _), _)| *k <= 10)
+                .map(|(&(k, _), c)| (k, f(c)))
+                .collect();
             let exact = small.iter().filter(|(k, e)| k == e).count();
-            let mae = small.iter().map(|(k, e)| k.abs_diff(*e) as f64).sum::<f64>() / small.len().max(1) as f64;
+            let mae = small.iter().map(|(k, e)| k.abs_diff(*e) as f64).sum::<f64>()
+                / small.len().max(1) as f64;
             let at = |kk: usize| {
-                jobs.iter().zip(&choices).filter(|((k, _), _)| *k == kk).map(|(_, c)| f(c).to_string()).collect::<Vec<_>>().join(", ")
+                jobs.iter()
+                    .zip(&choices)
+                    .filter(|((k, _), _)| *k == kk)
+                    .map(|(_, c)| f(c).to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
             };
-            let _ = writeln!(md, "| {name} | {exact}/{} | {mae:.2} | {} | {} |", small.len(), at(15), at(20));
+            let _ = writeln!(
+                md,
+                "| {name} | {exact}/{} | {mae:.2} | {} | {} |",
+                small.len(),
+                at(15),
+                at(20)
+            );
         }
         let _ = writeln!(md);
     }
@@ -118,14 +160,20 @@ pub fn estimate(a: EstimateExperimentArgs) -> Result<()> {
 /// The rule thresholds (index into `TAU_H_GRID`, epsilon) with the most
 /// exact answers on the tuning sweeps; ties to the first on the grid.
 fn tune(jobs: &[(usize, usize)], sweeps: &[Vec<SweepPoint>]) -> (usize, f64) {
-    let exact = |f: &dyn Fn(&[SweepPoint]) -> usize| jobs.iter().zip(sweeps).filter(|((k, _), p)| f(p) == *k).count();
+    let exact = |f: &dyn Fn(&[SweepPoint]) -> usize| {
+        jobs.iter().zip(sweeps).filter(|((k, _), p)| f(p) == *k).count()
+    };
     let tau = (0..TAU_H_GRID.len())
-        .max_by_key(|&t| (exact(&|p| choose_with(p, 0.5, t, 0.0).rule_ambiguity), std::cmp::Reverse(t)))
+        .max_by_key(|&t| {
+            (exact(&|p| choose_with(p, 0.5, t, 0.0).rule_ambiguity), std::cmp::Reverse(t))
+        })
         .expect("a grid");
     let eps = EPSILON_GRID
         .iter()
         .enumerate()
-        .max_by_key(|&(i, &e)| (exact(&|p| choose_with(p, 0.5, 0, e).rule_entropy), std::cmp::Reverse(i)))
+        .max_by_key(|&(i, &e)| {
+            (exact(&|p| choose_with(p, 0.5, 0, e).rule_entropy), std::cmp::Reverse(i))
+        })
         .map(|(_, &e)| e)
         .expect("a grid");
     (tau, eps)
@@ -135,7 +183,8 @@ pub fn fig4(a: Fig4Args) -> Result<()> {
     std::fs::create_dir_all(&a.out)?;
     let net = net(&a.model)?;
     let truths = [5usize, 7, 10, 15, 20];
-    let jobs: Vec<(usize, usize)> = truths.iter().flat_map(|&k| (0..a.worlds).map(move |s| (k, s))).collect();
+    let jobs: Vec<(usize, usize)> =
+        truths.iter().flat_map(|&k| (0..a.worlds).map(move |s| (k, s))).collect();
     let all = sweeps(&jobs, a.scenes, false, &|k| k + 5, &net)?;
     let mut csv = String::from("k,world,k0,p_increment,entropy\n");
     for (&(k, s), pts) in jobs.iter().zip(&all) {
@@ -146,11 +195,16 @@ pub fn fig4(a: Fig4Args) -> Result<()> {
     std::fs::write(a.out.join("fig4.csv"), csv)?;
     let mut panels = vec![];
     for &k in &truths {
-        let runs: Vec<&Vec<SweepPoint>> = jobs.iter().zip(&all).filter(|((kk, _), _)| *kk == k).map(|(_, p)| p).collect();
+        let runs: Vec<&Vec<SweepPoint>> =
+            jobs.iter().zip(&all).filter(|((kk, _), _)| *kk == k).map(|(_, p)| p).collect();
         let mut points = vec![];
         let mut band = vec![];
         for k0 in 1..=k + 5 {
-            let ps: Vec<f64> = runs.iter().filter_map(|r| r.iter().find(|p| p.contexts == k0)).map(|p| p.p_cinet).collect();
+            let ps: Vec<f64> = runs
+                .iter()
+                .filter_map(|r| r.iter().find(|p| p.contexts == k0))
+                .map(|p| p.p_cinet)
+                .collect();
             if ps.is_empty() {
                 continue;
             }
@@ -187,18 +241,27 @@ pub fn fig5(a: Fig5Args) -> Result<()> {
             .iter()
             .map(|s| s.objects.iter().map(|&o| w.corpus.vocabulary.label(o).to_string()).collect())
             .collect();
-        let names = ["cinet".to_string(), "rule-ambiguity".into(), "rule-entropy".into(), format!("fixed:{k}")];
+        let names = [
+            "cinet".to_string(),
+            "rule-ambiguity".into(),
+            "rule-entropy".into(),
+            format!("fixed:{k}"),
+        ];
         let runs: Vec<Result<Vec<online::Step>>> = names
             .par_iter()
             .map(|name| {
-                let Decider::Policy(mut p) = policy::parse(name, Some(net.clone()), 0.5).map_err(|e| anyhow!(e))? else {
+                let Decider::Policy(mut p) =
+                    policy::parse(name, Some(net.clone()), 0.5).map_err(|e| anyhow!(e))?
+                else {
                     unreachable!("fig5 runs policies only")
                 };
                 let mut m = ContextModel::new(ContextModelParams::default());
                 let steps = labels
                     .iter()
                     .enumerate()
-                    .map(|(i, l)| online::step(&mut m, l, p.as_mut(), (i + 1) % a.decide_every == 0))
+                    .map(|(i, l)| {
+                        online::step(&mut m, l, p.as_mut(), (i + 1) % a.decide_every == 0)
+                    })
                     .collect();
                 eprintln!("cinet: ran {name} on the k = {k} world");
                 Ok(steps)
@@ -211,11 +274,31 @@ pub fn fig5(a: Fig5Args) -> Result<()> {
             for s in &run {
                 let _ = writeln!(csv, "{k},{name},{},{},{:.6}", s.scene, s.contexts, s.entropy);
             }
-            entropy.push(crate::plot::Series { name: name.clone(), points: run.iter().map(|s| (s.scene as f64, s.entropy)).collect(), band: vec![] });
-            contexts.push(crate::plot::Series { name: name.clone(), points: run.iter().map(|s| (s.scene as f64, s.contexts as f64)).collect(), band: vec![] });
+            entropy.push(crate::plot::Series {
+                name: name.clone(),
+                points: run.iter().map(|s| (s.scene as f64, s.entropy)).collect(),
+                band: vec![],
+            });
+            contexts.push(crate::plot::Series {
+                name: name.clone(),
+                points: run.iter().map(|s| (s.scene as f64, s.contexts as f64)).collect(),
+                band: vec![],
+            });
         }
-        let plot = |title: String, y: &str, series| crate::plot::Plot { title, x_label: "scenes seen".into(), y_label: y.into(), series, y_range: None, x_range: None, vlines: vec![] };
-        panels.push(plot(format!("system entropy, true k = {k}"), "H = 0.9 H(o|c) + 0.1 H(c|s) (nats)", entropy));
+        let plot = |title: String, y: &str, series| crate::plot::Plot {
+            title,
+            x_label: "scenes seen".into(),
+            y_label: y.into(),
+            series,
+            y_range: None,
+            x_range: None,
+            vlines: vec![],
+        };
+        panels.push(plot(
+            format!("system entropy, true k = {k}"),
+            "H = 0.9 H(o|c) + 0.1 H(c|s) (nats)",
+            entropy,
+        ));
         panels.push(plot(format!("contexts, true k = {k}"), "contexts", contexts));
     }
     std::fs::write(a.out.join("fig5.csv"), csv)?;

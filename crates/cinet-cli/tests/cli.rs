@@ -182,7 +182,9 @@ fn bad_parameters_and_missing_files_are_clear_errors() {
 #[test]
 fn demo_grows_to_the_true_number_of_contexts_and_plots_it() {
     let d = Dir::new("demo");
-    let v = one_json(&d.run(&["demo", "--contexts", "3", "--scenes", "300", "--out", "plots", "--json"], ""));
+    let v = one_json(
+        &d.run(&["demo", "--contexts", "3", "--scenes", "300", "--out", "plots", "--json"], ""),
+    );
     assert_eq!(v["true_contexts"], 3);
     assert_eq!(v["contexts"], 3, "{v}");
     assert!(v["mean_tv"].as_f64().unwrap() < 0.1, "{v}");

@@ -8,7 +8,11 @@ use util::{one_json, Dir};
 
 fn lines(out: &std::process::Output) -> Vec<Value> {
     assert!(out.status.success(), "failed: {}", String::from_utf8_lossy(&out.stderr));
-    String::from_utf8(out.stdout.clone()).unwrap().lines().map(|l| serde_json::from_str(l).unwrap()).collect()
+    String::from_utf8(out.stdout.clone())
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect()
 }
 
 /// Drops the wall-clock field so runs can be compared.
@@ -23,14 +27,30 @@ fn without_seconds(mut v: Vec<Value>) -> Vec<Value> {
 fn estimate_finds_k_on_small_seeded_corpora_and_follows_the_contract() {
     let d = Dir::new("estimate");
     for (k, seed) in [(2, "11"), (4, "12")] {
-        d.run(&["synth", "--contexts", &k.to_string(), "--scenes", "300", "--seed", seed, "--out", "c.jsonl"], "");
-        let v = one_json(&d.run(&["estimate", "--scenes", "c.jsonl", "--out", "m.json", "--json"], ""));
+        d.run(
+            &[
+                "synth",
+                "--contexts",
+                &k.to_string(),
+                "--scenes",
+                "300",
+                "--seed",
+                seed,
+                "--out",
+                "c.jsonl",
+            ],
+            "",
+        );
+        let v =
+            one_json(&d.run(&["estimate", "--scenes", "c.jsonl", "--out", "m.json", "--json"], ""));
         assert_eq!(v["contexts"], k, "{v}");
         let trace = v["trace"].as_array().unwrap();
         assert_eq!(trace.len(), k);
         for (i, t) in trace.iter().enumerate() {
             assert_eq!(t["contexts"], i + 1);
-            assert!(t["p_increment"].as_f64().unwrap() >= 0.0 && t["entropy"].as_f64().unwrap() > 0.0);
+            assert!(
+                t["p_increment"].as_f64().unwrap() >= 0.0 && t["entropy"].as_f64().unwrap() > 0.0
+            );
         }
         let a = v["assignments"].as_array().unwrap();
         assert_eq!(a.len(), 300);
@@ -39,16 +59,34 @@ fn estimate_finds_k_on_small_seeded_corpora_and_follows_the_contract() {
     // --sweep goes on past the stop and still reports the first stop.
     let v = one_json(&d.run(&["estimate", "--scenes", "c.jsonl", "--sweep", "6", "--json"], ""));
     assert_eq!((v["contexts"].as_u64(), v["trace"].as_array().unwrap().len()), (Some(4), 6));
-    let v = one_json(&d.run(&["estimate", "--scenes", "c.jsonl", "--policy", "fixed:3", "--json"], ""));
+    let v =
+        one_json(&d.run(&["estimate", "--scenes", "c.jsonl", "--policy", "fixed:3", "--json"], ""));
     assert_eq!(v["contexts"], 3);
     let out = d.run(&["estimate", "--scenes", "c.jsonl", "--policy", "wishful"], "");
-    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("unknown policy"));
+    assert!(
+        !out.status.success() && String::from_utf8_lossy(&out.stderr).contains("unknown policy")
+    );
 }
 
 #[test]
 fn run_over_a_file_and_over_standard_input_agree_and_resume_continues() {
     let d = Dir::new("run");
-    d.run(&["synth", "--contexts", "3", "--scenes", "80", "--scene-size", "40", "--seed", "5", "--out", "c.jsonl"], "");
+    d.run(
+        &[
+            "synth",
+            "--contexts",
+            "3",
+            "--scenes",
+            "80",
+            "--scene-size",
+            "40",
+            "--seed",
+            "5",
+            "--out",
+            "c.jsonl",
+        ],
+        "",
+    );
     let text = std::fs::read_to_string(d.path("c.jsonl")).unwrap();
     let file = without_seconds(lines(&d.run(&["run", "--scenes", "c.jsonl", "--json"], "")));
     let stdin = without_seconds(lines(&d.run(&["run", "--scenes", "-", "--json"], &text)));
@@ -62,11 +100,13 @@ fn run_over_a_file_and_over_standard_input_agree_and_resume_continues() {
     }
     assert_eq!(file[80]["summary"]["scenes"], 80);
     // Stop after 50 scenes, save, resume with the other 30: the same answers.
-    let (head, tail): (Vec<&str>, Vec<&str>) = (text.lines().take(50).collect(), text.lines().skip(50).collect());
+    let (head, tail): (Vec<&str>, Vec<&str>) =
+        (text.lines().take(50).collect(), text.lines().skip(50).collect());
     d.write("head.jsonl", &(head.join("\n") + "\n"));
     d.write("tail.jsonl", &(tail.join("\n") + "\n"));
     lines(&d.run(&["run", "--scenes", "head.jsonl", "--out", "m.json", "--json"], ""));
-    let resumed = lines(&d.run(&["run", "--scenes", "tail.jsonl", "--resume", "m.json", "--json"], ""));
+    let resumed =
+        lines(&d.run(&["run", "--scenes", "tail.jsonl", "--resume", "m.json", "--json"], ""));
     assert_eq!(&resumed[..30], &file[50..80]);
 }
 

@@ -12,9 +12,14 @@ use cinet::policy::CinetPolicy;
 use cinet_lda::synth::{sample_world, WorldParams};
 
 fn main() {
-    let w = sample_world(&WorldParams { seed: 3, ..WorldParams::new(25, 800) }).expect("valid world");
-    let labels: Vec<Vec<&str>> =
-        w.corpus.scenes.iter().map(|s| s.objects.iter().map(|&o| w.corpus.vocabulary.label(o)).collect()).collect();
+    let w =
+        sample_world(&WorldParams { seed: 3, ..WorldParams::new(25, 800) }).expect("valid world");
+    let labels: Vec<Vec<&str>> = w
+        .corpus
+        .scenes
+        .iter()
+        .map(|s| s.objects.iter().map(|&o| w.corpus.vocabulary.label(o)).collect())
+        .collect();
     let mut first = w.corpus.clone();
     first.scenes.truncate(500);
     let mut model = ContextModel::fit(&first, ContextModelParams::default());

@@ -42,13 +42,20 @@ fn ambiguous_shares(model: &ContextModel, taus: &[f64]) -> Vec<f64> {
     let h: Vec<f64> = if k < 2 {
         vec![]
     } else {
-        (0..lda.scenes()).map(|d| cinet_lda::metrics::entropy(&lda.theta(d)) / (k as f64).ln()).collect()
+        (0..lda.scenes())
+            .map(|d| cinet_lda::metrics::entropy(&lda.theta(d)) / (k as f64).ln())
+            .collect()
     };
     taus.iter().map(|&t| h.iter().filter(|&&x| x > t).count() as f64 / n).collect()
 }
 
 /// Grows a model of `corpus` from 1 to `kmax` contexts and records the evidence.
-pub fn sweep(corpus: &cinet_lda::Corpus, params: ContextModelParams, net: &IncrementNet, kmax: usize) -> Vec<SweepPoint> {
+pub fn sweep(
+    corpus: &cinet_lda::Corpus,
+    params: ContextModelParams,
+    net: &IncrementNet,
+    kmax: usize,
+) -> Vec<SweepPoint> {
     let params = ContextModelParams { max_contexts: kmax.max(1), ..params };
     let mut model = ContextModel::fit(corpus, params);
     let mut rule = AmbiguityRule::new(RULE_TAU_H, RULE_TAU_L);
@@ -91,7 +98,10 @@ pub struct Choices {
 /// If `points` is empty.
 #[track_caller]
 pub fn choose(points: &[SweepPoint], threshold: f64) -> Choices {
-    let tau = TAU_H_GRID.iter().position(|&t| (t - RULE_TAU_H).abs() < 1e-9).expect("the default is on the grid");
+    let tau = TAU_H_GRID
+        .iter()
+        .position(|&t| (t - RULE_TAU_H).abs() < 1e-9)
+        .expect("the default is on the grid");
     choose_with(points, threshold, tau, RULE_EPSILON)
 }
 
@@ -102,7 +112,9 @@ pub fn choose(points: &[SweepPoint], threshold: f64) -> Choices {
 #[track_caller]
 pub fn choose_with(points: &[SweepPoint], threshold: f64, tau: usize, epsilon: f64) -> Choices {
     let last = points.last().expect("a sweep has at least one point").contexts;
-    let first = |f: &dyn Fn(usize) -> bool| (0..points.len()).find(|&i| f(i)).map_or(last, |i| points[i].contexts);
+    let first = |f: &dyn Fn(usize) -> bool| {
+        (0..points.len()).find(|&i| f(i)).map_or(last, |i| points[i].contexts)
+    };
     let best = |key: &dyn Fn(&SweepPoint) -> f64| {
         let mut b = 0;
         for i in 1..points.len() {
@@ -116,8 +128,12 @@ pub fn choose_with(points: &[SweepPoint], threshold: f64, tau: usize, epsilon: f
         cinet: first(&|i| points[i].p_cinet <= threshold),
         cao_juan: best(&|p| -p.cao_juan),
         deveaud: best(&|p| p.deveaud),
-        rule_ambiguity: first(&|i| points[i].ambiguity_shares.get(tau).copied().unwrap_or(0.0) <= 0.5),
-        rule_entropy: first(&|i| i + 1 < points.len() && points[i + 1].entropy >= points[i].entropy - epsilon),
+        rule_ambiguity: first(&|i| {
+            points[i].ambiguity_shares.get(tau).copied().unwrap_or(0.0) <= 0.5
+        }),
+        rule_entropy: first(&|i| {
+            i + 1 < points.len() && points[i + 1].entropy >= points[i].entropy - epsilon
+        }),
     }
 }
 
@@ -126,22 +142,41 @@ mod tests {
     use super::*;
 
     fn point(contexts: usize, p: f64, entropy: f64, deveaud: f64) -> SweepPoint {
-        SweepPoint { contexts, p_cinet: p, entropy, cao_juan: -deveaud, deveaud, ambiguity_share: p, ambiguity_shares: vec![p; 10] }
+        SweepPoint {
+            contexts,
+            p_cinet: p,
+            entropy,
+            cao_juan: -deveaud,
+            deveaud,
+            ambiguity_share: p,
+            ambiguity_shares: vec![p; 10],
+        }
     }
 
     #[test]
     fn choices_read_the_sweep() {
-        let pts = vec![point(1, 0.9, 5.0, 0.0), point(2, 0.8, 4.0, 2.0), point(3, 0.2, 3.0, 3.0), point(4, 0.1, 2.995, 1.0)];
+        let pts = vec![
+            point(1, 0.9, 5.0, 0.0),
+            point(2, 0.8, 4.0, 2.0),
+            point(3, 0.2, 3.0, 3.0),
+            point(4, 0.1, 2.995, 1.0),
+        ];
         let c = choose(&pts, 0.5);
-        assert_eq!(c, Choices { cinet: 3, cao_juan: 3, deveaud: 3, rule_ambiguity: 3, rule_entropy: 3 });
+        assert_eq!(
+            c,
+            Choices { cinet: 3, cao_juan: 3, deveaud: 3, rule_ambiguity: 3, rule_entropy: 3 }
+        );
         let never = vec![point(1, 0.9, 5.0, 0.0), point(2, 0.9, 4.0, 0.0)];
         assert_eq!(choose(&never, 0.5).cinet, 2);
     }
 
     #[test]
     fn the_default_network_finds_k_on_a_clean_world() {
-        let w = cinet_lda::synth::sample_world(&cinet_lda::synth::WorldParams { seed: 77, ..cinet_lda::synth::WorldParams::new(4, 400) })
-            .unwrap();
+        let w = cinet_lda::synth::sample_world(&cinet_lda::synth::WorldParams {
+            seed: 77,
+            ..cinet_lda::synth::WorldParams::new(4, 400)
+        })
+        .unwrap();
         let pts = sweep(&w.corpus, ContextModelParams::default(), &crate::net::default_net(), 6);
         assert_eq!(pts.len(), 6);
         let c = choose(&pts, 0.5);
