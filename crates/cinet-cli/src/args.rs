@@ -400,9 +400,12 @@ pub enum ReproduceWhat {
 pub struct EstimateExperimentArgs {
     #[arg(long)]
     pub out: PathBuf,
-    /// A network file instead of the default network.
+    /// Network files to compare (comma-separated) instead of the default network.
+    #[arg(long, value_delimiter = ',')]
+    pub models: Vec<PathBuf>,
+    /// Use validation worlds (for choosing a network) instead of the test worlds.
     #[arg(long)]
-    pub model: Option<PathBuf>,
+    pub validation: bool,
     /// Worlds at each k = 3..10.
     #[arg(long, default_value_t = 2)]
     pub seeds: usize,

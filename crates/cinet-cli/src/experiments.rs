@@ -18,6 +18,20 @@ use rayon::prelude::*;
 
 use crate::args::{EstimateExperimentArgs, Fig4Args, Fig5Args};
 
+/// The networks to compare, with their names: the default one when none is given.
+fn nets(paths: &[std::path::PathBuf]) -> Result<Vec<(String, IncrementNet)>> {
+    if paths.is_empty() {
+        return Ok(vec![("cinet".into(), cinet::net::default_net())]);
+    }
+    paths
+        .iter()
+        .map(|p| {
+            let stem = p.file_stem().map_or("?".into(), |s| s.to_string_lossy().into_owned());
+            Ok((format!("cinet ({stem})"), IncrementNet::load(p).map_err(|e| anyhow!(e))?))
+        })
+        .collect()
+}
+
 /// Reads one method's answer from a sweep's choices.
 type Pick = fn(&Choices) -> usize;
 
@@ -47,7 +61,7 @@ fn sweeps(
     scenes: usize,
     presence: bool,
     kmax: &(dyn Fn(usize) -> usize + Sync),
-    net: &IncrementNet,
+    nets: &[IncrementNet],
 ) -> Result<Vec<Vec<SweepPoint>>> {
     cinet_nn::set_threads(1);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build()?;
@@ -55,7 +69,7 @@ fn sweeps(
         jobs.par_iter()
             .map(|&(k, s)| {
                 let w = world(k, s, scenes, presence)?;
-                let pts = sweep(&w.corpus, ContextModelParams::default(), net, kmax(k));
+                let pts = sweep(&w.corpus, ContextModelParams::default(), nets, kmax(k));
                 eprintln!("cinet: swept k = {k}, world {s}");
                 Ok(pts)
             })
@@ -66,44 +80,53 @@ fn sweeps(
 pub fn estimate(a: EstimateExperimentArgs) -> Result<()> {
     std::fs::create_dir_all(&a.out)?;
     let start = Instant::now();
-    let net = net(&a.model)?;
+    let named = nets(&a.models)?;
+    let nets: Vec<IncrementNet> = named.iter().map(|(_, n)| n.clone()).collect();
+    // Test worlds have seed indices 0.., rule-tuning worlds 100..; with
+    // --validation, 200.. and 300.., for choosing a network without the test worlds.
+    let base = if a.validation { 200 } else { 0 };
     let mut jobs = vec![];
     for k in 3..=10 {
-        jobs.extend((0..a.seeds).map(|s| (k, s)));
+        jobs.extend((0..a.seeds).map(|s| (k, base + s)));
     }
     for k in [15, 20] {
-        jobs.extend((0..a.big_seeds).map(|s| (k, s)));
+        jobs.extend((0..a.big_seeds).map(|s| (k, base + s)));
     }
-    let mut csv = String::from(
-        "corpus,k,world,cinet,metric:caojuan2009,metric:deveaud2014,rule-ambiguity,rule-entropy\n",
-    );
+    let mut csv = String::from("corpus,k,world,method,contexts\n");
     let mut md = String::new();
     let _ = writeln!(md, "# The number of contexts each method finds\n");
-    let _ = writeln!(md, "Worlds the network never saw, {} scenes each; every method reads the same models, grown from 1 to {} contexts by splitting (one sweep per world). Exact: share of worlds where the method's k equals the truth; MAE: mean absolute error.\n", a.scenes, a.kmax);
+    let _ = writeln!(md, "{} worlds the network never saw, {} scenes each; every method reads the same models, grown from 1 to {} contexts by splitting (one sweep per world). Exact: share of worlds where the method's k equals the truth; MAE: mean absolute error.\n", if a.validation { "Validation" } else { "Test" }, a.scenes, a.kmax);
     for presence in [false, true] {
         let kind = if presence {
             "presence-only, Poisson(12) objects per scene"
         } else {
             "paper defaults, 100 objects per scene"
         };
-        // The rules' thresholds are tuned on other worlds of the same kind (seeds 100 on).
+        // The rules' thresholds are tuned on other worlds of the same kind.
         let tuning_jobs: Vec<(usize, usize)> =
-            (3..=10).flat_map(|k| (0..a.seeds).map(move |s| (k, 100 + s))).collect();
-        let tuning = sweeps(&tuning_jobs, a.scenes, presence, &|k| k + 5, &net)?;
+            (3..=10).flat_map(|k| (0..a.seeds).map(move |s| (k, base + 100 + s))).collect();
+        let tuning = sweeps(&tuning_jobs, a.scenes, presence, &|k| k + 5, &nets)?;
         let (tau, epsilon) = tune(&tuning_jobs, &tuning);
-        let all = sweeps(&jobs, a.scenes, presence, &|_| a.kmax, &net)?;
+        let all = sweeps(&jobs, a.scenes, presence, &|_| a.kmax, &nets)?;
         let choices: Vec<Choices> = all.iter().map(|p| choose_with(p, 0.5, tau, epsilon)).collect();
+        let mut methods: Vec<(String, Box<dyn Fn(&Choices) -> usize>)> = vec![];
+        for (i, (name, _)) in named.iter().enumerate() {
+            methods.push((name.clone(), Box::new(move |c: &Choices| c.cinet[i])));
+        }
+        let pick: [(&str, Pick); 4] = [
+            ("metric:caojuan2009", |c| c.cao_juan),
+            ("metric:deveaud2014", |c| c.deveaud),
+            ("rule-ambiguity", |c| c.rule_ambiguity),
+            ("rule-entropy", |c| c.rule_entropy),
+        ];
+        for (name, f) in pick {
+            methods.push((name.to_string(), Box::new(f)));
+        }
+        let corpus = if presence { "presence" } else { "paper" };
         for (&(k, s), c) in jobs.iter().zip(&choices) {
-            let _ = writeln!(
-                csv,
-                "{},{k},{s},{},{},{},{},{}",
-                if presence { "presence" } else { "paper" },
-                c.cinet,
-                c.cao_juan,
-                c.deveaud,
-                c.rule_ambiguity,
-                c.rule_entropy
-            );
+            for (name, f) in &methods {
+                let _ = writeln!(csv, "{corpus},{k},{s},{name},{}", f(c));
+            }
         }
         let _ = writeln!(md, "## {kind}\n");
         let _ = writeln!(
@@ -115,14 +138,7 @@ pub fn estimate(a: EstimateExperimentArgs) -> Result<()> {
         );
         let _ = writeln!(md, "| method | exact, k = 3..10 | MAE, k = 3..10 | answers at k = 15 | answers at k = 20 |");
         let _ = writeln!(md, "|---|---|---|---|---|");
-        let pick: [(&str, Pick); 5] = [
-            ("cinet", |c| c.cinet),
-            ("metric:caojuan2009", |c| c.cao_juan),
-            ("metric:deveaud2014", |c| c.deveaud),
-            ("rule-ambiguity", |c| c.rule_ambiguity),
-            ("rule-entropy", |c| c.rule_entropy),
-        ];
-        for (name, f) in pick {
+        for (name, f) in &methods {
             let small: Vec<(usize, usize)> = jobs
                 .iter()
                 .zip(&choices)
@@ -182,14 +198,15 @@ fn tune(jobs: &[(usize, usize)], sweeps: &[Vec<SweepPoint>]) -> (usize, f64) {
 pub fn fig4(a: Fig4Args) -> Result<()> {
     std::fs::create_dir_all(&a.out)?;
     let net = net(&a.model)?;
+    let nets = [net.clone()];
     let truths = [5usize, 7, 10, 15, 20];
     let jobs: Vec<(usize, usize)> =
         truths.iter().flat_map(|&k| (0..a.worlds).map(move |s| (k, s))).collect();
-    let all = sweeps(&jobs, a.scenes, false, &|k| k + 5, &net)?;
+    let all = sweeps(&jobs, a.scenes, false, &|k| k + 5, &nets)?;
     let mut csv = String::from("k,world,k0,p_increment,entropy\n");
     for (&(k, s), pts) in jobs.iter().zip(&all) {
         for p in pts {
-            let _ = writeln!(csv, "{k},{s},{},{:.6},{:.6}", p.contexts, p.p_cinet, p.entropy);
+            let _ = writeln!(csv, "{k},{s},{},{:.6},{:.6}", p.contexts, p.p_cinet[0], p.entropy);
         }
     }
     std::fs::write(a.out.join("fig4.csv"), csv)?;
@@ -203,7 +220,7 @@ pub fn fig4(a: Fig4Args) -> Result<()> {
             let ps: Vec<f64> = runs
                 .iter()
                 .filter_map(|r| r.iter().find(|p| p.contexts == k0))
-                .map(|p| p.p_cinet)
+                .map(|p| p.p_cinet[0])
                 .collect();
             if ps.is_empty() {
                 continue;

@@ -64,7 +64,8 @@ impl Policy for FixedPolicy {
 /// needs K >= 2), or if its per-token log-likelihood is below the running
 /// mean of earlier scenes minus `tau_l` standard deviations (after 10
 /// scenes); p is 1 when it fires, else 0. On a whole corpus, p is the share
-/// of scenes whose normalised entropy exceeds `tau_h`.
+/// of scenes whose normalised entropy exceeds `tau_h`, and 1 at one context,
+/// where no scene can be ambiguous and the rule has nothing to judge by.
 #[derive(Debug, Clone)]
 pub struct AmbiguityRule {
     /// Normalised-entropy threshold.
@@ -93,6 +94,9 @@ impl Policy for AmbiguityRule {
     fn p_increment(&mut self, model: &ContextModel, scene: Option<usize>) -> f64 {
         let lda = model.lda();
         let Some(d) = scene else {
+            if lda.contexts() < 2 {
+                return 1.0;
+            }
             let n = lda.scenes().max(1) as f64;
             let flagged =
                 (0..lda.scenes()).filter(|&d| Self::ambiguous(&lda.theta(d), self.tau_h)).count();

@@ -15,8 +15,8 @@ use crate::policy::{AmbiguityRule, Metric, Policy, RULE_EPSILON, RULE_TAU_H, RUL
 pub struct SweepPoint {
     /// Contexts of the model.
     pub contexts: usize,
-    /// The network's p(add a context).
-    pub p_cinet: f64,
+    /// Each network's p(add a context), in the order given to [`sweep`].
+    pub p_cinet: Vec<f64>,
     /// System entropy (nats).
     pub entropy: f64,
     /// Cao Juan 2009 (smaller is better).
@@ -39,9 +39,11 @@ fn ambiguous_shares(model: &ContextModel, taus: &[f64]) -> Vec<f64> {
     let lda = model.lda();
     let k = lda.contexts();
     let n = lda.scenes().max(1) as f64;
-    let h: Vec<f64> = if k < 2 {
-        vec![]
-    } else {
+    if k < 2 {
+        // One context: nothing to judge by (see `AmbiguityRule`).
+        return vec![1.0; taus.len()];
+    }
+    let h: Vec<f64> = {
         (0..lda.scenes())
             .map(|d| cinet_lda::metrics::entropy(&lda.theta(d)) / (k as f64).ln())
             .collect()
@@ -49,11 +51,12 @@ fn ambiguous_shares(model: &ContextModel, taus: &[f64]) -> Vec<f64> {
     taus.iter().map(|&t| h.iter().filter(|&&x| x > t).count() as f64 / n).collect()
 }
 
-/// Grows a model of `corpus` from 1 to `kmax` contexts and records the evidence.
+/// Grows a model of `corpus` from 1 to `kmax` contexts and records the
+/// evidence, asking each of `nets` (the growth does not depend on them).
 pub fn sweep(
     corpus: &cinet_lda::Corpus,
     params: ContextModelParams,
-    net: &IncrementNet,
+    nets: &[IncrementNet],
     kmax: usize,
 ) -> Vec<SweepPoint> {
     let params = ContextModelParams { max_contexts: kmax.max(1), ..params };
@@ -63,7 +66,7 @@ pub fn sweep(
     loop {
         points.push(SweepPoint {
             contexts: model.contexts(),
-            p_cinet: net.p_increment(&model.summary(net.slots)) as f64,
+            p_cinet: nets.iter().map(|n| n.p_increment(&model.summary(n.slots)) as f64).collect(),
             entropy: model.entropy().total,
             cao_juan: -Metric::CaoJuan2009.score(&model),
             deveaud: Metric::Deveaud2014.score(&model),
@@ -79,8 +82,8 @@ pub fn sweep(
 /// The number of contexts each decider picks from a sweep.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Choices {
-    /// The first k0 where the network's p <= `threshold`; the sweep's last k0 if none.
-    pub cinet: usize,
+    /// For each network, the first k0 where its p <= `threshold`; the sweep's last k0 if none.
+    pub cinet: Vec<usize>,
     /// The k0 of the smallest Cao Juan 2009 (first on ties).
     pub cao_juan: usize,
     /// The k0 of the largest Deveaud 2014 (first on ties).
@@ -125,7 +128,7 @@ pub fn choose_with(points: &[SweepPoint], threshold: f64, tau: usize, epsilon: f
         points[b].contexts
     };
     Choices {
-        cinet: first(&|i| points[i].p_cinet <= threshold),
+        cinet: (0..points[0].p_cinet.len()).map(|n| first(&|i| points[i].p_cinet[n] <= threshold)).collect(),
         cao_juan: best(&|p| -p.cao_juan),
         deveaud: best(&|p| p.deveaud),
         rule_ambiguity: first(&|i| {
@@ -144,7 +147,7 @@ mod tests {
     fn point(contexts: usize, p: f64, entropy: f64, deveaud: f64) -> SweepPoint {
         SweepPoint {
             contexts,
-            p_cinet: p,
+            p_cinet: vec![p],
             entropy,
             cao_juan: -deveaud,
             deveaud,
@@ -164,10 +167,10 @@ mod tests {
         let c = choose(&pts, 0.5);
         assert_eq!(
             c,
-            Choices { cinet: 3, cao_juan: 3, deveaud: 3, rule_ambiguity: 3, rule_entropy: 3 }
+            Choices { cinet: vec![3], cao_juan: 3, deveaud: 3, rule_ambiguity: 3, rule_entropy: 3 }
         );
         let never = vec![point(1, 0.9, 5.0, 0.0), point(2, 0.9, 4.0, 0.0)];
-        assert_eq!(choose(&never, 0.5).cinet, 2);
+        assert_eq!(choose(&never, 0.5).cinet, vec![2]);
     }
 
     #[test]
@@ -177,10 +180,10 @@ mod tests {
             ..cinet_lda::synth::WorldParams::new(4, 400)
         })
         .unwrap();
-        let pts = sweep(&w.corpus, ContextModelParams::default(), &crate::net::default_net(), 6);
+        let pts = sweep(&w.corpus, ContextModelParams::default(), &[crate::net::default_net()], 6);
         assert_eq!(pts.len(), 6);
         let c = choose(&pts, 0.5);
-        assert_eq!(c.cinet, 4, "{pts:?}");
+        assert_eq!(c.cinet, vec![4], "{pts:?}");
         assert_eq!(c.deveaud, 4, "{pts:?}");
     }
 }

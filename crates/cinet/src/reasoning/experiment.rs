@@ -11,6 +11,8 @@ use cinet_lda::rng::{derive_seed, Rng};
 use cinet_lda::{deveaud_2014, Corpus, LdaModel, LdaParams, Vocabulary};
 
 use super::baselines::{Cooccurrence, Popularity};
+use crate::context_model::ContextModelParams;
+use crate::policy::{CinetPolicy, Decider};
 use super::outlier::argmin;
 use super::{distinct, FoldInMethod, Reasoner};
 
@@ -385,12 +387,17 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Report {
             chosen = (k, score, Some(m));
         }
     }
+    // The context model grown on train by the default network, with the
+    // priors it was trained with (as `cinet estimate` runs for a user).
+    let mut cinet = Decider::Policy(Box::new(CinetPolicy { net: crate::net::default_net(), threshold: 0.5 }));
+    let grown = crate::online::estimate(&train, ContextModelParams { seed: p.seed, ..ContextModelParams::default() }, &mut cinet, None);
     let models = [
         (format!("LDA, fixed K = {k_cat} (category count)"), fixed),
         (
             format!("LDA, K = {} (Deveaud 2014 on train)", chosen.0),
             chosen.2.unwrap_or_else(|| fit(&train, k_cat, alpha, beta, p, 100)),
         ),
+        (format!("cinet-grown, K = {} (default network on train)", grown.contexts), grown.model.lda().clone()),
     ];
     for (name, model) in &models {
         for method in [FoldInMethod::FixedPoint, FoldInMethod::Gibbs] {
@@ -406,10 +413,6 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Report {
             rows.push(r);
         }
     }
-    let mut r = Row::named("cinet-grown: not yet available");
-    r.note =
-        "needs the incremental loop (CINet policy), not built yet; hook: experiment::run".into();
-    rows.push(r);
     let n_cat = |s: &[LabeledScene]| s.iter().filter(|s| s.category.is_some()).count();
     Report {
         dataset: data.name.clone(),
@@ -771,7 +774,7 @@ mod tests {
         assert!(lda.missing.unwrap()[1] > pop.missing.unwrap()[1], "{:?}", r.rows);
         assert!(lda.category_knn.unwrap() > 0.9, "{:?}", lda);
         assert!(lda.outlier_popular.unwrap() > 0.7, "{:?}", lda);
-        assert!(row("cinet-grown").missing.is_none());
+        assert!(row("cinet-grown").missing.is_some());
         let md = r.markdown("cinet reproduce reasoning");
         assert!(md.contains("| popularity |") && md.contains("Deveaud"));
         assert_eq!(r.csv().lines().count(), r.rows.len() + 1);
