@@ -172,5 +172,5 @@ fn reproduce_reasoning_writes_its_report() {
     assert!(md.contains("official split") && md.contains("| popularity |"), "{md}");
     let csv = std::fs::read_to_string(d.path("res/reasoning.csv")).unwrap();
     assert!(csv.starts_with("dataset,method,"));
-    assert!(csv.contains("cinet-grown: not yet available"));
+    assert!(csv.contains("cinet-grown, K = "));
 }
