@@ -446,6 +446,9 @@ pub struct Fig5Args {
     /// Ask each policy after every N-th scene.
     #[arg(long, default_value_t = 10)]
     pub decide_every: usize,
+    /// Scenes before any policy is first asked (as `cinet run --warmup`).
+    #[arg(long, default_value_t = 100)]
+    pub warmup: usize,
 }
 
 #[derive(Args, Debug)]

@@ -34,6 +34,8 @@ fn nets(paths: &[std::path::PathBuf]) -> Result<Vec<(String, IncrementNet)>> {
 
 /// Reads one method's answer from a sweep's choices.
 type Pick = fn(&Choices) -> usize;
+/// [`Pick`] for methods that carry state (which network).
+type Method = Box<dyn Fn(&Choices) -> usize>;
 
 /// The world of true k and seed index `s`, in one of the two corpus kinds.
 /// Seeds are 9,000,000 + 1,000 k + s (+ 500 for presence-only): never those
@@ -109,7 +111,7 @@ pub fn estimate(a: EstimateExperimentArgs) -> Result<()> {
         let (tau, epsilon) = tune(&tuning_jobs, &tuning);
         let all = sweeps(&jobs, a.scenes, presence, &|_| a.kmax, &nets)?;
         let choices: Vec<Choices> = all.iter().map(|p| choose_with(p, 0.5, tau, epsilon)).collect();
-        let mut methods: Vec<(String, Box<dyn Fn(&Choices) -> usize>)> = vec![];
+        let mut methods: Vec<(String, Method)> = vec![];
         for (i, (name, _)) in named.iter().enumerate() {
             methods.push((name.clone(), Box::new(move |c: &Choices| c.cinet[i])));
         }
@@ -277,7 +279,12 @@ pub fn fig5(a: Fig5Args) -> Result<()> {
                     .iter()
                     .enumerate()
                     .map(|(i, l)| {
-                        online::step(&mut m, l, p.as_mut(), (i + 1) % a.decide_every == 0)
+                        online::step(
+                            &mut m,
+                            l,
+                            p.as_mut(),
+                            i + 1 >= a.warmup && (i + 1) % a.decide_every == 0,
+                        )
                     })
                     .collect();
                 eprintln!("cinet: ran {name} on the k = {k} world");

@@ -141,10 +141,13 @@ impl<T: Scalar> Network<T> {
     /// # Panics
     /// If `params` has the wrong length.
     #[track_caller]
-    pub fn from_params(config: NetworkConfig, params: Vec<T>) -> Result<Self> {
+    pub fn from_params(config: NetworkConfig, mut params: Vec<T>) -> Result<Self> {
         config.check()?;
         let tensors = config.tensors();
         assert_eq!(params.len(), tensors.last().map_or(0, |t| t.range.end), "parameter count");
+        // Subnormal weights (from other trainers, or files written before
+        // training flushed them) change no output visibly and slow every product.
+        params.iter_mut().for_each(|p| *p = p.flush_subnormal());
         Ok(Self { config, tensors, params })
     }
 

@@ -62,7 +62,11 @@ impl<T: Scalar> Adam<T> {
         {
             *m = b1 * *m + one_b1 * g;
             *v = b2 * *v + one_b2 * g * g;
-            *p -= step * *m / (v.sqrt() * inv_sqrt_bc2 + eps);
+            // L2 decay drives unused weights towards zero and into subnormals,
+            // which made inference 4x slower; they are flushed to zero.
+            *p = (*p - step * *m / (v.sqrt() * inv_sqrt_bc2 + eps)).flush_subnormal();
+            *m = m.flush_subnormal();
+            *v = v.flush_subnormal();
         }
     }
 

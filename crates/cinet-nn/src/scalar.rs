@@ -58,6 +58,9 @@ pub trait Scalar:
     fn tanh(self) -> Self;
     /// Square root.
     fn sqrt(self) -> Self;
+    /// Zero if the value is subnormal, else the value: subnormal operands slow
+    /// every product that meets them some 20-fold on x86.
+    fn flush_subnormal(self) -> Self;
     /// Logistic sigmoid 1 / (1 + e^-x) (f32: the approximation of `activation`).
     fn sigmoid(self) -> Self;
     /// C (m×n, row stride `rsc`, column stride `csc`) = A·B + beta·C, with general strides.
@@ -128,6 +131,14 @@ macro_rules! impl_scalar {
             #[inline]
             fn sqrt(self) -> Self {
                 <$t>::sqrt(self)
+            }
+            #[inline]
+            fn flush_subnormal(self) -> Self {
+                if self.is_subnormal() {
+                    0.0
+                } else {
+                    self
+                }
             }
             #[track_caller]
             fn gemm_raw(
@@ -249,9 +260,46 @@ fn by_rows<T: Scalar>(
     }
 }
 
+/// Products with at most this many rows of A skip the GEMM library: its
+/// packing and register tiles cost some 20x the arithmetic at one row (the
+/// online loop's one-sequence inference). The choice depends on the shape
+/// only, so results stay the same whatever the thread count.
+const FEW_ROWS: usize = 4;
+
+/// Σ x_i y_i over eight interleaved partial sums, so the adds do not wait on
+/// each other and the loop vectorises; a fixed order, so a fixed result.
+#[inline]
+fn dot8<T: Scalar>(x: &[T], y: &[T]) -> T {
+    let mut acc = [T::ZERO; 8];
+    let (xc, yc) = (x.chunks_exact(8), y.chunks_exact(8));
+    let (xr, yr) = (xc.remainder(), yc.remainder());
+    for (a, b) in xc.zip(yc) {
+        let (a, b): (&[T; 8], &[T; 8]) =
+            (a.try_into().expect("chunks of 8"), b.try_into().expect("chunks of 8"));
+        for l in 0..8 {
+            acc[l] += a[l] * b[l];
+        }
+    }
+    for (l, (&a, &b)) in xr.iter().zip(yr).enumerate() {
+        acc[l] += a * b;
+    }
+    ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]))
+}
+
 /// C[m×n] = A[m×k] · B[n×k]ᵀ + beta·C, all row-major and contiguous.
 #[track_caller]
 pub fn gemm_nt<T: Scalar>(m: usize, n: usize, k: usize, a: &[T], b: &[T], beta: T, c: &mut [T]) {
+    if m <= FEW_ROWS {
+        // Row-by-row dot products over contiguous rows of A and B.
+        for (i, ci) in c[..m * n].chunks_exact_mut(n).enumerate() {
+            let ai = &a[i * k..(i + 1) * k];
+            for (j, cij) in ci.iter_mut().enumerate() {
+                let dot = dot8(ai, &b[j * k..(j + 1) * k]);
+                *cij = if beta == T::ZERO { dot } else { beta * *cij + dot };
+            }
+        }
+        return;
+    }
     by_rows(m, n, k, c, |r, c| {
         T::gemm_raw(r.len(), k, n, &a[r.start * k..], (k, 1), b, (1, k), beta, c, (n, 1));
     });

@@ -110,8 +110,11 @@ fn predict_one_agrees_with_the_batch() {
     let data = toy(20, 11);
     let n = net(CellKind::Lstm, 2, 4);
     let batch = n.predict(data.sequences()).unwrap();
+    // One sequence alone takes the few-rows product path, whose sums run in
+    // another order than the batched GEMM's: equal to rounding, not to the bit.
     for (s, p) in data.sequences().iter().zip(batch) {
-        assert_eq!(n.predict_one(s).unwrap(), p);
+        let one = n.predict_one(s).unwrap();
+        assert!((one - p).abs() < 1e-6, "alone {one}, in the batch {p}");
     }
 }
 

@@ -6,7 +6,6 @@
 
 use std::path::Path;
 
-use cinet_lda::metrics::{system_entropy, EntropyOptions, SystemEntropy};
 use cinet_lda::rng::derive_seed;
 use cinet_lda::{Corpus, LdaModel, LdaParams, OnlineParams};
 use serde::{Deserialize, Serialize};
@@ -23,7 +22,7 @@ use crate::features::ContextSummary;
 /// | `fit_sweeps` | 100 | sweeps of a batch fit at one context |
 /// | `grow_sweeps` | 40 | sweeps over every scene after a context is added |
 /// | `max_contexts` | 60 | never grow past this |
-/// | `retest_change` | 0.05 | re-run a context's split test once its token count has changed by this share |
+/// | `retest_change` | 0.25 | re-run a context's split test once its token count has changed by this share |
 /// | `seed` | 0 | everything follows from it |
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ContextModelParams {
@@ -58,7 +57,7 @@ impl Default for ContextModelParams {
             fit_sweeps: 100,
             grow_sweeps: 40,
             max_contexts: 60,
-            retest_change: 0.05,
+            retest_change: 0.25,
             seed: 0,
         }
     }
@@ -176,15 +175,8 @@ impl ContextModel {
     }
 
     /// The paper's system entropy of the model now (nats, rho = 0.9, contexts weighted by p(c)).
-    pub fn entropy(&self) -> SystemEntropy {
-        let m = &self.lda;
-        system_entropy(
-            &m.p_object_given_context(),
-            &m.p_context(),
-            &m.p_context_given_scene(),
-            &EntropyOptions::default(),
-        )
-        .expect("the model's matrices agree in shape")
+    pub fn entropy(&self) -> f64 {
+        self.lda.system_entropy(0.9)
     }
 
     /// The model as the JSON text of a context model file.

@@ -47,7 +47,7 @@ pub fn estimate(
     let mut chosen: Option<ContextModel> = None;
     let mut best = f64::NEG_INFINITY;
     loop {
-        let entropy = model.entropy().total;
+        let entropy = model.entropy();
         let p = match decider {
             Decider::Policy(policy) => {
                 let p = policy.p_increment(&model, None);
@@ -118,7 +118,7 @@ pub fn step<S: AsRef<str>>(
         contexts: model.contexts(),
         p_increment: p,
         context,
-        entropy: model.entropy().total,
+        entropy: model.entropy(),
         theta,
         grew,
     }

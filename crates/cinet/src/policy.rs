@@ -144,7 +144,7 @@ impl Policy for EntropyRule {
         if !grown.grow() {
             return 0.0;
         }
-        (grown.entropy().total < model.entropy().total - self.epsilon) as u8 as f64
+        (grown.entropy() < model.entropy() - self.epsilon) as u8 as f64
     }
 }
 

@@ -30,7 +30,7 @@ pub struct SweepPoint {
 }
 
 /// Thresholds of rule (A) tried when tuning it.
-pub const TAU_H_GRID: [f64; 10] = [0.5, 0.55, 0.6, 0.65, 0.7, 0.75, 0.8, 0.85, 0.9, 0.95];
+pub const TAU_H_GRID: [f64; 10] = [0.5, 0.6, 0.7, 0.8, 0.85, 0.9, 0.93, 0.95, 0.97, 0.99];
 /// Entropy drops (nats) of rule (B) tried when tuning it.
 pub const EPSILON_GRID: [f64; 10] = [0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.03, 0.05, 0.1, 0.2];
 
@@ -67,7 +67,7 @@ pub fn sweep(
         points.push(SweepPoint {
             contexts: model.contexts(),
             p_cinet: nets.iter().map(|n| n.p_increment(&model.summary(n.slots)) as f64).collect(),
-            entropy: model.entropy().total,
+            entropy: model.entropy(),
             cao_juan: -Metric::CaoJuan2009.score(&model),
             deveaud: Metric::Deveaud2014.score(&model),
             ambiguity_share: rule.p_increment(&model, None),
@@ -128,7 +128,9 @@ pub fn choose_with(points: &[SweepPoint], threshold: f64, tau: usize, epsilon: f
         points[b].contexts
     };
     Choices {
-        cinet: (0..points[0].p_cinet.len()).map(|n| first(&|i| points[i].p_cinet[n] <= threshold)).collect(),
+        cinet: (0..points[0].p_cinet.len())
+            .map(|n| first(&|i| points[i].p_cinet[n] <= threshold))
+            .collect(),
         cao_juan: best(&|p| -p.cao_juan),
         deveaud: best(&|p| p.deveaud),
         rule_ambiguity: first(&|i| {

@@ -171,10 +171,9 @@ pub fn canonical_order(totals: &[u32]) -> Vec<usize> {
 /// [`STATS`] for each context, by context id.
 fn context_stats(model: &LdaModel, gains: &[f64]) -> Vec<[f32; 5]> {
     let k = model.contexts();
-    let phi = model.p_object_given_context();
-    let entropy: Vec<f64> = phi.iter().map(|r| cinet_lda::metrics::entropy(r)).collect();
+    let entropy = model.context_entropies();
     let mean_h = entropy.iter().sum::<f64>() / k as f64;
-    let norms: Vec<f64> = phi.iter().map(|r| r.iter().map(|x| x * x).sum::<f64>().sqrt()).collect();
+    let cosines = model.context_cosines();
     let mut dominant = vec![0usize; k];
     for c in model.scene_contexts() {
         dominant[c] += 1;
@@ -183,13 +182,7 @@ fn context_stats(model: &LdaModel, gains: &[f64]) -> Vec<[f32; 5]> {
     let d = model.scenes().max(1) as f64;
     (0..k)
         .map(|c| {
-            let cos = (0..k)
-                .filter(|&o| o != c)
-                .map(|o| {
-                    phi[c].iter().zip(&phi[o]).map(|(a, b)| a * b).sum::<f64>()
-                        / (norms[c] * norms[o])
-                })
-                .fold(0.0, f64::max);
+            let cos = (0..k).filter(|&o| o != c).map(|o| cosines[c][o]).fold(0.0, f64::max);
             let size = (model.context_counts()[c] as f64 * k as f64 / n).max(1e-6);
             [
                 gains[c].clamp(-2.0, 5.0) as f32,

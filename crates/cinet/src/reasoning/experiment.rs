@@ -11,10 +11,10 @@ use cinet_lda::rng::{derive_seed, Rng};
 use cinet_lda::{deveaud_2014, Corpus, LdaModel, LdaParams, Vocabulary};
 
 use super::baselines::{Cooccurrence, Popularity};
-use crate::context_model::ContextModelParams;
-use crate::policy::{CinetPolicy, Decider};
 use super::outlier::argmin;
 use super::{distinct, FoldInMethod, Reasoner};
+use crate::context_model::ContextModelParams;
+use crate::policy::{CinetPolicy, Decider};
 
 /// One scene of a data set: its labels and its category, if it has a usable one.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -389,15 +389,24 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Report {
     }
     // The context model grown on train by the default network, with the
     // priors it was trained with (as `cinet estimate` runs for a user).
-    let mut cinet = Decider::Policy(Box::new(CinetPolicy { net: crate::net::default_net(), threshold: 0.5 }));
-    let grown = crate::online::estimate(&train, ContextModelParams { seed: p.seed, ..ContextModelParams::default() }, &mut cinet, None);
+    let mut cinet =
+        Decider::Policy(Box::new(CinetPolicy { net: crate::net::default_net(), threshold: 0.5 }));
+    let grown = crate::online::estimate(
+        &train,
+        ContextModelParams { seed: p.seed, ..ContextModelParams::default() },
+        &mut cinet,
+        None,
+    );
     let models = [
         (format!("LDA, fixed K = {k_cat} (category count)"), fixed),
         (
             format!("LDA, K = {} (Deveaud 2014 on train)", chosen.0),
             chosen.2.unwrap_or_else(|| fit(&train, k_cat, alpha, beta, p, 100)),
         ),
-        (format!("cinet-grown, K = {} (default network on train)", grown.contexts), grown.model.lda().clone()),
+        (
+            format!("cinet-grown, K = {} (default network on train)", grown.contexts),
+            grown.model.lda().clone(),
+        ),
     ];
     for (name, model) in &models {
         for method in [FoldInMethod::FixedPoint, FoldInMethod::Gibbs] {
