@@ -168,11 +168,37 @@ pub fn estimate(a: EstimateExperimentArgs) -> Result<()> {
         }
         let _ = writeln!(md);
     }
-    let _ = writeln!(md, "Command: `cinet reproduce estimate --out {}` ({:.0} s on this project's 2-core machine). Per-world answers: `estimate.csv`.", a.out.display(), start.elapsed().as_secs_f64());
+    let _ = writeln!(md, "Command: `cinet reproduce estimate{}` ({:.0} s on this project's 2-core machine). Per-world answers: `estimate.csv`.", flags(&a), start.elapsed().as_secs_f64());
     std::fs::write(a.out.join("estimate.csv"), csv)?;
     std::fs::write(a.out.join("estimate.md"), md)?;
     eprintln!("cinet: wrote {}", a.out.join("estimate.md").display());
     Ok(())
+}
+
+/// The flags of an estimate experiment as a user would type them.
+fn flags(a: &EstimateExperimentArgs) -> String {
+    let mut f = String::new();
+    if a.validation {
+        f.push_str(" --validation");
+    }
+    if a.seeds != 2 {
+        let _ = write!(f, " --seeds {}", a.seeds);
+    }
+    if a.big_seeds != 3 {
+        let _ = write!(f, " --big-seeds {}", a.big_seeds);
+    }
+    if a.scenes != 1000 {
+        let _ = write!(f, " --scenes {}", a.scenes);
+    }
+    if a.kmax != 30 {
+        let _ = write!(f, " --kmax {}", a.kmax);
+    }
+    if !a.models.is_empty() {
+        let names: Vec<String> = a.models.iter().map(|p| p.display().to_string()).collect();
+        let _ = write!(f, " --models {}", names.join(","));
+    }
+    let _ = write!(f, " --out {}", a.out.display());
+    f
 }
 
 /// The rule thresholds (index into `TAU_H_GRID`, epsilon) with the most
@@ -260,11 +286,12 @@ pub fn fig5(a: Fig5Args) -> Result<()> {
             .iter()
             .map(|s| s.objects.iter().map(|&o| w.corpus.vocabulary.label(o).to_string()).collect())
             .collect();
+        // cinet last, so its line is drawn over fixed:k where the two coincide.
         let names = [
-            "cinet".to_string(),
+            format!("fixed:{k}"),
             "rule-ambiguity".into(),
             "rule-entropy".into(),
-            format!("fixed:{k}"),
+            "cinet".to_string(),
         ];
         let runs: Vec<Result<Vec<online::Step>>> = names
             .par_iter()

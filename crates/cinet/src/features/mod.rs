@@ -252,3 +252,43 @@ mod tests {
         assert_eq!(canonical_order(&[3, 9, 3, 10]), vec![3, 1, 0, 2]);
     }
 }
+
+#[cfg(test)]
+mod invariance {
+    use super::*;
+    use cinet_lda::{synth, Corpus, LdaParams, Vocabulary};
+
+    /// The stats input (and so the default network) must not rest on how
+    /// many objects the corpus uses or how large the vocabulary is: the same
+    /// scenes over a vocabulary padded with 4,000 labels no scene uses give
+    /// the same features and the same decision.
+    #[test]
+    fn stats_and_the_default_network_ignore_unused_vocabulary() {
+        let w =
+            synth::sample_world(&synth::WorldParams { seed: 9, ..synth::WorldParams::new(4, 300) })
+                .unwrap();
+        let mut padded = Corpus {
+            vocabulary: Vocabulary::from_labels(w.corpus.vocabulary.labels()),
+            scenes: w.corpus.scenes.clone(),
+        };
+        for i in 0..4000 {
+            padded.vocabulary.insert(&format!("unused-{i}"));
+        }
+        let net = crate::net::default_net();
+        for k0 in [1, 3, 4] {
+            let p = LdaParams { sweeps: 60, seed: 2, ..LdaParams::new(k0) }.check().unwrap();
+            let (a, b) = (LdaModel::fit(&w.corpus, &p), LdaModel::fit(&padded, &p));
+            let (sa, sb) = (
+                ContextSummary::of(&a, 1000, &split::split_gains(&a, 3)),
+                ContextSummary::of(&b, 1000, &split::split_gains(&b, 3)),
+            );
+            let (fa, fb) = (sa.features(Design::Stats), sb.features(Design::Stats));
+            // The fits differ a little (V enters n_c + V beta), so compare loosely.
+            let gap = fa.iter().zip(&fb).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
+            assert!(gap < 0.15, "k0 = {k0}: stats differ by {gap}: {fa:?} vs {fb:?}");
+            let (pa, pb) = (net.p_increment(&sa), net.p_increment(&sb));
+            assert_eq!(pa > 0.5, pb > 0.5, "k0 = {k0}: p {pa} vs {pb}");
+            assert_eq!(pa > 0.5, k0 < 4, "k0 = {k0}: p {pa}");
+        }
+    }
+}
