@@ -6,15 +6,22 @@ use std::fs::File;
 use std::io::{self, BufRead, BufReader, Write};
 
 use anyhow::{Context, Result};
+use cinet::context_model::ContextModel;
 use cinet::reasoning::{FoldInMethod, Reasoner};
 use cinet_lda::scenes::{ReadOptions, SceneReader};
 use cinet_lda::{Error, LdaModel};
 
 use crate::args::QueryArgs;
 
-/// The reasoner that `a` asks for.
+/// The reasoner that `a` asks for. `--model` takes an LDA model file
+/// (`cinet fit --out`) or a context model file (`cinet estimate --out`,
+/// `cinet run --out`), whose LDA state is used.
 pub fn reasoner(a: &QueryArgs) -> Result<Reasoner> {
-    let model = LdaModel::load(&a.model)?;
+    let model = match ContextModel::load(&a.model) {
+        Ok(m) => m.lda().clone(),
+        Err(e) if e.contains("not a cinet context model") => LdaModel::load(&a.model)?,
+        Err(e) => anyhow::bail!(e),
+    };
     let method = match a.fold_in.as_str() {
         "gibbs" => FoldInMethod::Gibbs,
         _ => FoldInMethod::FixedPoint,

@@ -56,6 +56,12 @@ fn estimate_finds_k_on_small_seeded_corpora_and_follows_the_contract() {
         assert_eq!(a.len(), 300);
         assert!(a.iter().all(|c| c.as_u64().unwrap() < k as u64));
     }
+    // The context model that estimate saved answers scene questions too.
+    let out =
+        d.run(&["missing", "--model", "m.json", "--scenes", "c.jsonl", "--top", "2", "--json"], "");
+    let answers = lines(&out);
+    assert_eq!(answers.len(), 300);
+    assert_eq!(answers[0]["missing"].as_array().unwrap().len(), 2);
     // --sweep goes on past the stop and still reports the first stop.
     let v = one_json(&d.run(&["estimate", "--scenes", "c.jsonl", "--sweep", "6", "--json"], ""));
     assert_eq!((v["contexts"].as_u64(), v["trace"].as_array().unwrap().len()), (Some(4), 6));
