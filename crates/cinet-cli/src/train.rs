@@ -66,8 +66,7 @@ pub fn train_net(d: &Dataset, n: &NetArgs) -> Result<(IncrementNet, cinet_nn::Tr
     let tr = training::pairs_of(&d.pairs, Split::Train);
     let va = training::pairs_of(&d.pairs, Split::Validation);
     anyhow::ensure!(!tr.is_empty(), "the dataset has no training worlds");
-    let weights =
-        n.class_weighted.then(|| training::sequences(&tr, Design::Stats).balanced_class_weights());
+    let weights = n.class_weighted.then(|| training::balanced_class_weights(&tr));
     let tc = TrainConfig {
         lr: n.lr,
         l2: n.l2,

@@ -94,13 +94,7 @@ impl Policy for AmbiguityRule {
     fn p_increment(&mut self, model: &ContextModel, scene: Option<usize>) -> f64 {
         let lda = model.lda();
         let Some(d) = scene else {
-            if lda.contexts() < 2 {
-                return 1.0;
-            }
-            let n = lda.scenes().max(1) as f64;
-            let flagged =
-                (0..lda.scenes()).filter(|&d| Self::ambiguous(&lda.theta(d), self.tau_h)).count();
-            return flagged as f64 / n;
+            return ambiguous_shares(model, &[self.tau_h])[0];
         };
         let theta = lda.theta(d);
         let objects = lda.scene_objects(d);
@@ -124,6 +118,21 @@ impl Policy for AmbiguityRule {
         self.stats = (n + 1.0, mean2, m2 + delta * (ll - mean2));
         (Self::ambiguous(&theta, self.tau_h) || unlikely) as u8 as f64
     }
+}
+
+/// For each threshold in `taus`, the share of scenes whose normalised
+/// context entropy H(theta_s) / ln K exceeds it: rule (A) on a whole corpus.
+/// At one context no scene can be ambiguous and the rule has nothing to
+/// judge by, so every share is 1 there.
+pub fn ambiguous_shares(model: &ContextModel, taus: &[f64]) -> Vec<f64> {
+    let lda = model.lda();
+    let k = lda.contexts();
+    if k < 2 {
+        return vec![1.0; taus.len()];
+    }
+    let h: Vec<f64> = (0..lda.scenes()).map(|d| entropy(&lda.theta(d)) / (k as f64).ln()).collect();
+    let n = lda.scenes().max(1) as f64;
+    taus.iter().map(|&t| h.iter().filter(|&&x| x > t).count() as f64 / n).collect()
 }
 
 /// Rule (B) of `baselines.md`: grow a copy of the model by one context and

@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use crate::context_model::{ContextModel, ContextModelParams};
 use crate::net::IncrementNet;
-use crate::policy::{AmbiguityRule, Metric, Policy, RULE_EPSILON, RULE_TAU_H, RULE_TAU_L};
+use crate::policy::{ambiguous_shares, Metric, RULE_EPSILON, RULE_TAU_H};
 
 /// The evidence at one k0 of a sweep.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -23,9 +23,8 @@ pub struct SweepPoint {
     pub cao_juan: f64,
     /// Deveaud 2014 (larger is better).
     pub deveaud: f64,
-    /// Rule (A) on the whole corpus: the share of ambiguous scenes at the default threshold.
-    pub ambiguity_share: f64,
-    /// The same share at each threshold of [`TAU_H_GRID`], for tuning the rule.
+    /// Rule (A) on the whole corpus: the share of ambiguous scenes at each
+    /// threshold of [`TAU_H_GRID`] (the default is on the grid).
     pub ambiguity_shares: Vec<f64>,
 }
 
@@ -33,23 +32,6 @@ pub struct SweepPoint {
 pub const TAU_H_GRID: [f64; 10] = [0.5, 0.6, 0.7, 0.8, 0.85, 0.9, 0.93, 0.95, 0.97, 0.99];
 /// Entropy drops (nats) of rule (B) tried when tuning it.
 pub const EPSILON_GRID: [f64; 10] = [0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.03, 0.05, 0.1, 0.2];
-
-/// The share of scenes whose normalised context entropy exceeds each `taus`.
-fn ambiguous_shares(model: &ContextModel, taus: &[f64]) -> Vec<f64> {
-    let lda = model.lda();
-    let k = lda.contexts();
-    let n = lda.scenes().max(1) as f64;
-    if k < 2 {
-        // One context: nothing to judge by (see `AmbiguityRule`).
-        return vec![1.0; taus.len()];
-    }
-    let h: Vec<f64> = {
-        (0..lda.scenes())
-            .map(|d| cinet_lda::metrics::entropy(&lda.theta(d)) / (k as f64).ln())
-            .collect()
-    };
-    taus.iter().map(|&t| h.iter().filter(|&&x| x > t).count() as f64 / n).collect()
-}
 
 /// Grows a model of `corpus` from 1 to `kmax` contexts and records the
 /// evidence, asking each of `nets` (the growth does not depend on them).
@@ -61,7 +43,6 @@ pub fn sweep(
 ) -> Vec<SweepPoint> {
     let params = ContextModelParams { max_contexts: kmax.max(1), ..params };
     let mut model = ContextModel::fit(corpus, params);
-    let mut rule = AmbiguityRule::new(RULE_TAU_H, RULE_TAU_L);
     let mut points = vec![];
     loop {
         points.push(SweepPoint {
@@ -70,7 +51,6 @@ pub fn sweep(
             entropy: model.entropy(),
             cao_juan: -Metric::CaoJuan2009.score(&model),
             deveaud: Metric::Deveaud2014.score(&model),
-            ambiguity_share: rule.p_increment(&model, None),
             ambiguity_shares: ambiguous_shares(&model, &TAU_H_GRID),
         });
         if !model.grow() {
@@ -153,7 +133,6 @@ mod tests {
             entropy,
             cao_juan: -deveaud,
             deveaud,
-            ambiguity_share: p,
             ambiguity_shares: vec![p; 10],
         }
     }

@@ -27,6 +27,17 @@ pub fn sequences(pairs: &[&Pair], design: Design) -> cinet_nn::Dataset {
     d
 }
 
+/// Class weights `[w_no, w_add] = n / (2 n_class)` that make both labels
+/// weigh the same in the loss (about 82% of pairs say "add").
+pub fn balanced_class_weights(pairs: &[&Pair]) -> [f32; 2] {
+    let add = pairs.iter().filter(|p| p.label()).count();
+    let (n, no) = (pairs.len() as f64, (pairs.len() - add) as f64);
+    if add == 0 || no == 0.0 {
+        return [1.0, 1.0];
+    }
+    [(n / (2.0 * no)) as f32, (n / (2.0 * add as f64)) as f32]
+}
+
 /// Trains a network of `config` on the training pairs, stopping early on the
 /// validation pairs.
 pub fn train(
@@ -271,7 +282,7 @@ mod tests {
             patience: 150,
             lr: 1e-2,
             seed: 1,
-            class_weights: Some(sequences(&tr, Design::Stats).balanced_class_weights()),
+            class_weights: Some(balanced_class_weights(&tr)),
             ..TrainConfig::default()
         };
         let (net, _) = train(config, &tc, Design::Stats, &tr, &va).unwrap();
