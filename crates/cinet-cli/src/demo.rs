@@ -22,7 +22,7 @@ pub fn run(a: DemoArgs) -> Result<()> {
     })?;
     let vocab = &world.corpus.vocabulary;
     let mut model =
-        ContextModel::new(ContextModelParams { seed: a.seed, ..ContextModelParams::default() });
+        ContextModel::new(ContextModelParams { seed: a.seed, ..ContextModelParams::default() })?;
     let mut policy = CinetPolicy { net: cinet::net::default_net(), threshold: 0.5 };
     if !a.json {
         println!(
@@ -38,9 +38,9 @@ pub fn run(a: DemoArgs) -> Result<()> {
         if !a.json && (st.grew || (i + 1) % 100 == 0) {
             let bar = "#".repeat(st.contexts);
             let what = if st.grew {
-                format!("p(add) = {:.2}: added a context", st.p_increment)
+                format!("p(add) = {}: added a context", crate::p_text(st.p_increment))
             } else {
-                format!("p(add) = {:.2}", st.p_increment)
+                format!("p(add) = {}", crate::p_text(st.p_increment))
             };
             println!("scene {:4}: {:2} contexts {bar:<12} {what}", i + 1, st.contexts);
         }

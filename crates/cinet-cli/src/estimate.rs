@@ -1,6 +1,6 @@
 //! `cinet estimate`: how many contexts a whole corpus holds.
 
-use anyhow::{anyhow, Result};
+use anyhow::Result;
 use cinet::context_model::ContextModelParams;
 use cinet::net::IncrementNet;
 use cinet::online;
@@ -12,9 +12,9 @@ use crate::args::{EstimateArgs, PolicyArgs};
 pub fn run(a: EstimateArgs) -> Result<()> {
     let mut decider = decider(&a.policy)?;
     let report = crate::input::read(&a.input)?;
-    let e = online::estimate(&report.corpus, params(&a.policy), &mut decider, a.sweep);
+    let e = online::estimate(&report.corpus, params(&a.policy), &mut decider, a.sweep)?;
     if let Some(path) = &a.out {
-        e.model.save(path).map_err(|e| anyhow!(e))?;
+        e.model.save(path)?;
     }
     let assignments = e.model.lda().scene_contexts();
     if a.json {
@@ -27,8 +27,10 @@ pub fn run(a: EstimateArgs) -> Result<()> {
     } else {
         for t in &e.trace {
             println!(
-                "k0 = {:3}: p(add) = {:.3}, entropy = {:.4}",
-                t.contexts, t.p_increment, t.entropy
+                "k0 = {:3}: p(add) = {}, entropy = {:.4}",
+                t.contexts,
+                crate::p_text(t.p_increment),
+                t.entropy
             );
         }
         println!("{} contexts in {} scenes", e.contexts, report.corpus.len());
@@ -38,15 +40,11 @@ pub fn run(a: EstimateArgs) -> Result<()> {
 
 /// The decider the flags name, with the default network where none is given.
 pub fn decider(p: &PolicyArgs) -> Result<Decider> {
-    let net = if p.policy == "cinet" {
-        Some(match &p.model {
-            Some(path) => IncrementNet::load(path).map_err(|e| anyhow!(e))?,
-            None => cinet::net::default_net(),
-        })
-    } else {
-        None
+    let net = match &p.model {
+        Some(path) => Some(IncrementNet::load(path)?),
+        None => None,
     };
-    policy::parse(&p.policy, net, p.threshold).map_err(|e| anyhow!(e))
+    Ok(policy::parse(&p.policy, net, p.threshold)?)
 }
 
 /// The context model's settings from the flags.

@@ -7,7 +7,7 @@
 use std::fmt::Write as _;
 use std::time::Instant;
 
-use anyhow::{anyhow, Result};
+use anyhow::Result;
 use cinet::context_model::{ContextModel, ContextModelParams};
 use cinet::net::IncrementNet;
 use cinet::online;
@@ -27,7 +27,7 @@ fn nets(paths: &[std::path::PathBuf]) -> Result<Vec<(String, IncrementNet)>> {
         .iter()
         .map(|p| {
             let stem = p.file_stem().map_or("?".into(), |s| s.to_string_lossy().into_owned());
-            Ok((format!("cinet ({stem})"), IncrementNet::load(p).map_err(|e| anyhow!(e))?))
+            Ok((format!("cinet ({stem})"), IncrementNet::load(p)?))
         })
         .collect()
 }
@@ -52,7 +52,7 @@ fn world(k: usize, s: usize, scenes: usize, presence_only: bool) -> Result<World
 
 fn net(path: &Option<std::path::PathBuf>) -> Result<IncrementNet> {
     match path {
-        Some(p) => IncrementNet::load(p).map_err(|e| anyhow!(e)),
+        Some(p) => Ok(IncrementNet::load(p)?),
         None => Ok(cinet::net::default_net()),
     }
 }
@@ -71,7 +71,7 @@ fn sweeps(
         jobs.par_iter()
             .map(|&(k, s)| {
                 let w = world(k, s, scenes, presence)?;
-                let pts = sweep(&w.corpus, ContextModelParams::default(), nets, kmax(k));
+                let pts = sweep(&w.corpus, ContextModelParams::default(), nets, kmax(k))?;
                 eprintln!("cinet: swept k = {k}, world {s}");
                 Ok(pts)
             })
@@ -296,12 +296,10 @@ pub fn fig5(a: Fig5Args) -> Result<()> {
         let runs: Vec<Result<Vec<online::Step>>> = names
             .par_iter()
             .map(|name| {
-                let Decider::Policy(mut p) =
-                    policy::parse(name, Some(net.clone()), 0.5).map_err(|e| anyhow!(e))?
-                else {
+                let Decider::Policy(mut p) = policy::parse(name, Some(net.clone()), 0.5)? else {
                     unreachable!("fig5 runs policies only")
                 };
-                let mut m = ContextModel::new(ContextModelParams::default());
+                let mut m = ContextModel::new(ContextModelParams::default())?;
                 let steps = labels
                     .iter()
                     .enumerate()

@@ -46,6 +46,11 @@ fn main() -> std::process::ExitCode {
     }
 }
 
+/// A p(add) for text output: three decimals, or "-" where the policy was not asked.
+pub(crate) fn p_text(p: Option<f64>) -> String {
+    p.map_or("-".into(), |p| format!("{p:.3}"))
+}
+
 /// Prints one JSON value on its own line of standard output.
 pub(crate) fn print_json(v: &serde_json::Value) {
     println!("{v}");

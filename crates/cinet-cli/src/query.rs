@@ -6,10 +6,9 @@ use std::fs::File;
 use std::io::{self, BufRead, BufReader, Write};
 
 use anyhow::{Context, Result};
-use cinet::context_model::ContextModel;
 use cinet::reasoning::{FoldInMethod, Reasoner};
 use cinet_lda::scenes::{ReadOptions, SceneReader};
-use cinet_lda::{Error, LdaModel};
+use cinet_lda::Error;
 
 use crate::args::QueryArgs;
 
@@ -17,11 +16,7 @@ use crate::args::QueryArgs;
 /// (`cinet fit --out`) or a context model file (`cinet estimate --out`,
 /// `cinet run --out`), whose LDA state is used.
 pub fn reasoner(a: &QueryArgs) -> Result<Reasoner> {
-    let model = match ContextModel::load(&a.model) {
-        Ok(m) => m.lda().clone(),
-        Err(e) if e.contains("not a cinet context model") => LdaModel::load(&a.model)?,
-        Err(e) => anyhow::bail!(e),
-    };
+    let model = cinet::context_model::load_lda(&a.model)?;
     let method = match a.fold_in.as_str() {
         "gibbs" => FoldInMethod::Gibbs,
         _ => FoldInMethod::FixedPoint,

@@ -22,8 +22,8 @@ pub fn run(a: RunArgs) -> Result<()> {
         );
     };
     let mut model = match &a.resume {
-        Some(p) => ContextModel::load(p).map_err(|e| anyhow!(e))?,
-        None => ContextModel::new(crate::estimate::params(&a.policy)),
+        Some(p) => ContextModel::load(p)?,
+        None => ContextModel::new(crate::estimate::params(&a.policy))?,
     };
     let source = a.input.scenes.display().to_string();
     let reader: Box<dyn BufRead> = if source == "-" {
@@ -69,18 +69,22 @@ pub fn run(a: RunArgs) -> Result<()> {
         } else {
             writeln!(
                 out,
-                "scene {:5}: {} contexts, p(add) = {:.3}, context {}, entropy {:.4}",
-                s.scene, s.contexts, s.p_increment, s.context, s.entropy
+                "scene {:5}: {} contexts, p(add) = {}, context {}, entropy {:.4}",
+                s.scene,
+                s.contexts,
+                crate::p_text(s.p_increment),
+                s.context,
+                s.entropy
             )?;
         }
         out.flush()?;
     }
     // What was learned is kept even when a bad line stops the run.
     if let Some(path) = &a.out {
-        model.save(path).map_err(|e| anyhow!(e))?;
+        model.save(path)?;
     }
     if let Some(e) = failure {
-        return Err(anyhow!(e).context(format!("stopped after {seen} scenes")));
+        return Err(anyhow::Error::new(e).context(format!("stopped after {seen} scenes")));
     }
     let skipped: Vec<usize> = scenes.skipped().iter().map(|s| s.line).collect();
     let summary = json!({"summary": {

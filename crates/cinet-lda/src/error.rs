@@ -50,9 +50,9 @@ pub enum Error {
     },
     /// A file the project writes (model, truth) is damaged, foreign, or of
     /// another format version.
-    #[error("{path}: {problem}")]
+    #[error("{}{problem}", at(path))]
     BadFile {
-        /// The file.
+        /// The file; empty for text parsed in memory.
         path: PathBuf,
         /// What is wrong with it.
         problem: String,
@@ -74,8 +74,32 @@ impl Error {
         }
     }
 
+    /// An [`Error::BadFile`] for text parsed in memory; [`Error::in_file`] names the file.
+    pub fn bad_file(problem: impl Into<String>) -> Self {
+        Error::BadFile { path: PathBuf::new(), problem: problem.into() }
+    }
+
+    /// The error with `path` as the file of a [`Error::BadFile`] that names none.
+    pub fn in_file(self, path: &std::path::Path) -> Self {
+        match self {
+            Error::BadFile { path: p, problem } if p.as_os_str().is_empty() => {
+                Error::BadFile { path: path.into(), problem }
+            }
+            e => e,
+        }
+    }
+
     /// An [`Error::InvalidParam`].
     pub fn param(name: &'static str, value: impl ToString, reason: impl Into<String>) -> Self {
         Error::InvalidParam { name, value: value.to_string(), reason: reason.into() }
+    }
+}
+
+/// "PATH: " before a message about a file, nothing for text parsed in memory.
+fn at(path: &std::path::Path) -> String {
+    if path.as_os_str().is_empty() {
+        String::new()
+    } else {
+        format!("{}: ", path.display())
     }
 }

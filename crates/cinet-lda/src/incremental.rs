@@ -1,12 +1,12 @@
 //! Growing and querying a fitted [`LdaModel`]: the online update that adds
-//! one scene, adding one context, and fold-in of a new scene with the
-//! contexts held fixed. The policy that decides *when* to grow lives in the
+//! one scene, and fold-in of a new scene with the contexts held fixed.
+//! Adding a context is a split ([`crate::split_test`]). The policy that decides *when* to grow lives in the
 //! `cinet` crate.
 
 use crate::gibbs;
 use crate::model::argmax;
 use crate::rng::Rng;
-use crate::{Corpus, LdaModel, LdaParams, Scene};
+use crate::LdaModel;
 
 /// How [`LdaModel::add_scene`] fits a new scene in.
 ///
@@ -26,31 +26,6 @@ impl Default for OnlineParams {
     fn default() -> Self {
         OnlineParams { scene_sweeps: 10, rejuvenate_scenes: 20 }
     }
-}
-
-/// How [`LdaModel::add_context`] seeds the new context.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum NewContext {
-    /// Empty: sampling fills it from the prior's share of the mass.
-    Empty,
-    /// The tokens the current model explains worst (lowest
-    /// p(o|s) = Σ_c theta_sc phi_co), this share of all tokens, move to the
-    /// new context. `1 / (K + 1)` gives it an average context's size.
-    WorstExplained {
-        /// Share of tokens to move, in [0, 1].
-        share: f64,
-    },
-    /// Split an existing context: fit two contexts to its tokens alone
-    /// (scenes kept apart) for `sweeps` sweeps and move the smaller half to
-    /// the new context. Targets the context that hides two; unlike moving
-    /// the worst-explained tokens, it does not start the new context from
-    /// whole objects (rare ones), a state Gibbs sampling is slow to leave.
-    Split {
-        /// The context to split.
-        context: usize,
-        /// Sweeps of the two-context sub-fit.
-        sweeps: usize,
-    },
 }
 
 /// A scene folded into a model with its contexts held fixed.
@@ -102,83 +77,6 @@ impl LdaModel {
             self.sweep_scenes(old..old + 1);
         }
         d
-    }
-
-    /// Adds one context, seeded as `init` says, and returns its id (the old
-    /// K: ids of existing contexts do not change). Run sweeps afterwards to
-    /// let the new context settle.
-    pub fn add_context(&mut self, init: NewContext) -> usize {
-        let (k, new) = (self.k, self.k);
-        let moved = match init {
-            NewContext::Empty => vec![],
-            NewContext::WorstExplained { share } => self.worst_explained_tokens(share),
-            NewContext::Split { context, sweeps } if context < k => {
-                self.split_tokens(context, sweeps)
-            }
-            NewContext::Split { .. } => vec![],
-        };
-        self.nd = widen(&self.nd, k);
-        self.nw = widen(&self.nw, k);
-        self.nk.push(0);
-        self.k = k + 1;
-        for t in moved {
-            let d = self.starts.partition_point(|&s| s <= t) - 1;
-            let (w, old) = (self.objects[t] as usize, self.z[t] as usize);
-            self.nd[d * (k + 1) + old] -= 1;
-            self.nw[w * (k + 1) + old] -= 1;
-            self.nk[old] -= 1;
-            self.nd[d * (k + 1) + new] += 1;
-            self.nw[w * (k + 1) + new] += 1;
-            self.nk[new] += 1;
-            self.z[t] = new as u32;
-        }
-        new
-    }
-
-    /// Token positions of context `c` that a two-context fit of its tokens
-    /// puts in its smaller part.
-    fn split_tokens(&mut self, c: usize, sweeps: usize) -> Vec<usize> {
-        let mut positions = vec![];
-        let mut sub = Corpus { vocabulary: self.vocabulary.clone(), scenes: vec![] };
-        for d in 0..self.scenes() {
-            let mut objects = vec![];
-            for t in self.starts[d]..self.starts[d + 1] {
-                if self.z[t] as usize == c {
-                    positions.push(t);
-                    objects.push(self.objects[t]);
-                }
-            }
-            sub.scenes.push(Scene { objects, category: None });
-        }
-        let params = LdaParams {
-            alpha: self.alpha,
-            beta: self.beta,
-            sweeps,
-            seed: self.rng.next_u64(),
-            ..LdaParams::new(2)
-        };
-        let fit = LdaModel::fit(&sub, &params.check().expect("copied from a valid model"));
-        let smaller = (fit.nk[1] < fit.nk[0]) as u32;
-        positions.into_iter().zip(&fit.z).filter(|&(_, &z)| z == smaller).map(|(t, _)| t).collect()
-    }
-
-    /// Token positions with the lowest p(o|s), `share` of all, ties by position.
-    fn worst_explained_tokens(&self, share: f64) -> Vec<usize> {
-        let phi = self.p_object_given_context();
-        let mut scored = Vec::with_capacity(self.tokens());
-        for d in 0..self.scenes() {
-            let th = self.theta(d);
-            for t in self.starts[d]..self.starts[d + 1] {
-                let w = self.objects[t] as usize;
-                let p: f64 = th.iter().zip(&phi).map(|(a, row)| a * row[w]).sum();
-                scored.push((p, t));
-            }
-        }
-        scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let n = (share.clamp(0.0, 1.0) * self.tokens() as f64).round() as usize;
-        let mut ts: Vec<usize> = scored[..n].iter().map(|&(_, t)| t).collect();
-        ts.sort_unstable();
-        ts
     }
 
     /// Folds a scene in with phi fixed: its tokens are sampled against
@@ -256,14 +154,4 @@ pub fn fold_in_ids(phi: &[f64], k: usize, alpha: f64, ids: &[u32], seed: u64) ->
     let samples = (FOLD_IN_SWEEPS - burn) as f64;
     theta.iter_mut().for_each(|t| *t /= samples);
     theta
-}
-
-/// Rows of width k widened to k + 1 with a zero column at the end.
-fn widen(m: &[u32], k: usize) -> Vec<u32> {
-    let mut out = Vec::with_capacity(m.len() / k * (k + 1));
-    for row in m.chunks(k) {
-        out.extend_from_slice(row);
-        out.push(0);
-    }
-    out
 }

@@ -21,20 +21,22 @@ mod params;
 pub mod recovery;
 pub mod rng;
 pub mod scenes;
+pub mod split_test;
 pub mod synth;
 pub mod vocabulary;
 
 pub use corpus::{Corpus, Scene};
 pub use error::{Error, Result};
-pub use incremental::{FoldIn, NewContext, OnlineParams};
+pub use incremental::{FoldIn, OnlineParams};
 pub use metrics::{
     cao_juan_2009, deveaud_2014, log_likelihood, perplexity, system_entropy, EntropyOptions,
     LogLikelihood, SystemEntropy,
 };
-pub use model::LdaModel;
+pub use model::{argmax, LdaModel};
 pub use params::{LdaParams, LdaValidParams, MAX_CONTEXTS};
 pub use recovery::{hungarian, recover, total_variation, Recovery};
 pub use scenes::{
     read_corpus, read_corpus_from, RawScene, ReadOptions, ReadReport, SceneReader, SkippedLine,
 };
+pub use split_test::{SplitTest, SPLIT_MAX_TOKENS, SPLIT_SWEEPS};
 pub use vocabulary::Vocabulary;

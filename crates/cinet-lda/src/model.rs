@@ -284,7 +284,7 @@ impl LdaModel {
 }
 
 /// The index of the largest value, the first one on ties.
-pub(crate) fn argmax<T: PartialOrd + Copy>(xs: &[T]) -> usize {
+pub fn argmax<T: PartialOrd + Copy>(xs: &[T]) -> usize {
     let mut best = 0;
     for (i, &x) in xs.iter().enumerate() {
         if x > xs[best] {

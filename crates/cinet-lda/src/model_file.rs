@@ -66,45 +66,70 @@ impl LdaModel {
     /// disagree); [`Error::Io`] if it cannot be read.
     pub fn load(path: &Path) -> Result<LdaModel> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        Self::from_json(&text).map_err(|problem| Error::BadFile { path: path.into(), problem })
+        Self::from_json(&text).map_err(|e| e.in_file(path))
     }
 
-    /// Parses the JSON text of a model file; the error says what is wrong.
-    pub fn from_json(text: &str) -> std::result::Result<LdaModel, String> {
-        let v: serde_json::Value =
-            serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
-        let format = v.get("format").and_then(|f| f.as_str()).unwrap_or("");
-        let version = v.get("format_version").and_then(|f| f.as_u64());
-        if format != MODEL_FORMAT {
-            return Err(format!(
-                "not a cinet model file (format {format:?}, want {MODEL_FORMAT:?})"
-            ));
-        }
-        if version != Some(MODEL_FORMAT_VERSION as u64) {
-            return Err(format!(
-                "model format version {version:?}; this cinet reads version {MODEL_FORMAT_VERSION}"
-            ));
-        }
-        let f: ModelFile =
-            serde_json::from_value(v).map_err(|e| format!("damaged model file: {e}"))?;
+    /// Parses the JSON text of a model file.
+    ///
+    /// # Errors
+    /// [`Error::BadFile`], naming no file, saying what is wrong.
+    pub fn from_json(text: &str) -> Result<LdaModel> {
+        let v =
+            serde_json::from_str(text).map_err(|e| Error::bad_file(format!("not JSON: {e}")))?;
+        Self::from_json_value(v)
+    }
+
+    /// Builds the model from the parsed JSON of a model file (as a context
+    /// model file embeds it).
+    ///
+    /// # Errors
+    /// As [`LdaModel::from_json`].
+    pub fn from_json_value(v: serde_json::Value) -> Result<LdaModel> {
+        check_format(&v, MODEL_FORMAT, MODEL_FORMAT_VERSION, "model")?;
+        let f: ModelFile = serde_json::from_value(v)
+            .map_err(|e| Error::bad_file(format!("damaged model file: {e}")))?;
         build(f)
     }
 }
 
-fn build(f: ModelFile) -> std::result::Result<LdaModel, String> {
+/// Checks the `format` and `format_version` of a JSON file this project
+/// writes (`what` names the kind in messages): the one check every JSON
+/// file kind goes through.
+///
+/// # Errors
+/// [`Error::BadFile`], naming no file, for a foreign file or another version.
+pub fn check_format(v: &serde_json::Value, format: &str, version: u32, what: &str) -> Result<()> {
+    let found = v.get("format").and_then(|f| f.as_str());
+    if found != Some(format) {
+        let found = found.map_or("no format tag".into(), |f| format!("format {f:?}"));
+        return Err(Error::bad_file(format!("not a cinet {what} file ({found}, want {format:?})")));
+    }
+    let found = v.get("format_version").and_then(|f| f.as_u64());
+    if found != Some(version as u64) {
+        let found = found.map_or("missing".into(), |f| f.to_string());
+        return Err(Error::bad_file(format!(
+            "{what} format version {found}; this cinet reads version {version}"
+        )));
+    }
+    Ok(())
+}
+
+/// The model of a parsed file; the error says what is inconsistent.
+fn build(f: ModelFile) -> Result<LdaModel> {
+    let bad = |m: String| Err(Error::bad_file(m));
     let (k, v) = (f.contexts, f.objects.len());
     if k == 0 || k > crate::params::MAX_CONTEXTS {
-        return Err(format!("contexts = {k} is out of range"));
+        return bad(format!("contexts = {k} is out of range"));
     }
     if !(f.alpha > 0.0 && f.beta > 0.0 && f.alpha.is_finite() && f.beta.is_finite()) {
-        return Err("alpha and beta must be positive".into());
+        return bad("alpha and beta must be positive".into());
     }
     if f.scenes.len() != f.assignments.len() {
-        return Err("scenes and assignments differ in number".into());
+        return bad("scenes and assignments differ in number".into());
     }
     let vocabulary = Vocabulary::from_labels(&f.objects);
     if vocabulary.len() != v {
-        return Err("an object label is listed twice".into());
+        return bad("an object label is listed twice".into());
     }
     let d = f.scenes.len();
     let mut m = LdaModel {
@@ -123,11 +148,11 @@ fn build(f: ModelFile) -> std::result::Result<LdaModel, String> {
     };
     for (s, (objs, zs)) in f.scenes.iter().zip(&f.assignments).enumerate() {
         if objs.len() != zs.len() {
-            return Err(format!("scene {s}: {} objects but {} assignments", objs.len(), zs.len()));
+            return bad(format!("scene {s}: {} objects but {} assignments", objs.len(), zs.len()));
         }
         for (&w, &c) in objs.iter().zip(zs) {
             if w as usize >= v || c as usize >= k {
-                return Err(format!("scene {s}: object {w} or context {c} out of range"));
+                return bad(format!("scene {s}: object {w} or context {c} out of range"));
             }
             m.objects.push(w);
             m.z.push(c);

@@ -72,6 +72,13 @@ impl Rng {
         debug_assert!(n > 0);
         (((self.next_u64() >> 32) * n as u64) >> 32) as usize
     }
+
+    /// Fisher-Yates shuffle in place, drawing with [`Rng::below`].
+    pub fn shuffle<T>(&mut self, items: &mut [T]) {
+        for i in (1..items.len()).rev() {
+            items.swap(i, self.below(i + 1));
+        }
+    }
 }
 
 impl rand::RngCore for Rng {

@@ -133,17 +133,12 @@ impl Truth {
     pub fn load(path: &Path) -> Result<Truth> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
         let bad = |problem: String| Error::BadFile { path: path.into(), problem };
-        let t: Truth =
+        let v: serde_json::Value =
             serde_json::from_str(&text).map_err(|e| bad(format!("not a cinet truth file: {e}")))?;
-        if t.format != Self::FORMAT || t.format_version != Self::FORMAT_VERSION {
-            return Err(bad(format!(
-                "format {} version {}; this cinet reads {} version {}",
-                t.format,
-                t.format_version,
-                Self::FORMAT,
-                Self::FORMAT_VERSION
-            )));
-        }
+        crate::model_file::check_format(&v, Self::FORMAT, Self::FORMAT_VERSION, "truth")
+            .map_err(|e| e.in_file(path))?;
+        let t: Truth =
+            serde_json::from_value(v).map_err(|e| bad(format!("damaged truth file: {e}")))?;
         if t.phi.len() != t.k || t.phi.iter().any(|r| r.len() != t.objects.len()) {
             return Err(bad("phi is not k rows over the objects".into()));
         }

@@ -1,7 +1,7 @@
 //! Behaviour of the LDA model: count invariants, determinism, the online
 //! update, adding a context, fold-in, and the model file.
 
-use cinet_lda::{synth, Corpus, LdaModel, LdaParams, NewContext, OnlineParams};
+use cinet_lda::{synth, Corpus, LdaModel, LdaParams, OnlineParams};
 use proptest::prelude::*;
 
 /// Recounts n_dk, n_wk and n_k from the assignments and compares.
@@ -56,14 +56,14 @@ proptest! {
         assert_counts_consistent(&m);
         m.add_scene::<&str>(&[], &OnlineParams::default());
         assert_counts_consistent(&m);
-        m.add_context(NewContext::WorstExplained { share: 1.0 / (k + 1) as f64 });
-        assert_counts_consistent(&m);
-        m.add_context(NewContext::Empty);
-        m.sweep();
-        assert_counts_consistent(&m);
-        m.add_context(NewContext::Split { context: 0, sweeps: 3 });
-        assert_counts_consistent(&m);
-        prop_assert_eq!(m.contexts(), k + 3);
+        for c in [0, k / 2] {
+            let test = m.split_test(c, seed);
+            m.apply_split(&test).unwrap();
+            assert_counts_consistent(&m);
+            m.sweep();
+            assert_counts_consistent(&m);
+        }
+        prop_assert_eq!(m.contexts(), k + 2);
     }
 }
 
@@ -119,23 +119,21 @@ fn damaged_foreign_and_future_model_files_are_refused() {
         (&good[..good.len() / 2], "not JSON"),
     ];
     for (text, want) in cases {
-        let err = LdaModel::from_json(text).unwrap_err();
+        let err = LdaModel::from_json(text).unwrap_err().to_string();
         assert!(err.contains(want), "{err:?} should mention {want:?}");
     }
 }
 
 #[test]
-fn adding_a_context_keeps_existing_ids_and_fills_the_new_one() {
+fn a_split_keeps_existing_ids_and_fills_the_new_one() {
     let w = small_world(4, 200, 5);
     let mut m = LdaModel::fit(&w.corpus, &params(3, 50, 2));
     let before: Vec<u32> = m.context_counts().to_vec();
-    let share = 0.25;
-    let id = m.add_context(NewContext::WorstExplained { share });
-    assert_eq!(id, 3);
-    let moved = (share * m.tokens() as f64).round() as u32;
-    assert_eq!(m.context_counts()[3], moved);
-    let lost: u32 = before.iter().zip(m.context_counts()).map(|(a, b)| a - b).sum();
-    assert_eq!(lost, moved);
+    let test = m.split_test(1, 4);
+    assert_eq!(m.apply_split(&test).unwrap(), 3);
+    assert_eq!(m.context_counts()[3] as usize, test.moved_tokens());
+    assert_eq!(before[1] - m.context_counts()[1], test.moved_tokens() as u32);
+    assert_eq!((m.context_counts()[0], m.context_counts()[2]), (before[0], before[2]));
     m.run_sweeps(30);
     // The new context survives sampling on a world that has a fourth context.
     assert!(m.context_counts()[3] as usize > m.tokens() / 20, "{:?}", m.context_counts());
@@ -207,7 +205,8 @@ fn splitting_the_merged_context_recovers_both_halves() {
     let w = synth::sample_world(&synth::WorldParams { seed: 7, ..synth::WorldParams::new(2, 500) })
         .unwrap();
     let mut m = LdaModel::fit(&w.corpus, &params(1, 50, 1));
-    m.add_context(NewContext::Split { context: 0, sweeps: 30 });
+    let test = m.split_test(0, 3);
+    m.apply_split(&test).unwrap();
     m.run_sweeps(20);
     let r =
         cinet_lda::recover(&m.p_object_given_context(), &w.truth.phi_over(m.vocabulary())).unwrap();

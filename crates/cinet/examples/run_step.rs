@@ -1,7 +1,9 @@
 //! The online loop's cost per scene at 25 contexts and 1,000 objects: the
 //! online update of one scene plus the cinet policy's decision (split-test
 //! refreshes included when they fall due). Prints the median and the 90th
-//! percentile over 300 scenes.
+//! percentile over 300 scenes, then the cost of one growth step (24 to 25
+//! contexts: fresh split tests, the split, the sweeps and the re-tests),
+//! median of 5.
 //! `cargo run --release -p cinet --example run_step`
 
 use std::time::Instant;
@@ -22,10 +24,20 @@ fn main() {
         .collect();
     let mut first = w.corpus.clone();
     first.scenes.truncate(500);
-    let mut model = ContextModel::fit(&first, ContextModelParams::default());
-    while model.contexts() < 25 {
+    let mut model = ContextModel::fit(&first, ContextModelParams::default()).expect("defaults");
+    while model.contexts() < 24 {
         model.grow();
     }
+    let mut grow_times: Vec<f64> = (0..5)
+        .map(|_| {
+            let mut m = model.clone();
+            let t = Instant::now();
+            std::hint::black_box(m.grow());
+            t.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    grow_times.sort_by(f64::total_cmp);
+    model.grow();
     // A threshold above 1 keeps the model at 25 contexts while the policy is still asked.
     let mut policy = CinetPolicy { net: cinet::net::default_net(), threshold: 1.1 };
     let mut times: Vec<f64> = labels[500..]
@@ -47,4 +59,5 @@ fn main() {
         q(0.9),
         q(1.0)
     );
+    println!("growth step 24 -> 25 contexts, 500 scenes: median {:.1} ms", grow_times[2]);
 }

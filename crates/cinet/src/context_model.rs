@@ -6,11 +6,12 @@
 
 use std::path::Path;
 
+use cinet_lda::model_file::check_format;
 use cinet_lda::rng::derive_seed;
-use cinet_lda::{Corpus, LdaModel, LdaParams, OnlineParams};
+use cinet_lda::{Corpus, LdaModel, LdaParams, OnlineParams, SplitTest};
 use serde::{Deserialize, Serialize};
 
-use crate::features::split::split_gain;
+use crate::error::{Error, Result};
 use crate::features::ContextSummary;
 
 /// How the context model fits and grows.
@@ -18,7 +19,7 @@ use crate::features::ContextSummary;
 /// | name | default | purpose |
 /// |---|---|---|
 /// | `alpha`, `beta` | 0.9, 0.01 | LDA priors (the synthetic worlds' values) |
-/// | `online` | 10 sweeps, 20 rejuvenated scenes | the online update of each new scene |
+/// | `scene_sweeps`, `rejuvenate_scenes` | 10, 20 | the online update of each new scene |
 /// | `fit_sweeps` | 100 | sweeps of a batch fit at one context |
 /// | `grow_sweeps` | 40 | sweeps over every scene after a context is added |
 /// | `max_contexts` | 60 | never grow past this |
@@ -63,6 +64,30 @@ impl Default for ContextModelParams {
     }
 }
 
+impl ContextModelParams {
+    /// Checks every parameter; the error names the first one out of range.
+    pub fn check(&self) -> Result<()> {
+        let positive = |name, x: f64| {
+            if x > 0.0 && x.is_finite() {
+                Ok(())
+            } else {
+                Err(Error::param(name, x, "must be a positive finite number"))
+            }
+        };
+        positive("alpha", self.alpha)?;
+        positive("beta", self.beta)?;
+        if !(1..=cinet_lda::MAX_CONTEXTS).contains(&self.max_contexts) {
+            let range = format!("must be 1 to {}", cinet_lda::MAX_CONTEXTS);
+            return Err(Error::param("max-contexts", self.max_contexts, range));
+        }
+        if !(self.retest_change >= 0.0 && self.retest_change.is_finite()) {
+            let reason = "must be a finite share >= 0";
+            return Err(Error::param("retest-change", self.retest_change, reason));
+        }
+        Ok(())
+    }
+}
+
 /// The `format` tag of context model files.
 pub const CONTEXT_MODEL_FORMAT: &str = "cinet-context-model";
 /// The context model file version this build reads and writes.
@@ -81,12 +106,19 @@ pub struct ContextModel {
 
 impl ContextModel {
     /// An empty model with one context, for scenes that arrive one by one.
-    pub fn new(params: ContextModelParams) -> Self {
+    ///
+    /// # Errors
+    /// [`Error::InvalidParam`] for parameters out of range.
+    pub fn new(params: ContextModelParams) -> Result<Self> {
         Self::fit(&Corpus::new(), params)
     }
 
     /// A model of `corpus` fitted with one context.
-    pub fn fit(corpus: &Corpus, params: ContextModelParams) -> Self {
+    ///
+    /// # Errors
+    /// [`Error::InvalidParam`] for parameters out of range.
+    pub fn fit(corpus: &Corpus, params: ContextModelParams) -> Result<Self> {
+        params.check()?;
         let lp = LdaParams {
             alpha: params.alpha,
             beta: params.beta,
@@ -94,10 +126,10 @@ impl ContextModel {
             seed: params.seed,
             ..LdaParams::new(1)
         };
-        let lda = LdaModel::fit(corpus, &lp.check().expect("context model priors are positive"));
+        let lda = LdaModel::fit(corpus, &lp.check()?);
         let mut m = ContextModel { lda, params, gains: vec![], tests: 0 };
         m.retest_all();
-        m
+        Ok(m)
     }
 
     /// The LDA state.
@@ -142,29 +174,29 @@ impl ContextModel {
         d
     }
 
-    fn retest(&mut self, c: usize) {
+    fn retest(&mut self, c: usize) -> SplitTest {
         self.tests += 1;
-        let g = split_gain(&self.lda, c, derive_seed(self.params.seed, self.tests));
-        self.gains[c] = (g, self.lda.context_counts()[c]);
+        let test = self.lda.split_test(c, derive_seed(self.params.seed, self.tests));
+        self.gains[c] = (test.gain(), test.context_tokens());
+        test
     }
 
-    /// Re-runs every context's split test.
-    pub fn retest_all(&mut self) {
+    /// Re-runs every context's split test; returns the tests.
+    pub fn retest_all(&mut self) -> Vec<SplitTest> {
         self.gains = vec![(0.0, 0); self.contexts()];
-        for c in 0..self.contexts() {
-            self.retest(c);
-        }
+        (0..self.contexts()).map(|c| self.retest(c)).collect()
     }
 
-    /// Adds one context (`growth::add_context`, on fresh split tests) unless
-    /// the model is at `max_contexts`; returns whether it grew.
+    /// Adds one context (`growth::add_context` on fresh split tests: the
+    /// split applied is the one scored) unless the model is at
+    /// `max_contexts`; returns whether it grew.
     pub fn grow(&mut self) -> bool {
         if self.contexts() >= self.params.max_contexts {
             return false;
         }
-        self.retest_all();
-        let gains = self.gains();
-        crate::growth::add_context(&mut self.lda, &gains, self.params.grow_sweeps);
+        let tests = self.retest_all();
+        crate::growth::add_context(&mut self.lda, &tests, self.params.grow_sweeps)
+            .expect("fresh tests of the model as it is, below max_contexts");
         self.retest_all();
         true
     }
@@ -194,36 +226,63 @@ impl ContextModel {
     }
 
     /// Writes the context model file.
-    pub fn save(&self, path: &Path) -> Result<(), String> {
-        std::fs::write(path, self.to_json()).map_err(|e| format!("{}: {e}", path.display()))
+    pub fn save(&self, path: &Path) -> Result<()> {
+        std::fs::write(path, self.to_json()).map_err(|e| Error::io(path, e))
     }
 
     /// Reads a context model file.
-    pub fn load(path: &Path) -> Result<ContextModel, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        Self::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))
+    pub fn load(path: &Path) -> Result<ContextModel> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        Self::from_json(&text).map_err(|e| e.in_file(path))
     }
 
     /// Parses a context model file's text.
-    pub fn from_json(text: &str) -> Result<ContextModel, String> {
-        let v: serde_json::Value =
-            serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
-        if v.get("format").and_then(|f| f.as_str()) != Some(CONTEXT_MODEL_FORMAT) {
-            return Err("not a cinet context model file".into());
-        }
-        let version = v.get("format_version").and_then(|f| f.as_u64());
-        if version != Some(CONTEXT_MODEL_FORMAT_VERSION as u64) {
-            return Err(format!("context model format version {version:?}; this cinet reads version {CONTEXT_MODEL_FORMAT_VERSION}"));
-        }
-        let params: ContextModelParams = serde_json::from_value(v["params"].clone())
-            .map_err(|e| format!("damaged parameters: {e}"))?;
-        let gains: Vec<(f64, u32)> = serde_json::from_value(v["gains"].clone())
-            .map_err(|e| format!("damaged gains: {e}"))?;
-        let tests = v["tests"].as_u64().ok_or("damaged file: no test count")?;
-        let lda = LdaModel::from_json(&v["lda"].to_string())?;
+    pub fn from_json(text: &str) -> Result<ContextModel> {
+        let v: serde_json::Value = serde_json::from_str(text)
+            .map_err(|e| cinet_lda::Error::bad_file(format!("not JSON: {e}")))?;
+        Self::from_json_value(v)
+    }
+
+    /// Builds a context model from the parsed JSON of its file.
+    pub fn from_json_value(mut v: serde_json::Value) -> Result<ContextModel> {
+        let what = "context model";
+        check_format(&v, CONTEXT_MODEL_FORMAT, CONTEXT_MODEL_FORMAT_VERSION, what)?;
+        let damaged = |e: serde_json::Error| Error::damaged(what, e.to_string());
+        let params: ContextModelParams =
+            serde_json::from_value(v["params"].take()).map_err(damaged)?;
+        params.check().map_err(|e| Error::damaged(what, e.to_string()))?;
+        let gains: Vec<(f64, u32)> = serde_json::from_value(v["gains"].take()).map_err(damaged)?;
+        let tests = v["tests"].as_u64().ok_or_else(|| Error::damaged(what, "no test count"))?;
+        let lda = LdaModel::from_json_value(v["lda"].take())?;
         if gains.len() != lda.contexts() {
-            return Err("one split gain per context expected".into());
+            return Err(Error::damaged(what, "one split gain per context expected"));
         }
         Ok(ContextModel { lda, params, gains, tests })
     }
+}
+
+/// Reads the LDA state of either kind of model file: a context model
+/// (`estimate`/`run --out`) or an LDA model (`fit --out`), told apart by
+/// the file's format tag.
+///
+/// # Errors
+/// [`Error::WrongKind`] for any other file (a network file among them).
+pub fn load_lda(path: &Path) -> Result<LdaModel> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let found = if crate::net::IncrementNet::from_bytes(&bytes, "").is_ok() {
+        "it is a network file: those go to --net"
+    } else {
+        "it is not JSON"
+    };
+    let v: serde_json::Value = serde_json::from_slice(&bytes)
+        .map_err(|_| Error::wrong_kind("context or LDA model", found).in_file(path))?;
+    let lda = match v.get("format").and_then(|f| f.as_str()) {
+        Some(CONTEXT_MODEL_FORMAT) => ContextModel::from_json_value(v).map(|m| m.lda),
+        Some(cinet_lda::model_file::MODEL_FORMAT) => Ok(LdaModel::from_json_value(v)?),
+        other => {
+            let found = other.map_or("no format tag".into(), |f| format!("format {f:?}"));
+            Err(Error::wrong_kind("context or LDA model", found))
+        }
+    };
+    lda.map_err(|e| e.in_file(path))
 }

@@ -1,29 +1,26 @@
 //! How cinet adds a context to a fitted model, the same in the training-set
 //! builder and in the online loop (so training features are made the way
-//! run-time features are): split the context whose split test gains most
-//! (`features::split`), then keep sampling. When to add is the policies'
-//! business, not this module's.
+//! run-time features are): apply the split whose test gained most
+//! (`cinet_lda::split_test`), then keep sampling. When to add is the
+//! policies' business, not this module's.
 
-use cinet_lda::{LdaModel, NewContext};
+use cinet_lda::{LdaModel, SplitTest};
 
-use crate::features::split::SPLIT_SWEEPS;
-
-/// Adds one context by splitting the context with the largest gain in
-/// `gains` (one per context, as `split::split_gains` gives; ties to the lower
-/// id), then runs `sweeps` Gibbs sweeps. Returns the new context's id.
+/// Adds one context by applying the split of `tests` (one per context, of
+/// the model as it is now) with the largest gain, ties to the lower id, then
+/// runs `sweeps` Gibbs sweeps. Returns the new context's id.
 ///
-/// # Panics
-/// If `gains.len()` is not the model's number of contexts.
-#[track_caller]
-pub fn add_context(model: &mut LdaModel, gains: &[f64], sweeps: usize) -> usize {
-    assert_eq!(gains.len(), model.contexts(), "one split gain per context");
-    let mut target = 0;
-    for (c, g) in gains.iter().enumerate() {
-        if *g > gains[target] {
-            target = c;
-        }
-    }
-    let id = model.add_context(NewContext::Split { context: target, sweeps: SPLIT_SWEEPS });
+/// # Errors
+/// If `tests` is empty, or its best test was made on another state of the
+/// model, or the model is at the largest number of contexts.
+pub fn add_context(
+    model: &mut LdaModel,
+    tests: &[SplitTest],
+    sweeps: usize,
+) -> cinet_lda::Result<usize> {
+    let best = tests.iter().reduce(|b, t| if t.gain() > b.gain() { t } else { b });
+    let best = best.ok_or_else(|| cinet_lda::Error::param("split tests", 0, "one per context"))?;
+    let id = model.apply_split(best)?;
     model.run_sweeps(sweeps);
-    id
+    Ok(id)
 }

@@ -5,6 +5,7 @@
 
 pub mod context_model;
 pub mod dataset;
+pub mod error;
 pub mod features;
 pub mod growth;
 pub mod net;
@@ -13,5 +14,6 @@ pub mod policy;
 pub mod training;
 
 pub use cinet_lda as lda;
+pub use error::{Error, Result};
 pub mod reasoning;
 pub mod sweep;

@@ -7,6 +7,7 @@ use std::path::Path;
 
 use cinet_nn::Network;
 
+use crate::error::{Error, Result};
 use crate::features::{ContextSummary, Design};
 
 /// A network that answers "add a context?" for a fitted model.
@@ -31,9 +32,8 @@ impl IncrementNet {
     }
 
     /// Writes the weights file (safetensors, PyTorch tensor names).
-    pub fn save(&self, path: &Path) -> Result<(), String> {
-        cinet_nn::weights::save(&self.network, path, &self.full_metadata())
-            .map_err(|e| e.to_string())
+    pub fn save(&self, path: &Path) -> Result<()> {
+        Ok(cinet_nn::weights::save(&self.network, path, &self.full_metadata())?)
     }
 
     fn full_metadata(&self) -> BTreeMap<String, String> {
@@ -44,34 +44,36 @@ impl IncrementNet {
     }
 
     /// Reads a weights file written by [`IncrementNet::save`].
-    pub fn load(path: &Path) -> Result<IncrementNet, String> {
-        let c = cinet_nn::weights::load(path).map_err(|e| e.to_string())?;
-        Self::from_checkpoint(c).map_err(|e| format!("{}: {e}", path.display()))
+    pub fn load(path: &Path) -> Result<IncrementNet> {
+        let c = cinet_nn::weights::load(path)?;
+        Self::from_checkpoint(c).map_err(|e| e.in_file(path))
     }
 
     /// Parses the bytes of a weights file (`name` is used in messages).
-    pub fn from_bytes(bytes: &[u8], name: &str) -> Result<IncrementNet, String> {
-        let c = cinet_nn::weights::from_bytes(bytes, Path::new(name)).map_err(|e| e.to_string())?;
-        Self::from_checkpoint(c).map_err(|e| format!("{name}: {e}"))
+    pub fn from_bytes(bytes: &[u8], name: &str) -> Result<IncrementNet> {
+        let c = cinet_nn::weights::from_bytes(bytes, Path::new(name))?;
+        Self::from_checkpoint(c).map_err(|e| e.in_file(Path::new(name)))
     }
 
-    fn from_checkpoint(c: cinet_nn::weights::Checkpoint) -> Result<IncrementNet, String> {
+    fn from_checkpoint(c: cinet_nn::weights::Checkpoint) -> Result<IncrementNet> {
+        let what = "increment network";
         let mut metadata = c.metadata;
-        let design = metadata
-            .remove("cinet.design")
-            .ok_or("not a cinet increment network (no cinet.design in its metadata)")?;
-        let design =
-            Design::from_name(&design).ok_or(format!("unknown input design {design:?}"))?;
+        let design = metadata.remove("cinet.design").ok_or_else(|| {
+            Error::wrong_kind(what, "a network without cinet.design in its metadata")
+        })?;
+        let design = Design::from_name(&design)
+            .ok_or_else(|| Error::damaged(what, format!("unknown input design {design:?}")))?;
         let slots: usize = metadata
             .remove("cinet.slots")
             .and_then(|s| s.parse().ok())
-            .ok_or("no valid cinet.slots in the metadata")?;
+            .ok_or_else(|| Error::damaged(what, "no valid cinet.slots in the metadata"))?;
         if c.network.config().input != design.width(slots) {
-            return Err(format!(
+            let problem = format!(
                 "input width {} does not fit design {} with {slots} slots",
                 c.network.config().input,
                 design.name()
-            ));
+            );
+            return Err(Error::damaged(what, problem));
         }
         Ok(IncrementNet { network: c.network, design, slots, metadata })
     }
@@ -104,7 +106,8 @@ mod tests {
             cinet_nn::Network::new(cinet_nn::NetworkConfig { input: 5, ..Default::default() }, 1)
                 .unwrap();
         cinet_nn::weights::save(&plain, &path, &BTreeMap::new()).unwrap();
-        assert!(IncrementNet::load(&path).unwrap_err().contains("not a cinet increment network"));
+        let e = IncrementNet::load(&path).unwrap_err().to_string();
+        assert!(e.contains("not a cinet increment network"), "{e}");
         std::fs::remove_dir_all(&dir).ok();
     }
 }

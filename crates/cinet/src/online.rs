@@ -6,15 +6,19 @@
 use serde::Serialize;
 
 use crate::context_model::{ContextModel, ContextModelParams};
-use crate::policy::{Decider, Policy};
+use crate::error::{Error, Result};
+use crate::policy::{best_k, first_stop, stops, Decider, Policy};
 
 /// One point of an estimate's trace.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TracePoint {
     /// Contexts of the model.
     pub contexts: usize,
-    /// The decider's p(add a context) there.
-    pub p_increment: f64,
+    /// The policy's p(add a context) there; `None` for a metric, which has no p.
+    pub p_increment: Option<f64>,
+    /// The metric's score there (larger is better); `None` for a policy.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub score: Option<f64>,
     /// The system entropy there (nats).
     pub entropy: f64,
 }
@@ -31,54 +35,60 @@ pub struct Estimate {
 }
 
 /// Grows a model of `corpus` from one context. A policy is asked at every
-/// k0 and the walk stops at the first p <= its threshold; with
-/// `sweep = Some(kmax)` it goes on to kmax and reports the first stop. A
-/// metric always sweeps to kmax (`sweep`, else `params.max_contexts`) and
-/// picks its best K; its trace's p is 1 below that K and 0 from it on.
+/// k0 and the walk stops by [`first_stop`]; with `sweep = Some(kmax)` it
+/// goes on to kmax and still reports the first stop. A metric always walks
+/// to kmax (`sweep`, else `params.max_contexts`) and picks by [`best_k`].
+/// Where a policy never stops, the last model is the answer.
+///
+/// # Errors
+/// [`Error::InvalidParam`] for `sweep = Some(0)`, parameters out of range,
+/// or a corpus without a single object.
 pub fn estimate(
     corpus: &cinet_lda::Corpus,
     params: ContextModelParams,
     decider: &mut Decider,
     sweep: Option<usize>,
-) -> Estimate {
-    let kmax = sweep.unwrap_or(params.max_contexts).min(params.max_contexts).max(1);
-    let mut model = ContextModel::fit(corpus, params);
-    let mut trace = vec![];
-    let mut chosen: Option<ContextModel> = None;
-    let mut best = f64::NEG_INFINITY;
+) -> Result<Estimate> {
+    if sweep == Some(0) {
+        return Err(Error::param("sweep", 0, "must be at least 1"));
+    }
+    if corpus.tokens() == 0 {
+        let reason = "the corpus has no objects to model";
+        return Err(Error::param("scenes", corpus.len(), reason));
+    }
+    let kmax = sweep.unwrap_or(params.max_contexts).min(params.max_contexts);
+    let mut model = ContextModel::fit(corpus, params)?;
+    let (mut trace, mut models) = (vec![], vec![]);
     loop {
-        let entropy = model.entropy();
-        let p = match decider {
-            Decider::Policy(policy) => {
-                let p = policy.p_increment(&model, None);
-                if p <= policy.threshold() && chosen.is_none() {
-                    chosen = Some(model.clone());
-                }
-                p
-            }
-            Decider::Metric(metric) => {
-                let s = metric.score(&model);
-                if s > best {
-                    best = s;
-                    chosen = Some(model.clone());
-                }
-                f64::NAN
-            }
+        let (p, score) = match decider {
+            Decider::Policy(policy) => (Some(policy.p_increment(&model, None)), None),
+            Decider::Metric(metric) => (None, Some(metric.score(&model))),
         };
-        trace.push(TracePoint { contexts: model.contexts(), p_increment: p, entropy });
-        let stop = matches!(decider, Decider::Policy(_)) && chosen.is_some() && sweep.is_none();
-        if stop || model.contexts() >= kmax || !model.grow() {
+        let entropy = model.entropy();
+        trace.push(TracePoint { contexts: model.contexts(), p_increment: p, score, entropy });
+        let stopped = match decider {
+            Decider::Policy(policy) => p.is_some_and(|p| stops(p, policy.threshold())),
+            Decider::Metric(_) => false,
+        };
+        models.push(model.clone());
+        if (stopped && sweep.is_none()) || model.contexts() >= kmax || !model.grow() {
             break;
         }
     }
-    let model = chosen.unwrap_or(model);
-    let contexts = model.contexts();
-    if matches!(decider, Decider::Metric(_)) {
-        for t in &mut trace {
-            t.p_increment = (t.contexts < contexts) as u8 as f64;
+    let chosen = match decider {
+        Decider::Policy(policy) => first_stop(
+            trace.iter().map(|t| (t.contexts, t.p_increment.unwrap_or(0.0))),
+            policy.threshold(),
+        ),
+        Decider::Metric(_) => {
+            best_k(trace.iter().map(|t| (t.contexts, t.score.unwrap_or(f64::MIN))))
         }
-    }
-    Estimate { contexts, trace, model }
+    };
+    let model = match chosen {
+        Some(k) => models.into_iter().find(|m| m.contexts() == k).expect("a model per trace point"),
+        None => models.pop().expect("at least one model"),
+    };
+    Ok(Estimate { contexts: model.contexts(), trace, model })
 }
 
 /// What one scene of the online loop did.
@@ -88,8 +98,8 @@ pub struct Step {
     pub scene: usize,
     /// Contexts after the decision.
     pub contexts: usize,
-    /// The policy's p(add a context) after the update (NaN when not asked).
-    pub p_increment: f64,
+    /// The policy's p(add a context) after the update; `None` when not asked.
+    pub p_increment: Option<f64>,
     /// The scene's most probable context after the decision.
     pub context: usize,
     /// System entropy after the decision (nats).
@@ -109,10 +119,11 @@ pub fn step<S: AsRef<str>>(
     ask: bool,
 ) -> Step {
     let d = model.observe(labels);
-    let p = if ask { policy.p_increment(model, Some(d)) } else { f64::NAN };
-    let grew = ask && p > policy.threshold() && model.grow();
+    let p = ask.then(|| policy.p_increment(model, Some(d)));
+    let add = p.is_some_and(|p| !stops(p, policy.threshold()));
+    let grew = add && model.grow();
     let theta = model.lda().theta(d);
-    let context = theta.iter().enumerate().fold(0, |b, (i, t)| if *t > theta[b] { i } else { b });
+    let context = cinet_lda::argmax(&theta);
     Step {
         scene: d,
         contexts: model.contexts(),
@@ -139,10 +150,13 @@ mod tests {
     fn estimate_with_a_fixed_policy_stops_at_k_and_sweeps_on_request() {
         let w = world(3, 1);
         let mut d = Decider::Policy(Box::new(FixedPolicy(3)));
-        let e = estimate(&w.corpus, ContextModelParams::default(), &mut d, None);
+        let e = estimate(&w.corpus, ContextModelParams::default(), &mut d, None).unwrap();
         assert_eq!(e.contexts, 3);
-        assert_eq!(e.trace.iter().map(|t| t.p_increment).collect::<Vec<_>>(), vec![1.0, 1.0, 0.0]);
-        let e = estimate(&w.corpus, ContextModelParams::default(), &mut d, Some(5));
+        assert_eq!(
+            e.trace.iter().map(|t| t.p_increment).collect::<Vec<_>>(),
+            vec![Some(1.0), Some(1.0), Some(0.0)]
+        );
+        let e = estimate(&w.corpus, ContextModelParams::default(), &mut d, Some(5)).unwrap();
         assert_eq!((e.contexts, e.trace.len(), e.model.contexts()), (3, 5, 3));
         // Entropy falls as the true contexts are found.
         assert!(e.trace[2].entropy < e.trace[0].entropy);
@@ -152,14 +166,14 @@ mod tests {
     fn the_deveaud_metric_finds_k_on_a_clean_world() {
         let w = world(4, 2);
         let mut d = Decider::Metric(Metric::Deveaud2014);
-        let e = estimate(&w.corpus, ContextModelParams::default(), &mut d, Some(7));
+        let e = estimate(&w.corpus, ContextModelParams::default(), &mut d, Some(7)).unwrap();
         assert_eq!(e.contexts, 4, "{:?}", e.trace);
     }
 
     #[test]
     fn the_online_loop_adds_scenes_and_grows_on_demand() {
         let w = world(2, 3);
-        let mut m = ContextModel::new(ContextModelParams::default());
+        let mut m = ContextModel::new(ContextModelParams::default()).unwrap();
         let mut policy = FixedPolicy(2);
         let labels = |s: &cinet_lda::Scene| -> Vec<String> {
             s.objects.iter().map(|&o| w.corpus.vocabulary.label(o).to_string()).collect()

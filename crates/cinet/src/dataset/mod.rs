@@ -13,7 +13,7 @@ use cinet_lda::{LdaModel, LdaParams};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::features::split::split_gains;
+use crate::error::{Error, Result};
 use crate::features::ContextSummary;
 
 /// Which part of a dataset a world belongs to.
@@ -134,19 +134,32 @@ impl DatasetParams {
         }
     }
 
-    /// Checks ranges; the message names the parameter.
-    pub fn check(&self) -> Result<(), String> {
-        if self.k_min == 0 || self.k_max < self.k_min || self.k_max > cinet_lda::MAX_CONTEXTS {
-            return Err(format!(
-                "contexts {}..={} must be a range within 1..=4096",
-                self.k_min, self.k_max
-            ));
+    /// Checks every parameter; the error names the first one out of range.
+    pub fn check(&self) -> Result<()> {
+        let max = cinet_lda::MAX_CONTEXTS;
+        if self.k_min == 0 || self.k_min > max {
+            return Err(Error::param("k-min", self.k_min, format!("must be 1 to {max}")));
+        }
+        if self.k_max < self.k_min || self.k_max > max {
+            let reason = format!("must be {} to {max}", self.k_min);
+            return Err(Error::param("k-max", self.k_max, reason));
         }
         if !(0.0..=1.0).contains(&self.validation_fraction) {
-            return Err("validation fraction must be in [0, 1]".into());
+            let (v, reason) = (self.validation_fraction, "must be in [0, 1]");
+            return Err(Error::param("validation-fraction", v, reason));
         }
-        if self.objects == 0 || self.scenes == 0 {
-            return Err("objects and scenes must be at least 1".into());
+        for (name, n) in [("objects", self.objects), ("scenes", self.scenes)] {
+            if n == 0 {
+                return Err(Error::param(name, n, "must be at least 1"));
+            }
+        }
+        if self.scene_size == 0 {
+            return Err(Error::param("scene-size", 0, "must be at least 1"));
+        }
+        for (name, x) in [("alpha", self.alpha), ("beta", self.beta)] {
+            if !(x > 0.0 && x.is_finite()) {
+                return Err(Error::param(name, x, "must be a positive finite number"));
+            }
         }
         Ok(())
     }
@@ -240,12 +253,14 @@ pub fn grow<F: FnMut(&LdaModel, &[f64])>(
     .expect("checked dataset parameters");
     let mut model = LdaModel::fit(corpus, &fit);
     loop {
-        let gains = split_gains(&model, derive_seed(seed, model.contexts() as u64));
+        let tests = model.split_tests(derive_seed(seed, model.contexts() as u64));
+        let gains: Vec<f64> = tests.iter().map(|t| t.gain()).collect();
         visit(&model, &gains);
         if model.contexts() >= k_to {
             return;
         }
-        crate::growth::add_context(&mut model, &gains, params.grow_sweeps);
+        crate::growth::add_context(&mut model, &tests, params.grow_sweeps)
+            .expect("fresh tests of the model as it is");
     }
 }
 
@@ -275,11 +290,11 @@ pub fn build(
     params: &DatasetParams,
     shard: (usize, usize),
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<Dataset, String> {
+) -> Result<Dataset> {
     params.check()?;
     let (i, n) = shard;
     if n == 0 || i >= n {
-        return Err(format!("shard {i}/{n}: want I/N with 0 <= I < N"));
+        return Err(Error::param("shard", format!("{i}/{n}"), "want I/N with 0 <= I < N"));
     }
     let worlds: Vec<usize> = (i..params.worlds()).step_by(n).collect();
     let done = std::sync::atomic::AtomicUsize::new(0);
@@ -303,25 +318,28 @@ pub fn build(
 }
 
 /// Joins shards of one build into the whole dataset.
-pub fn merge(shards: Vec<Dataset>) -> Result<Dataset, String> {
-    let first = shards.first().ok_or("no shards to merge")?;
+///
+/// # Errors
+/// [`Error::InvalidParam`] (`shards`) if none is given, one is missing or
+/// given twice, or they were built with different parameters.
+pub fn merge(shards: Vec<Dataset>) -> Result<Dataset> {
+    let bad = |v: String, reason: &str| Err(Error::param("shards", v, reason));
+    let Some(first) = shards.first() else { return bad("none".into(), "no shards to merge") };
     let (params, n) = (first.params.clone(), first.shard.1);
     let mut seen = vec![false; n];
     let mut pairs = vec![];
     for s in shards {
-        if s.params != params || s.shard.1 != n {
-            return Err(format!(
-                "shard {}/{} was built with other parameters",
-                s.shard.0, s.shard.1
-            ));
+        let name = format!("{}/{}", s.shard.0, s.shard.1);
+        if s.params != params || s.shard.1 != n || s.shard.0 >= n {
+            return bad(name, "built with other parameters than the first shard");
         }
         if std::mem::replace(&mut seen[s.shard.0], true) {
-            return Err(format!("shard {}/{n} given twice", s.shard.0));
+            return bad(name, "given twice");
         }
         pairs.extend(s.pairs);
     }
     if let Some(missing) = seen.iter().position(|&b| !b) {
-        return Err(format!("shard {missing}/{n} is missing"));
+        return bad(format!("{missing}/{n}"), "missing");
     }
     pairs.sort_by_key(|p| (p.world, p.k0));
     Ok(Dataset { params, shard: (0, 1), pairs })
@@ -376,6 +394,7 @@ mod tests {
         assert_eq!(merge(shards).unwrap(), a);
         assert!(merge(vec![build(&p, (0, 2), &|_, _| {}).unwrap()])
             .unwrap_err()
+            .to_string()
             .contains("missing"));
     }
 

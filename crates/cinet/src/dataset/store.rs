@@ -3,15 +3,16 @@
 //! checksum of everything before it. A file of another version, a foreign
 //! file, or a damaged one is refused with a message, never half-read.
 
-use std::io::{Read, Write};
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
 use super::{Dataset, DatasetParams, Pair, Split};
+use crate::error::{Error, Result};
 use crate::features::{ContextSummary, STATS};
 
 const MAGIC: &[u8; 8] = b"CINETDS\0";
+const WHAT: &str = "dataset";
 /// The dataset format version this build reads and writes.
 pub const DATASET_FORMAT_VERSION: u32 = 1;
 
@@ -73,45 +74,43 @@ fn split_code(s: Split) -> u32 {
 }
 
 /// Writes a dataset file.
-pub fn save(d: &Dataset, path: &Path) -> Result<(), String> {
-    let mut f = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    f.write_all(&to_bytes(d)).map_err(|e| format!("{}: {e}", path.display()))
+pub fn save(d: &Dataset, path: &Path) -> Result<()> {
+    std::fs::write(path, to_bytes(d)).map_err(|e| Error::io(path, e))
 }
 
 /// Reads a dataset file.
-pub fn load(path: &Path) -> Result<Dataset, String> {
-    let mut bytes = vec![];
-    std::fs::File::open(path)
-        .and_then(|mut f| f.read_to_end(&mut bytes))
-        .map_err(|e| format!("{}: {e}", path.display()))?;
-    from_bytes(&bytes).map_err(|e| format!("{}: {e}", path.display()))
+pub fn load(path: &Path) -> Result<Dataset> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    from_bytes(&bytes).map_err(|e| e.in_file(path))
 }
 
-/// Parses the bytes of a dataset file; the error says what is wrong.
-pub fn from_bytes(bytes: &[u8]) -> Result<Dataset, String> {
+/// Parses the bytes of a dataset file.
+///
+/// # Errors
+/// [`Error::WrongKind`], [`Error::Version`] or [`Error::Damaged`], naming no file.
+pub fn from_bytes(bytes: &[u8]) -> Result<Dataset> {
     if bytes.len() < 16 || &bytes[..8] != MAGIC {
-        return Err("not a cinet dataset file".into());
+        return Err(Error::wrong_kind(WHAT, "no dataset tag at its start"));
     }
     let version = u32::from_le_bytes(bytes[8..12].try_into().unwrap());
     if version != DATASET_FORMAT_VERSION {
-        return Err(format!(
-            "dataset format version {version}; this cinet reads version {DATASET_FORMAT_VERSION}"
-        ));
+        let (found, supported) = (version.to_string(), DATASET_FORMAT_VERSION);
+        return Err(Error::Version { path: Default::default(), what: WHAT, found, supported });
     }
     let (body, sum) = bytes.split_at(bytes.len() - 8);
     if fnv1a(body) != u64::from_le_bytes(sum.try_into().unwrap()) {
-        return Err("damaged dataset file (checksum mismatch)".into());
+        return Err(Error::damaged(WHAT, "checksum mismatch"));
     }
     let mut r = Reader { b: body, at: 12 };
     let hlen = r.u32()? as usize;
-    let header: Header =
-        serde_json::from_slice(r.take(hlen)?).map_err(|e| format!("damaged header: {e}"))?;
+    let header: Header = serde_json::from_slice(r.take(hlen)?)
+        .map_err(|e| Error::damaged(WHAT, format!("header: {e}")))?;
     let mut pairs = Vec::with_capacity(header.pairs.min(1 << 20));
     for _ in 0..header.pairs {
         pairs.push(r.pair()?);
     }
     if r.at != body.len() {
-        return Err("trailing bytes after the last pair".into());
+        return Err(Error::damaged(WHAT, "trailing bytes after the last pair"));
     }
     Ok(Dataset { params: header.params, shard: header.shard, pairs })
 }
@@ -122,42 +121,46 @@ struct Reader<'a> {
 }
 
 impl Reader<'_> {
-    fn take(&mut self, n: usize) -> Result<&[u8], String> {
-        let end = self
-            .at
-            .checked_add(n)
-            .filter(|&e| e <= self.b.len())
-            .ok_or("truncated dataset file")?;
+    fn take(&mut self, n: usize) -> Result<&[u8]> {
+        let end = self.at.checked_add(n).filter(|&e| e <= self.b.len()).ok_or_else(truncated)?;
         let s = &self.b[self.at..end];
         self.at = end;
         Ok(s)
     }
-    fn u32(&mut self) -> Result<u32, String> {
+    fn u32(&mut self) -> Result<u32> {
         Ok(u32::from_le_bytes(self.take(4)?.try_into().unwrap()))
     }
-    fn u32s(&mut self, n: usize) -> Result<Vec<u32>, String> {
-        let raw = self.take(n.checked_mul(4).ok_or("truncated dataset file")?)?;
+    fn u32s(&mut self, n: usize) -> Result<Vec<u32>> {
+        let raw = self.take(n.checked_mul(4).ok_or_else(truncated)?)?;
         Ok(raw.chunks_exact(4).map(|c| u32::from_le_bytes(c.try_into().unwrap())).collect())
     }
-    fn pair(&mut self) -> Result<Pair, String> {
+    fn pair(&mut self) -> Result<Pair> {
         let [world, k, k0, split] = [self.u32()?, self.u32()?, self.u32()?, self.u32()?];
         let split = match split {
             0 => Split::Train,
             1 => Split::Validation,
             2 => Split::Test,
-            s => return Err(format!("world {world}: unknown split code {s}")),
+            s => {
+                return Err(Error::damaged(WHAT, format!("world {world}: unknown split code {s}")))
+            }
         };
         let [contexts, slots, beta, vocabulary, nseen] =
             [self.u32()?, self.u32()?, self.u32()?, self.u32()?, self.u32()?];
         let (kk, n) = (contexts as usize, nseen as usize);
         if kk != k0 as usize || kk == 0 || k0 > k || k > u16::MAX as u32 {
-            return Err(format!("world {world}: inconsistent context counts"));
+            return Err(Error::damaged(
+                WHAT,
+                format!("world {world}: inconsistent context counts"),
+            ));
         }
         let seen = self.u32s(n)?;
         if seen.iter().any(|&w| w >= slots) || seen.windows(2).any(|w| w[0] >= w[1]) {
-            return Err(format!("world {world}: object ids out of order or range"));
+            return Err(Error::damaged(
+                WHAT,
+                format!("world {world}: object ids out of order or range"),
+            ));
         }
-        let counts = self.u32s(n.checked_mul(kk).ok_or("truncated dataset file")?)?;
+        let counts = self.u32s(n.checked_mul(kk).ok_or_else(truncated)?)?;
         let totals = self.u32s(kk)?;
         let stats = self.u32s(kk * STATS.len())?.into_iter().map(f32::from_bits).collect();
         let summary = ContextSummary {
@@ -172,6 +175,10 @@ impl Reader<'_> {
         };
         Ok(Pair { world, k: k as u16, k0: k0 as u16, split, summary })
     }
+}
+
+fn truncated() -> Error {
+    Error::damaged(WHAT, "truncated")
 }
 
 /// FNV-1a, 64 bits: enough to catch truncation and bit rot, not an adversary.
@@ -192,13 +199,14 @@ mod tests {
         assert_eq!(from_bytes(&bytes).unwrap(), d);
         let mut flipped = bytes.clone();
         flipped[bytes.len() / 2] ^= 1;
-        assert!(from_bytes(&flipped).unwrap_err().contains("checksum"));
+        assert!(from_bytes(&flipped).unwrap_err().to_string().contains("checksum"));
         assert!(from_bytes(&bytes[..bytes.len() - 20]).is_err());
         assert!(from_bytes(b"PK\x03\x04 not a dataset at all")
             .unwrap_err()
+            .to_string()
             .contains("not a cinet dataset"));
         let mut future = bytes.clone();
         future[8] = 9;
-        assert!(from_bytes(&future).unwrap_err().contains("version 9"));
+        assert!(from_bytes(&future).unwrap_err().to_string().contains("version 9"));
     }
 }

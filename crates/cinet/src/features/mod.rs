@@ -8,8 +8,6 @@
 //! is what lets a one-directional network compare them (replication.md: a
 //! network trained on one order loses 10-20 points on another).
 
-pub mod split;
-
 use cinet_lda::LdaModel;
 use serde::{Deserialize, Serialize};
 
@@ -33,11 +31,11 @@ pub enum Design {
 
 /// Names of the per-context statistics of [`Design::Stats`], in order.
 pub const STATS: [&str; 5] = [
-    "split_gain",        // nats per token gained by splitting the context in two (split.rs)
+    "split_gain", // nats per token gained by splitting the context in two (cinet_lda::split_test)
     "log_relative_size", // ln(n_c K / N)
-    "relative_entropy",  // H(phi_c) - mean_c' H(phi_c'), nats
+    "relative_entropy", // H(phi_c) - mean_c' H(phi_c'), nats
     "max_cosine_to_others", // the largest cosine similarity of phi_c to another context's
-    "dominant_share",    // K x the share of scenes whose largest context is c
+    "dominant_share", // K x the share of scenes whose largest context is c
 ];
 
 impl Design {
@@ -96,7 +94,7 @@ pub struct ContextSummary {
 
 impl ContextSummary {
     /// Summarises `model`, given the split gain of each of its contexts
-    /// (`split::split_gains`; computed by the caller, who also grows by them).
+    /// (`LdaModel::split_tests`; run by the caller, who also grows by them).
     pub fn of(model: &LdaModel, slots: usize, gains: &[f64]) -> ContextSummary {
         let k = model.contexts();
         let order = canonical_order(model.context_counts());
@@ -197,6 +195,10 @@ fn context_stats(model: &LdaModel, gains: &[f64]) -> Vec<[f32; 5]> {
 
 #[cfg(test)]
 mod tests {
+    pub(super) fn gains(m: &LdaModel, seed: u64) -> Vec<f64> {
+        m.split_tests(seed).iter().map(|t| t.gain()).collect()
+    }
+
     use super::*;
     use cinet_lda::{synth, LdaParams};
 
@@ -209,7 +211,7 @@ mod tests {
             &w.corpus,
             &LdaParams { sweeps: 20, ..LdaParams::new(k0) }.check().unwrap(),
         );
-        ContextSummary::of(&m, 50, &split::split_gains(&m, 1))
+        ContextSummary::of(&m, 50, &gains(&m, 1))
     }
 
     #[test]
@@ -255,6 +257,7 @@ mod tests {
 
 #[cfg(test)]
 mod invariance {
+    use super::tests::gains;
     use super::*;
     use cinet_lda::{synth, Corpus, LdaParams, Vocabulary};
 
@@ -279,8 +282,8 @@ mod invariance {
             let p = LdaParams { sweeps: 60, seed: 2, ..LdaParams::new(k0) }.check().unwrap();
             let (a, b) = (LdaModel::fit(&w.corpus, &p), LdaModel::fit(&padded, &p));
             let (sa, sb) = (
-                ContextSummary::of(&a, 1000, &split::split_gains(&a, 3)),
-                ContextSummary::of(&b, 1000, &split::split_gains(&b, 3)),
+                ContextSummary::of(&a, 1000, &gains(&a, 3)),
+                ContextSummary::of(&b, 1000, &gains(&b, 3)),
             );
             let (fa, fb) = (sa.features(Design::Stats), sb.features(Design::Stats));
             // The fits differ a little (V enters n_c + V beta), so compare loosely.

@@ -396,7 +396,8 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Report {
         ContextModelParams { seed: p.seed, ..ContextModelParams::default() },
         &mut cinet,
         None,
-    );
+    )
+    .expect("a training split with objects and default parameters");
     let models = [
         (format!("LDA, fixed K = {k_cat} (category count)"), fixed),
         (

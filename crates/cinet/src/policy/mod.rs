@@ -1,0 +1,88 @@
+//! Increment policies: what decides, after each update, whether the context
+//! model needs one more context. One trait, [`Policy`], one module a family:
+//! the network ([`cinet`]), the rule-based incremental LDA of Çelikkanat et
+//! al. ([`rules`]), a fixed count ([`fixed`]); the topic-number metrics,
+//! which need a fit at every K and so are not policies, are in [`metric`].
+//! The names the command line and the Python bindings take are parsed by
+//! [`PolicySpec`]'s `FromStr`. The stop rules that read a walk over K are
+//! here too ([`first_stop`], [`best_k`]), so the online loop, `estimate` and
+//! every experiment stop by the same definition. Growing the model is not a
+//! policy's job.
+
+pub mod cinet;
+pub mod fixed;
+pub mod metric;
+pub mod rules;
+mod spec;
+
+pub use self::cinet::CinetPolicy;
+pub use fixed::FixedPolicy;
+pub use metric::Metric;
+pub use rules::{
+    ambiguous_shares, AmbiguityRule, EntropyRule, RULE_EPSILON, RULE_TAU_H, RULE_TAU_L,
+};
+pub use spec::{parse, PolicySpec};
+
+use crate::context_model::ContextModel;
+
+/// Decides whether to add a context.
+pub trait Policy {
+    /// The policy's name, as the command line spells it.
+    fn name(&self) -> String;
+    /// p(add a context) for `model` as it is now; `scene` is the scene just
+    /// added in the online loop, `None` when the whole corpus is judged.
+    fn p_increment(&mut self, model: &ContextModel, scene: Option<usize>) -> f64;
+    /// Add a context when p exceeds this.
+    fn threshold(&self) -> f64 {
+        0.5
+    }
+}
+
+/// What `estimate` and `run` can be asked to use.
+pub enum Decider {
+    /// A policy, asked at every step.
+    Policy(Box<dyn Policy>),
+    /// A metric over fits at every K up to the limit (batch only).
+    Metric(Metric),
+}
+
+/// The stop rule of every policy: add a context only when p exceeds
+/// `threshold`; a p that is not a number never adds.
+pub fn stops(p: f64, threshold: f64) -> bool {
+    p <= threshold || p.is_nan()
+}
+
+/// [`stops`] on a walk over K: the first number of contexts where the
+/// policy stops, or `None` if it never does. `walk` gives (contexts, p) in
+/// walk order.
+pub fn first_stop(walk: impl IntoIterator<Item = (usize, f64)>, threshold: f64) -> Option<usize> {
+    walk.into_iter().find(|&(_, p)| stops(p, threshold)).map(|(k, _)| k)
+}
+
+/// The stop rule of every metric: the number of contexts of the largest
+/// score (scores oriented so that larger is better), the first on ties;
+/// `None` for an empty walk.
+pub fn best_k(walk: impl IntoIterator<Item = (usize, f64)>) -> Option<usize> {
+    let mut best: Option<(usize, f64)> = None;
+    for (k, s) in walk {
+        if best.is_none_or(|(_, b)| s > b) {
+            best = Some((k, s));
+        }
+    }
+    best.map(|(k, _)| k)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_stop_rules_read_a_walk() {
+        let walk = [(1, 0.9), (2, 0.6), (3, 0.5), (4, 0.1)];
+        assert_eq!(first_stop(walk, 0.5), Some(3));
+        assert_eq!(first_stop(walk, 0.05), None);
+        assert!(stops(f64::NAN, 0.5) && stops(0.5, 0.5) && !stops(0.51, 0.5));
+        assert_eq!(best_k([(1, 0.0), (2, 3.0), (3, 3.0), (4, 1.0)]), Some(2));
+        assert_eq!(best_k([]), None);
+    }
+}

@@ -1,0 +1,119 @@
+//! The policy grammar the command line and the bindings share:
+//! `cinet`, `rule-ambiguity`, `rule-entropy`, `fixed:K`, `metric:NAME`.
+
+use std::fmt;
+use std::str::FromStr;
+
+use super::{AmbiguityRule, CinetPolicy, Decider, EntropyRule, FixedPolicy, Metric, Policy};
+use super::{RULE_EPSILON, RULE_TAU_H, RULE_TAU_L};
+use crate::error::{Error, Result};
+use crate::net::IncrementNet;
+
+/// A policy or metric named as on the command line, before it is built.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PolicySpec {
+    /// The network (`cinet`).
+    Cinet,
+    /// Rule (A) (`rule-ambiguity`).
+    RuleAmbiguity,
+    /// Rule (B) (`rule-entropy`).
+    RuleEntropy,
+    /// Exactly K contexts (`fixed:K`, K >= 1).
+    Fixed(usize),
+    /// A topic-number metric (`metric:caojuan2009`, `metric:deveaud2014`); `estimate` only.
+    Metric(Metric),
+}
+
+const KNOWN: &str =
+    "cinet, rule-ambiguity, rule-entropy, fixed:K, metric:caojuan2009 or metric:deveaud2014";
+
+impl FromStr for PolicySpec {
+    type Err = Error;
+
+    fn from_str(name: &str) -> Result<PolicySpec> {
+        Ok(match name {
+            "cinet" => PolicySpec::Cinet,
+            "rule-ambiguity" => PolicySpec::RuleAmbiguity,
+            "rule-entropy" => PolicySpec::RuleEntropy,
+            "metric:caojuan2009" => PolicySpec::Metric(Metric::CaoJuan2009),
+            "metric:deveaud2014" => PolicySpec::Metric(Metric::Deveaud2014),
+            _ => match name.strip_prefix("fixed:").map(str::parse::<usize>) {
+                Some(Ok(k)) if k >= 1 => PolicySpec::Fixed(k),
+                _ => {
+                    let known = KNOWN.into();
+                    return Err(Error::UnknownPolicy { name: name.into(), known });
+                }
+            },
+        })
+    }
+}
+
+impl fmt::Display for PolicySpec {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            PolicySpec::Cinet => f.write_str("cinet"),
+            PolicySpec::RuleAmbiguity => f.write_str("rule-ambiguity"),
+            PolicySpec::RuleEntropy => f.write_str("rule-entropy"),
+            PolicySpec::Fixed(k) => write!(f, "fixed:{k}"),
+            PolicySpec::Metric(m) => f.write_str(m.name()),
+        }
+    }
+}
+
+impl PolicySpec {
+    /// Whether this is a metric, which only a walk over a whole corpus can use.
+    pub fn is_metric(self) -> bool {
+        matches!(self, PolicySpec::Metric(_))
+    }
+
+    /// The decider: the network policy with `net` (the default network
+    /// where `None`) adding when p exceeds `threshold`; the rules at their
+    /// defaults.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParam`] for a threshold outside [0, 1].
+    pub fn build(self, net: Option<IncrementNet>, threshold: f64) -> Result<Decider> {
+        if !(0.0..=1.0).contains(&threshold) {
+            return Err(Error::param("threshold", threshold, "must be in [0, 1]"));
+        }
+        let policy: Box<dyn Policy> = match self {
+            PolicySpec::Cinet => Box::new(CinetPolicy {
+                net: net.unwrap_or_else(crate::net::default_net),
+                threshold,
+            }),
+            PolicySpec::RuleAmbiguity => Box::new(AmbiguityRule::new(RULE_TAU_H, RULE_TAU_L)),
+            PolicySpec::RuleEntropy => Box::new(EntropyRule { epsilon: RULE_EPSILON }),
+            PolicySpec::Fixed(k) => Box::new(FixedPolicy(k)),
+            PolicySpec::Metric(m) => return Ok(Decider::Metric(m)),
+        };
+        Ok(Decider::Policy(policy))
+    }
+}
+
+/// The decider called `name` (see [`PolicySpec`]), built with `net` and `threshold`.
+///
+/// # Errors
+/// [`Error::UnknownPolicy`] or [`Error::InvalidParam`].
+pub fn parse(name: &str, net: Option<IncrementNet>, threshold: f64) -> Result<Decider> {
+    name.parse::<PolicySpec>()?.build(net, threshold)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_round_trip_and_bad_ones_are_refused() {
+        for name in ["cinet", "rule-ambiguity", "rule-entropy", "fixed:7", "metric:deveaud2014"] {
+            assert_eq!(name.parse::<PolicySpec>().unwrap().to_string(), name);
+        }
+        for bad in ["fixed:0", "fixed:x", "", "hdp?"] {
+            let e = bad.parse::<PolicySpec>().unwrap_err().to_string();
+            assert!(e.contains("unknown policy") && e.contains("fixed:K"), "{e}");
+        }
+        for t in [-0.5, 2.0, f64::NAN] {
+            let e = PolicySpec::Fixed(2).build(None, t).err().unwrap().to_string();
+            assert!(e.contains("threshold"), "{e}");
+        }
+    }
+}
