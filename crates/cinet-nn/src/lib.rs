@@ -22,7 +22,6 @@ mod linear;
 pub mod loss;
 pub mod network;
 pub mod optim;
-pub mod reference;
 pub mod rng;
 pub mod scalar;
 pub mod train;

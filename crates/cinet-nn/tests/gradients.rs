@@ -1,10 +1,11 @@
-//! The fast path (packed batches, GEMM, hand-written BPTT) against the slow twin
-//! (`cinet_nn::reference`): forward values, finite-difference gradients in f64, and the f32
-//! fast path against the f64 one.
+//! The fast path (packed batches, GEMM, hand-written BPTT) against the slow twin (`reference/`,
+//! in this directory): forward values, finite-difference gradients in f64, and the f32 fast path
+//! against the f64 one.
 
 mod common;
+mod reference;
 
-use cinet_nn::{reference, CellKind, Network, NetworkConfig, Objective};
+use cinet_nn::{CellKind, Network, NetworkConfig, Objective};
 
 const LENS: [usize; 6] = [3, 1, 4, 2, 4, 1];
 

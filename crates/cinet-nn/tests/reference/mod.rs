@@ -3,11 +3,11 @@
 //!
 //! Owns: [`logit`] and [`loss`], against which the fast path (packed batches, GEMM, hand-written
 //! BPTT) is checked, and whose finite differences check the fast gradients.
-//! Does not own: gradients (there are none here on purpose) or anything fast.
+//! Does not own: gradients (there are none here on purpose) or anything fast. A test oracle,
+//! not part of the crate: it reads the network only through its public API.
 
-use crate::cell::CellKind;
-use crate::loss::{bce_with_logits, Objective};
-use crate::network::Network;
+use cinet_nn::loss::{bce_with_logits, Objective};
+use cinet_nn::{CellKind, Network};
 
 fn sig(x: f64) -> f64 {
     1.0 / (1.0 + (-x).exp())
