@@ -65,7 +65,6 @@ fn sweeps(
     kmax: &(dyn Fn(usize) -> usize + Sync),
     nets: &[IncrementNet],
 ) -> Result<Vec<Vec<SweepPoint>>> {
-    cinet_nn::set_threads(1);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build()?;
     pool.install(|| {
         jobs.par_iter()

@@ -42,7 +42,6 @@ pub fn run(a: Table1Args) -> Result<()> {
     }
     // Two networks at a time, one thread each: the cores are better used by
     // independent trainings than by splitting small products.
-    cinet_nn::set_threads(1);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build()?;
     let rows: Vec<Result<Value>> = pool.install(|| {
         jobs.par_iter()
@@ -77,13 +76,13 @@ pub fn run(a: Table1Args) -> Result<()> {
 
 fn row(d: &Dataset, n: &NetArgs, out: &Path) -> Result<Value> {
     let t = Instant::now();
-    let (net, report) = crate::train::train_net(d, n)?;
+    let (net, report) = crate::train::train_net(d, n, 1)?;
     let seconds = t.elapsed().as_secs_f64();
     let name = format!("{}-{}-{}", n.cell, n.layers, n.input);
     net.save(&out.join("nets").join(format!("{name}.safetensors"))).map_err(|e| anyhow!(e))?;
-    let tr = crate::train::score(&net, d, Split::Train, 0.5);
-    let va = crate::train::score(&net, d, Split::Validation, 0.5);
-    let te = crate::train::score(&net, d, Split::Test, 0.5);
+    let tr = crate::train::score(&net, d, Split::Train, 0.5, 1);
+    let va = crate::train::score(&net, d, Split::Validation, 0.5, 1);
+    let te = crate::train::score(&net, d, Split::Test, 0.5, 1);
     eprintln!(
         "cinet: {name}: test accuracy {:.3}, balanced {:.3} ({seconds:.0} s)",
         te.accuracy, te.balanced_accuracy

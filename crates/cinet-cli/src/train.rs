@@ -16,11 +16,11 @@ use crate::args::{EvaluateArgs, NetArgs, TrainArgs};
 pub fn run(a: TrainArgs) -> Result<()> {
     let d = store::load(&a.dataset).map_err(|e| anyhow!(e))?;
     let start = Instant::now();
-    let (net, report) = train_net(&d, &a.net)?;
+    let (net, report) = train_net(&d, &a.net, 0)?;
     let seconds = start.elapsed().as_secs_f64();
     net.save(&a.out).map_err(|e| anyhow!(e))?;
-    let val = score(&net, &d, Split::Validation, 0.5);
-    let test = score(&net, &d, Split::Test, 0.5);
+    let val = score(&net, &d, Split::Validation, 0.5, 0);
+    let test = score(&net, &d, Split::Test, 0.5, 0);
     if a.json {
         crate::print_json(&json!({
             "epochs": report.epochs.len(), "best_epoch": report.best_epoch, "seconds": seconds,
@@ -48,7 +48,7 @@ pub fn evaluate(a: EvaluateArgs) -> Result<()> {
         "test" => Split::Test,
         s => return Err(anyhow!("--split {s:?}: want train, validation or test")),
     };
-    let s = score(&net, &d, split, a.threshold);
+    let s = score(&net, &d, split, a.threshold, 0);
     if a.json {
         crate::print_json(&serde_json::to_value(&s)?);
     } else {
@@ -58,7 +58,11 @@ pub fn evaluate(a: EvaluateArgs) -> Result<()> {
 }
 
 /// Trains the network `n` describes on `d`'s training worlds.
-pub fn train_net(d: &Dataset, n: &NetArgs) -> Result<(IncrementNet, cinet_nn::TrainReport)> {
+pub fn train_net(
+    d: &Dataset,
+    n: &NetArgs,
+    threads: usize,
+) -> Result<(IncrementNet, cinet_nn::TrainReport)> {
     let cell: CellKind =
         n.cell.parse().map_err(|_| anyhow!("--cell {:?}: want rnn, gru or lstm", n.cell))?;
     let design = Design::from_name(&n.input)
@@ -74,6 +78,7 @@ pub fn train_net(d: &Dataset, n: &NetArgs) -> Result<(IncrementNet, cinet_nn::Tr
         patience: n.patience,
         seed: n.seed,
         class_weights: weights,
+        threads,
         ..TrainConfig::default()
     };
     let config = NetworkConfig { cell, layers: n.layers, hidden: n.hidden, input: 0 };
@@ -86,9 +91,15 @@ pub fn train_net(d: &Dataset, n: &NetArgs) -> Result<(IncrementNet, cinet_nn::Tr
 }
 
 /// Scores `net` on `split` of `d`.
-pub fn score(net: &IncrementNet, d: &Dataset, split: Split, threshold: f32) -> Scores {
+pub fn score(
+    net: &IncrementNet,
+    d: &Dataset,
+    split: Split,
+    threshold: f32,
+    threads: usize,
+) -> Scores {
     let pairs = training::pairs_of(&d.pairs, split);
-    let p = training::predict(&net.network, &pairs, net.design);
+    let p = training::predict(&net.network, &pairs, net.design, threads);
     training::score(&pairs, &p, threshold)
 }
 

@@ -35,12 +35,14 @@ fn best(v: &[f64]) -> f64 {
 }
 
 fn main() {
-    if let Some(n) = std::env::args().nth(1) {
-        cinet_nn::set_threads(n.parse().expect("thread count"));
-    }
-    println!("threads: {}", cinet_nn::threads());
+    // The crate's default (threads = 0), spelt out to print it.
+    let threads = match std::env::args().nth(1) {
+        Some(n) => n.parse().expect("thread count"),
+        None => std::thread::available_parallelism().map_or(1, |n| n.get().min(2)),
+    };
+    println!("threads: {threads}");
     let data = dataset();
-    let cfg = TrainConfig { max_epochs: 1, ..TrainConfig::default() };
+    let cfg = TrainConfig { max_epochs: 1, threads, ..TrainConfig::default() };
     for (cell, layers) in [(CellKind::Lstm, 3), (CellKind::Gru, 1), (CellKind::Rnn, 1)] {
         let net_cfg = NetworkConfig { cell, layers, hidden: 50, input: INPUT };
         let mut net: Network = Network::new(net_cfg, 7).expect("config");

@@ -115,16 +115,19 @@ fn col_sums<T: Scalar>(m: &[T], out: &mut [T]) {
     }
 }
 
-/// Runs the layer over the packed input `x` (`rows × I`), leaving outputs in `tp.h`.
+/// Runs the layer over the packed input `x` (`rows × I`), leaving outputs in `tp.h`; the large
+/// products use up to `threads` threads (resolved).
 pub(crate) fn forward<T: Scalar>(
     d: LayerDims,
     p: &LayerParams<T>,
     x: &[T],
     pk: &Packing,
     tp: &mut LayerTape<T>,
+    threads: usize,
 ) {
     let (hd, gh, rows) = (d.hidden, d.gh(), pk.rows());
-    gemm_nt(rows, gh, d.input, &x[..rows * d.input], p.w_ih, T::ZERO, &mut tp.xp[..rows * gh]);
+    let (x, xp) = (&x[..rows * d.input], &mut tp.xp[..rows * gh]);
+    gemm_nt(rows, gh, d.input, x, p.w_ih, T::ZERO, xp, threads);
     add_bias(&mut tp.xp[..rows * gh], p.b_ih);
     for t in 0..pk.steps() {
         let (off, n) = (pk.offsets[t], pk.sizes[t]);
@@ -136,7 +139,7 @@ pub(crate) fn forward<T: Scalar>(
             hp.fill(T::ZERO);
         } else {
             tp.hprev[cur.clone()].copy_from_slice(&tp.h[prev..prev + n * hd]);
-            gemm_nt(n, gh, hd, &tp.hprev[cur.clone()], p.w_hh, T::ZERO, hp);
+            gemm_nt(n, gh, hd, &tp.hprev[cur.clone()], p.w_hh, T::ZERO, hp, threads);
         }
         let (xp, hprev) = (&tp.xp[cur_g.clone()], &tp.hprev[cur.clone()]);
         match d.kind {
@@ -158,6 +161,8 @@ pub(crate) fn forward<T: Scalar>(
 
 /// Backpropagates `tp.dh` through the layer after [`forward`] on the same `x`, `pk`.
 /// Writes the weight gradients into `g` and, if asked, the input gradient `dx` (`rows × I`).
+/// The large products use up to `threads` threads (resolved).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn backward<T: Scalar>(
     d: LayerDims,
     p: &LayerParams<T>,
@@ -166,23 +171,26 @@ pub(crate) fn backward<T: Scalar>(
     tp: &mut LayerTape<T>,
     g: LayerGrads<T>,
     dx: Option<&mut [T]>,
+    threads: usize,
 ) {
     let (hd, gh, rows) = (d.hidden, d.gh(), pk.rows());
     if d.kind == CellKind::Lstm {
         tp.dc[..rows * hd].fill(T::ZERO);
     }
     for t in (0..pk.steps()).rev() {
-        backward_step(d, p, pk, tp, t);
+        backward_step(d, p, pk, tp, t, threads);
     }
     let dgx = &tp.dgx[..rows * gh];
     let dgh = if d.kind == CellKind::Gru { &tp.dgh[..rows * gh] } else { dgx };
-    gemm_tn(gh, d.input, rows, dgx, &x[..rows * d.input], T::ZERO, g.w_ih);
+    let x = &x[..rows * d.input];
+    gemm_tn(gh, d.input, rows, dgx, x, T::ZERO, g.w_ih, threads);
     col_sums(dgx, g.b_ih);
     let n0 = pk.sizes[0];
-    gemm_tn(gh, hd, rows - n0, &dgh[n0 * gh..], &tp.hprev[n0 * hd..rows * hd], T::ZERO, g.w_hh);
+    let (dgh1, hprev1) = (&dgh[n0 * gh..], &tp.hprev[n0 * hd..rows * hd]);
+    gemm_tn(gh, hd, rows - n0, dgh1, hprev1, T::ZERO, g.w_hh, threads);
     col_sums(dgh, g.b_hh);
     if let Some(dx) = dx {
-        gemm_nn(rows, d.input, gh, dgx, p.w_ih, T::ZERO, &mut dx[..rows * d.input]);
+        gemm_nn(rows, d.input, gh, dgx, p.w_ih, T::ZERO, &mut dx[..rows * d.input], threads);
     }
 }
 
@@ -194,6 +202,7 @@ fn backward_step<T: Scalar>(
     pk: &Packing,
     tp: &mut LayerTape<T>,
     t: usize,
+    threads: usize,
 ) {
     let (hd, gh) = (d.hidden, d.gh());
     let (off, n) = (pk.offsets[t], pk.sizes[t]);
@@ -220,6 +229,6 @@ fn backward_step<T: Scalar>(
     }
     if let Some(dhp) = dh_prev {
         let dgh = if d.kind == CellKind::Gru { &tp.dgh[cur_g] } else { &tp.dgx[cur_g] };
-        gemm_nn(n, hd, gh, dgh, p.w_hh, T::ONE, dhp);
+        gemm_nn(n, hd, gh, dgh, p.w_hh, T::ONE, dhp, threads);
     }
 }

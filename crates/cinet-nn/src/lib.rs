@@ -5,8 +5,9 @@
 //! A sequence is a `&[f32]` of `len × input` values (its steps concatenated); batches may mix
 //! lengths. The decision is read at each sequence's own last step. Start at [`Network`]
 //! (shape: [`NetworkConfig`]) and [`train()`] (settings: [`TrainConfig`]); weight files are in
-//! [`weights`], with PyTorch's tensor names. Large matrix products use up to [`threads`]
-//! threads (see [`set_threads`]); results are bit-identical whatever the count.
+//! [`weights`], with PyTorch's tensor names. Large matrix products run on one or two threads, as
+//! the caller says ([`TrainConfig::threads`], the `threads` argument of [`Network::predict`]
+//! and [`evaluate`]; 0 = `min(2, cores)`); results are bit-identical whatever the count.
 //!
 //! Throughput (`examples/throughput.rs`, batch 100, hidden 50, input 1000, length 10): LSTM-3
 //! about 6,000 training sequences/s on one thread and 6,500-7,100 on two, GRU-1 12,600 / 16,300,
@@ -32,6 +33,6 @@ pub use error::{NnError, Result};
 pub use loss::Objective;
 pub use network::{Network, NetworkConfig, TensorSpec};
 pub use optim::{Adam, AdamConfig};
-pub use scalar::{set_threads, threads, Scalar};
+pub use scalar::Scalar;
 pub use train::{evaluate, train, Dataset, EpochStats, Score, StopOn, TrainConfig, TrainReport};
 pub use weights::{load, save, Checkpoint};

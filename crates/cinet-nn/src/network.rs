@@ -13,7 +13,7 @@ use crate::layer::{self, LayerDims, LayerGrads, LayerParams, LayerTape};
 use crate::linear;
 use crate::loss::{batch_loss, sigmoid, Objective};
 use crate::rng::SplitMix64;
-use crate::scalar::Scalar;
+use crate::scalar::{resolve_threads, Scalar};
 
 /// Shape of a network. The default is the paper's: one LSTM layer of 50 units.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -99,6 +99,10 @@ pub struct TensorSpec {
 /// `T` is `f32` for real use; `f64` exists for gradient checks. Sequences are `&[f32]` of
 /// `len × input` values (steps concatenated); a batch may mix lengths.
 ///
+/// Batch methods take a thread count for their large matrix products: 0 means
+/// `min(2, available cores)`, 1 the calling thread only, 2 or more two threads (a product is
+/// never split in more than two row blocks). Results are bit-identical whatever the count.
+///
 /// ```
 /// use cinet_nn::{CellKind, Network, NetworkConfig};
 /// let cfg = NetworkConfig { cell: CellKind::Gru, layers: 2, hidden: 8, input: 3 };
@@ -182,10 +186,11 @@ impl<T: Scalar> Network<T> {
         Network { config: self.config, tensors: self.tensors.clone(), params }
     }
 
-    /// The logits `z` (P(y = 1) = σ(z)) for each sequence, in the given order.
-    pub fn logits<S: AsRef<[f32]>>(&self, seqs: &[S]) -> Result<Vec<f64>> {
+    /// The logits `z` (P(y = 1) = σ(z)) for each sequence, in the given order, on up to
+    /// `threads` threads (see [`Network`]).
+    pub fn logits<S: AsRef<[f32]>>(&self, seqs: &[S], threads: usize) -> Result<Vec<f64>> {
         let mut tape = Tape::default();
-        self.run(&as_slices(seqs), &mut tape, false)?;
+        self.run(&as_slices(seqs), &mut tape, false, resolve_threads(threads))?;
         let mut out = vec![0.0; seqs.len()];
         for (k, &i) in tape.pk.order.iter().enumerate() {
             out[i] = tape.logits[k].to_f64();
@@ -193,18 +198,20 @@ impl<T: Scalar> Network<T> {
         Ok(out)
     }
 
-    /// P(y = 1) for each sequence, in the given order.
-    pub fn predict<S: AsRef<[f32]>>(&self, seqs: &[S]) -> Result<Vec<f32>> {
-        Ok(self.logits(seqs)?.into_iter().map(|z| sigmoid(z) as f32).collect())
+    /// P(y = 1) for each sequence, in the given order, on up to `threads` threads (see
+    /// [`Network`]).
+    pub fn predict<S: AsRef<[f32]>>(&self, seqs: &[S], threads: usize) -> Result<Vec<f32>> {
+        Ok(self.logits(seqs, threads)?.into_iter().map(|z| sigmoid(z) as f32).collect())
     }
 
-    /// P(y = 1) for one sequence of `len × input` values.
+    /// P(y = 1) for one sequence of `len × input` values, on the calling thread (one sequence
+    /// is too little work to share).
     pub fn predict_one(&self, seq: &[f32]) -> Result<f32> {
-        Ok(self.predict(&[seq])?[0])
+        Ok(self.predict(&[seq], 1)?[0])
     }
 
     /// The objective on a batch and its gradient with respect to [`Network::params`]
-    /// (`grad` is overwritten).
+    /// (`grad` is overwritten), on up to `threads` threads (see [`Network`]).
     ///
     /// # Panics
     /// If `labels` and `seqs`, or `grad` and the parameters, differ in length.
@@ -215,11 +222,13 @@ impl<T: Scalar> Network<T> {
         labels: &[bool],
         obj: &Objective,
         grad: &mut [T],
+        threads: usize,
     ) -> Result<f64> {
-        self.loss_and_grad_with(&mut Tape::default(), &as_slices(seqs), labels, obj, grad)
+        let (mut tape, seqs) = (Tape::default(), as_slices(seqs));
+        self.loss_and_grad_with(&mut tape, &seqs, labels, obj, grad, resolve_threads(threads))
     }
 
-    /// [`Network::loss_and_grad`] reusing the buffers of `tape`.
+    /// [`Network::loss_and_grad`] reusing the buffers of `tape`, `threads` resolved.
     pub(crate) fn loss_and_grad_with(
         &self,
         tape: &mut Tape<T>,
@@ -227,14 +236,15 @@ impl<T: Scalar> Network<T> {
         labels: &[bool],
         obj: &Objective,
         grad: &mut [T],
+        threads: usize,
     ) -> Result<f64> {
         assert_eq!(labels.len(), seqs.len(), "one label per sequence");
         assert_eq!(grad.len(), self.params.len(), "gradient length");
-        self.run(seqs, tape, true)?;
+        self.run(seqs, tape, true, threads)?;
         let Tape { pk, logits, dlogits, .. } = tape;
         let sorted = pk.order.iter().map(|&i| labels[i]);
         let loss = batch_loss(obj, logits, sorted, dlogits);
-        self.backprop(tape, grad);
+        self.backprop(tape, grad, threads);
         Ok(loss + self.add_l2(obj.l2, grad))
     }
 
@@ -264,8 +274,15 @@ impl<T: Scalar> Network<T> {
         (w, self.params[self.tensors[n - 1].range.start])
     }
 
-    /// Packs `seqs` and runs every layer and the head, leaving the logits in `tape`.
-    pub(crate) fn run(&self, seqs: &[&[f32]], tape: &mut Tape<T>, train: bool) -> Result<()> {
+    /// Packs `seqs` and runs every layer and the head, leaving the logits in `tape`; the large
+    /// products use up to `threads` threads (resolved).
+    pub(crate) fn run(
+        &self,
+        seqs: &[&[f32]],
+        tape: &mut Tape<T>,
+        train: bool,
+        threads: usize,
+    ) -> Result<()> {
         let cfg = &self.config;
         pack(seqs, cfg.input, &mut tape.pk, &mut tape.x)?;
         tape.layers.resize_with(cfg.layers, LayerTape::default);
@@ -273,7 +290,7 @@ impl<T: Scalar> Network<T> {
             let (lo, hi) = tape.layers.split_at_mut(l);
             let x = if l == 0 { &tape.x } else { &lo[l - 1].h };
             hi[0].resize(cfg.dims(l), &tape.pk, train);
-            layer::forward(cfg.dims(l), &self.layer_params(l), x, &tape.pk, &mut hi[0]);
+            layer::forward(cfg.dims(l), &self.layer_params(l), x, &tape.pk, &mut hi[0], threads);
         }
         tape.logits.resize(seqs.len(), T::ZERO);
         tape.dlogits.resize(seqs.len(), T::ZERO);
@@ -284,7 +301,7 @@ impl<T: Scalar> Network<T> {
     }
 
     /// Backpropagates `tape.dlogits` after [`Network::run`] with `train`, into `grad`.
-    fn backprop(&self, tape: &mut Tape<T>, grad: &mut [T]) {
+    fn backprop(&self, tape: &mut Tape<T>, grad: &mut [T], threads: usize) {
         let cfg = &self.config;
         let n = self.tensors.len();
         let (g_layers, g_head) = grad.split_at_mut(self.tensors[n - 2].range.start);
@@ -312,10 +329,10 @@ impl<T: Scalar> Network<T> {
             let g = self.split_grads(l, g);
             let (d, p) = (cfg.dims(l), self.layer_params(l));
             match lo.last_mut() {
-                None => layer::backward(d, &p, &tape.x, &tape.pk, &mut hi[0], g, None),
+                None => layer::backward(d, &p, &tape.x, &tape.pk, &mut hi[0], g, None, threads),
                 Some(below) => {
                     let dx = Some(&mut below.dh[..]);
-                    layer::backward(d, &p, &below.h, &tape.pk, &mut hi[0], g, dx);
+                    layer::backward(d, &p, &below.h, &tape.pk, &mut hi[0], g, dx, threads);
                 }
             }
         }

@@ -1,20 +1,38 @@
 //! The floating-point element type of the networks (`f32` for speed, `f64` for gradient checks)
-//! and the three matrix products the cells need, over `matrixmultiply`.
+//! and, crate-private, the three matrix products the cells need, over `matrixmultiply`.
 //!
 //! Owns: the [`Scalar`] trait (sealed), activation functions, safe row-major GEMM wrappers.
 //! Does not own: any layer logic. Large products are split into two fixed row blocks, run on
-//! up to [`threads`] threads; the split never depends on the thread count, so results are
-//! bit-identical with 1 or 2 threads.
+//! one or two threads as the caller's thread count says; the split never depends on the thread
+//! count, so results are bit-identical with 1 or 2 threads.
 
 use std::fmt::Debug;
 use std::ops::Range;
 use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
-use std::sync::atomic::{AtomicUsize, Ordering};
+
+use sealed::Sealed;
 
 mod sealed {
-    pub trait Sealed {}
-    impl Sealed for f32 {}
-    impl Sealed for f64 {}
+    /// The crate-private part of [`Scalar`](super::Scalar): unnameable outside the crate, so
+    /// neither implementable nor callable there.
+    pub trait Sealed: Sized {
+        /// C (m×n, row stride `rsc`, column stride `csc`) = A·B + beta·C, with general strides.
+        ///
+        /// Callers go through `gemm_nt`, `gemm_nn` and `gemm_tn`, which check bounds.
+        #[allow(clippy::too_many_arguments)]
+        fn gemm_raw(
+            m: usize,
+            k: usize,
+            n: usize,
+            a: &[Self],
+            sa: (usize, usize),
+            b: &[Self],
+            sb: (usize, usize),
+            beta: Self,
+            c: &mut [Self],
+            sc: (usize, usize),
+        );
+    }
 }
 
 /// A float the networks compute in: `f32` (training, inference) or `f64` (gradient checks).
@@ -63,23 +81,6 @@ pub trait Scalar:
     fn flush_subnormal(self) -> Self;
     /// Logistic sigmoid 1 / (1 + e^-x) (f32: the approximation of `activation`).
     fn sigmoid(self) -> Self;
-    /// C (m×n, row stride `rsc`, column stride `csc`) = A·B + beta·C, with general strides.
-    ///
-    /// Callers go through [`gemm_nt`], [`gemm_nn`] and [`gemm_tn`], which check bounds.
-    #[allow(clippy::too_many_arguments)]
-    #[doc(hidden)]
-    fn gemm_raw(
-        m: usize,
-        k: usize,
-        n: usize,
-        a: &[Self],
-        sa: (usize, usize),
-        b: &[Self],
-        sb: (usize, usize),
-        beta: Self,
-        c: &mut [Self],
-        sc: (usize, usize),
-    );
 }
 
 /// Checks that a strided matrix view with `r` rows and `c` columns fits in `len` elements.
@@ -140,6 +141,9 @@ macro_rules! impl_scalar {
                     self
                 }
             }
+        }
+
+        impl Sealed for $t {
             #[track_caller]
             fn gemm_raw(
                 m: usize,
@@ -211,37 +215,26 @@ impl_scalar!(f64, matrixmultiply::dgemm, f64::tanh, sigmoid_f64);
 /// Products with at least this many multiply-adds are split in two row blocks.
 const SPLIT_WORK: usize = 1 << 24;
 
-/// 0 = not set: use [`default_threads`].
-static THREADS: AtomicUsize = AtomicUsize::new(0);
-
-/// `min(2, available cores)`: the workload is two large products per layer, so a third
-/// thread would have little to do.
-fn default_threads() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get().min(2))
-}
-
-/// Sets how many threads the large products use (1 or more; 0 restores the default,
-/// `min(2, cores)`). Results are bit-identical whatever the setting: the split of a product
-/// into row blocks depends only on its shape, and the threads only choose who computes a block.
-pub fn set_threads(n: usize) {
-    THREADS.store(n, Ordering::Relaxed);
-}
-
-/// The number of threads the large products use.
-pub fn threads() -> usize {
-    match THREADS.load(Ordering::Relaxed) {
-        0 => default_threads(),
+/// The thread count a caller asked for, made concrete: 0 means `min(2, available cores)` (the
+/// workload is two large products per layer, so a third thread would have little to do); any
+/// other value is kept. Results never depend on it: the split of a product into row blocks
+/// depends only on its shape, and the threads only choose who computes a block.
+pub(crate) fn resolve_threads(threads: usize) -> usize {
+    match threads {
+        0 => std::thread::available_parallelism().map_or(1, |n| n.get().min(2)),
         n => n,
     }
 }
 
 /// Computes the rows of C (`m × n`, contiguous) with `work(rows, c_rows)`, as two fixed row
-/// blocks when the product is large (the split point depends on `m` only, a multiple of 8).
+/// blocks when the product is large (the split point depends on `m` only, a multiple of 8),
+/// the second on a scoped thread if `threads > 1` (0 counts as 1 here: resolve it first).
 fn by_rows<T: Scalar>(
     m: usize,
     n: usize,
     k: usize,
     c: &mut [T],
+    threads: usize,
     work: impl Fn(Range<usize>, &mut [T]) + Sync,
 ) {
     if m * n * k < SPLIT_WORK || m < 16 {
@@ -249,7 +242,7 @@ fn by_rows<T: Scalar>(
     }
     let s = m.div_ceil(2).next_multiple_of(8);
     let (c0, c1) = c[..m * n].split_at_mut(s * n);
-    if threads() > 1 {
+    if threads > 1 {
         std::thread::scope(|scope| {
             scope.spawn(|| work(s..m, c1));
             work(0..s, c0);
@@ -286,9 +279,20 @@ fn dot8<T: Scalar>(x: &[T], y: &[T]) -> T {
     ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]))
 }
 
-/// C[m×n] = A[m×k] · B[n×k]ᵀ + beta·C, all row-major and contiguous.
+/// C[m×n] = A[m×k] · B[n×k]ᵀ + beta·C, all row-major and contiguous, on up to `threads`
+/// threads (resolved, see [`resolve_threads`]).
 #[track_caller]
-pub fn gemm_nt<T: Scalar>(m: usize, n: usize, k: usize, a: &[T], b: &[T], beta: T, c: &mut [T]) {
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn gemm_nt<T: Scalar>(
+    m: usize,
+    n: usize,
+    k: usize,
+    a: &[T],
+    b: &[T],
+    beta: T,
+    c: &mut [T],
+    threads: usize,
+) {
     if m <= FEW_ROWS {
         // Row-by-row dot products over contiguous rows of A and B.
         for (i, ci) in c[..m * n].chunks_exact_mut(n).enumerate() {
@@ -300,23 +304,43 @@ pub fn gemm_nt<T: Scalar>(m: usize, n: usize, k: usize, a: &[T], b: &[T], beta: 
         }
         return;
     }
-    by_rows(m, n, k, c, |r, c| {
+    by_rows(m, n, k, c, threads, |r, c| {
         T::gemm_raw(r.len(), k, n, &a[r.start * k..], (k, 1), b, (1, k), beta, c, (n, 1));
     });
 }
 
-/// C[m×n] = A[m×k] · B[k×n] + beta·C, all row-major and contiguous.
+/// C[m×n] = A[m×k] · B[k×n] + beta·C, all row-major and contiguous, on up to `threads` threads.
 #[track_caller]
-pub fn gemm_nn<T: Scalar>(m: usize, n: usize, k: usize, a: &[T], b: &[T], beta: T, c: &mut [T]) {
-    by_rows(m, n, k, c, |r, c| {
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn gemm_nn<T: Scalar>(
+    m: usize,
+    n: usize,
+    k: usize,
+    a: &[T],
+    b: &[T],
+    beta: T,
+    c: &mut [T],
+    threads: usize,
+) {
+    by_rows(m, n, k, c, threads, |r, c| {
         T::gemm_raw(r.len(), k, n, &a[r.start * k..], (k, 1), b, (n, 1), beta, c, (n, 1));
     });
 }
 
-/// C[m×n] = A[k×m]ᵀ · B[k×n] + beta·C, all row-major and contiguous.
+/// C[m×n] = A[k×m]ᵀ · B[k×n] + beta·C, all row-major and contiguous, on up to `threads` threads.
 #[track_caller]
-pub fn gemm_tn<T: Scalar>(m: usize, n: usize, k: usize, a: &[T], b: &[T], beta: T, c: &mut [T]) {
-    by_rows(m, n, k, c, |r, c| {
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn gemm_tn<T: Scalar>(
+    m: usize,
+    n: usize,
+    k: usize,
+    a: &[T],
+    b: &[T],
+    beta: T,
+    c: &mut [T],
+    threads: usize,
+) {
+    by_rows(m, n, k, c, threads, |r, c| {
         T::gemm_raw(r.len(), k, n, &a[r.start..], (1, m), b, (n, 1), beta, c, (n, 1));
     });
 }
@@ -348,14 +372,14 @@ mod tests {
         let bt: Vec<f64> = (0..n * k).map(|i| (i as f64).sin()).collect();
         let mut c = vec![1.0; m * n];
         let close = |x: &[f64], y: &[f64]| x.iter().zip(y).all(|(a, b)| (a - b).abs() < 1e-12);
-        gemm_nt(m, n, k, &a, &bt, 0.0, &mut c);
+        gemm_nt(m, n, k, &a, &bt, 0.0, &mut c, 1);
         assert!(close(&c, &naive(m, n, k, |i, p| a[i * k + p], |p, j| bt[j * k + p])));
         let b: Vec<f64> = (0..k * n).map(|i| (i as f64).cos()).collect();
-        gemm_nn(m, n, k, &a, &b, 0.0, &mut c);
+        gemm_nn(m, n, k, &a, &b, 0.0, &mut c, 1);
         assert!(close(&c, &naive(m, n, k, |i, p| a[i * k + p], |p, j| b[p * n + j])));
         let at: Vec<f64> = (0..k * m).map(|i| i as f64 - 4.0).collect();
         let before = c.clone();
-        gemm_tn(m, n, k, &at, &b, 1.0, &mut c);
+        gemm_tn(m, n, k, &at, &b, 1.0, &mut c, 1);
         let want = naive(m, n, k, |i, p| at[p * m + i], |p, j| b[p * n + j]);
         for ((x, w), b0) in c.iter().zip(&want).zip(&before) {
             assert!((x - w - b0).abs() < 1e-12);
@@ -368,14 +392,12 @@ mod tests {
         let a: Vec<f32> = (0..m * k).map(|i| ((i * 7919) % 1000) as f32 / 999.0 - 0.5).collect();
         let b: Vec<f32> = (0..n * k).map(|i| ((i * 104_729) % 997) as f32 / 996.0 - 0.5).collect();
         let run = |threads| {
-            set_threads(threads);
             let mut c = vec![0.0f32; m * n];
-            gemm_nt(m, n, k, &a, &b, 0.0, &mut c);
+            gemm_nt(m, n, k, &a, &b, 0.0, &mut c, threads);
             let mut d = vec![0.0f32; m * k];
-            gemm_nn(m, k, n, &c, &b, 0.0, &mut d);
+            gemm_nn(m, k, n, &c, &b, 0.0, &mut d, threads);
             let mut e = vec![0.0f32; n * k];
-            gemm_tn(n, k, m, &c, &a, 0.0, &mut e);
-            set_threads(0);
+            gemm_tn(n, k, m, &c, &a, 0.0, &mut e, threads);
             (c, d, e)
         };
         let (one, two) = (run(1), run(2));

@@ -10,6 +10,7 @@ use crate::loss::{bce_with_logits, Objective};
 use crate::network::{Network, Tape};
 use crate::optim::{Adam, AdamConfig};
 use crate::rng::SplitMix64;
+use crate::scalar::resolve_threads;
 
 /// Labelled sequences, each `len × input` values (steps concatenated).
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -104,6 +105,10 @@ pub struct TrainConfig {
     pub class_weights: Option<[f32; 2]>,
     /// Early-stopping criterion.
     pub stop_on: StopOn,
+    /// Threads for the large matrix products of training and validation: 0 means
+    /// `min(2, available cores)`, 1 the calling thread only, 2 or more two threads. The weights
+    /// are bit-identical whatever the count.
+    pub threads: usize,
 }
 
 impl Default for TrainConfig {
@@ -117,6 +122,7 @@ impl Default for TrainConfig {
             seed: 0,
             class_weights: None,
             stop_on: StopOn::ValidLoss,
+            threads: 0,
         }
     }
 }
@@ -159,16 +165,23 @@ pub struct TrainReport {
     pub stopped_early: bool,
 }
 
-/// Scores `net` on `data` (BCE weighted by `class_weights`, accuracy at 0.5).
-pub fn evaluate(net: &Network, data: &Dataset, class_weights: Option<[f32; 2]>) -> Result<Score> {
+/// Scores `net` on `data` (BCE weighted by `class_weights`, accuracy at 0.5), on up to `threads`
+/// threads (0 = `min(2, available cores)`, as in [`TrainConfig::threads`]).
+pub fn evaluate(
+    net: &Network,
+    data: &Dataset,
+    class_weights: Option<[f32; 2]>,
+    threads: usize,
+) -> Result<Score> {
     if data.is_empty() {
         return Err(NnError::EmptyData { what: "evaluation set" });
     }
     let obj = Objective { l2: 0.0, class_weights };
+    let threads = resolve_threads(threads);
     let (mut loss, mut right) = (0.0, 0usize);
     for chunk in (0..data.len()).collect::<Vec<_>>().chunks(1000) {
         let seqs: Vec<&[f32]> = chunk.iter().map(|&i| &data.sequences[i][..]).collect();
-        for (&z, &i) in net.logits(&seqs)?.iter().zip(chunk) {
+        for (&z, &i) in net.logits(&seqs, threads)?.iter().zip(chunk) {
             let y = data.labels[i];
             loss += obj.weight(y) * bce_with_logits(z, y);
             right += usize::from((z > 0.0) == y);
@@ -196,6 +209,7 @@ pub fn train(
     valid: Option<&Dataset>,
 ) -> Result<TrainReport> {
     check(net, cfg, train_set, valid)?;
+    let threads = resolve_threads(cfg.threads);
     let adam_cfg = AdamConfig { lr: cfg.lr as f64, ..AdamConfig::default() };
     let mut adam = Adam::new(adam_cfg, net.params().len());
     let (mut rng, mut tape) = (SplitMix64::new(cfg.seed), Tape::default());
@@ -210,11 +224,11 @@ pub fn train(
             let seqs: Vec<&[f32]> = chunk.iter().map(|&i| &train_set.sequences[i][..]).collect();
             let labels: Vec<bool> = chunk.iter().map(|&i| train_set.labels[i]).collect();
             let obj = cfg.objective();
-            total += net.loss_and_grad_with(&mut tape, &seqs, &labels, &obj, &mut grad)?;
+            total += net.loss_and_grad_with(&mut tape, &seqs, &labels, &obj, &mut grad, threads)?;
             adam.step(net.params_mut(), &grad);
         }
         let train_loss = total / order.len().div_ceil(cfg.batch) as f64;
-        let score = valid.map(|v| evaluate(net, v, cfg.class_weights)).transpose()?;
+        let score = valid.map(|v| evaluate(net, v, cfg.class_weights, threads)).transpose()?;
         report.epochs.push(EpochStats { epoch, train_loss, valid: score });
         match score {
             None => report.best_epoch = epoch,

@@ -23,7 +23,7 @@ fn fast_forward_matches_the_reference_with_mixed_lengths() {
         for layers in 1..=3 {
             let net: Network<f64> = Network::new(config(cell, layers), 11).unwrap();
             let seqs = common::sequences(3, &LENS, 5);
-            let fast = net.logits(&seqs).unwrap();
+            let fast = net.logits(&seqs, 0).unwrap();
             for (s, z) in seqs.iter().zip(&fast) {
                 let gap = (z - reference::logit(&net, s)).abs();
                 assert!(gap < 1e-12, "{cell} x{layers}: gap {gap:e}");
@@ -44,7 +44,7 @@ fn gradients_match_finite_differences_of_the_reference() {
             let refs: Vec<&[f32]> = seqs.iter().map(|s| &s[..]).collect();
             let labels = common::labels(seqs.len());
             let mut grad = vec![0.0; net.params().len()];
-            let loss = net.loss_and_grad(&seqs, &labels, &objective(), &mut grad).unwrap();
+            let loss = net.loss_and_grad(&seqs, &labels, &objective(), &mut grad, 0).unwrap();
             let ref_loss = reference::loss(&net, &refs, &labels, &objective());
             assert!((loss - ref_loss).abs() < 1e-12, "{cell} x{layers}: loss {loss} vs {ref_loss}");
             let mut worst = 0.0f64;
@@ -73,16 +73,16 @@ fn gradients_match_finite_differences_of_the_reference() {
 fn batch_gradient_is_the_mean_of_single_sequence_gradients() {
     let obj = Objective { l2: 0.0, class_weights: None };
     for cell in CellKind::ALL {
-        let net: Network<f64> = Network::new(config(cell, 2), 1).unwrap();
+        let net: Network<f64> = Network::new(config(cell, 2), 0).unwrap();
         let seqs = common::sequences(3, &LENS, 2);
         let labels = common::labels(seqs.len());
         let n = net.params().len();
         let mut batch = vec![0.0; n];
-        net.loss_and_grad(&seqs, &labels, &obj, &mut batch).unwrap();
+        net.loss_and_grad(&seqs, &labels, &obj, &mut batch, 0).unwrap();
         let mut mean = vec![0.0; n];
         for (s, &y) in seqs.iter().zip(&labels) {
             let mut g = vec![0.0; n];
-            net.loss_and_grad(&[s], &[y], &obj, &mut g).unwrap();
+            net.loss_and_grad(&[s], &[y], &obj, &mut g, 0).unwrap();
             for (m, g) in mean.iter_mut().zip(g) {
                 *m += g / seqs.len() as f64;
             }
@@ -104,12 +104,12 @@ fn f32_fast_path_matches_f64() {
             let net32: Network<f32> = net64.cast();
             let seqs = common::sequences(200, &lens, 4);
             let labels = common::labels(seqs.len());
-            let (z64, z32) = (net64.logits(&seqs).unwrap(), net32.logits(&seqs).unwrap());
+            let (z64, z32) = (net64.logits(&seqs, 0).unwrap(), net32.logits(&seqs, 0).unwrap());
             let zgap = z64.iter().zip(&z32).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
             let (mut g64, mut g32) =
                 (vec![0.0; net64.params().len()], vec![0.0; net64.params().len()]);
-            net64.loss_and_grad(&seqs, &labels, &objective(), &mut g64).unwrap();
-            net32.loss_and_grad(&seqs, &labels, &objective(), &mut g32).unwrap();
+            net64.loss_and_grad(&seqs, &labels, &objective(), &mut g64, 0).unwrap();
+            net32.loss_and_grad(&seqs, &labels, &objective(), &mut g32, 0).unwrap();
             let scale = g64.iter().map(|g| g.abs()).fold(0.0, f64::max);
             let ggap = g64.iter().zip(&g32).map(|(a, &b)| (a - b as f64).abs()).fold(0.0, f64::max);
             println!("{cell} x{layers}: logit gap {zgap:e}, gradient gap {:e}", ggap / scale);

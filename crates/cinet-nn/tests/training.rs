@@ -41,7 +41,7 @@ fn every_cell_learns_the_sign_of_a_sum() {
     for cell in CellKind::ALL {
         let mut n = net(cell, 1, 5);
         let report = train(&mut n, &config(), &train_set, Some(&valid)).unwrap();
-        let score = evaluate(&n, &test, None).unwrap();
+        let score = evaluate(&n, &test, None, 0).unwrap();
         println!(
             "{cell}: test accuracy {:.3} after {} epochs",
             score.accuracy,
@@ -57,7 +57,7 @@ fn a_stacked_network_learns_too() {
     let mut n = net(CellKind::Lstm, 3, 1);
     let cfg = TrainConfig { stop_on: StopOn::ValidAccuracy, ..config() };
     train(&mut n, &cfg, &train_set, Some(&valid)).unwrap();
-    let score = evaluate(&n, &test, None).unwrap();
+    let score = evaluate(&n, &test, None, 0).unwrap();
     assert!(score.accuracy > 0.9, "lstm-3: accuracy {}", score.accuracy);
 }
 
@@ -86,7 +86,7 @@ fn early_stopping_restores_the_best_epoch() {
     let best = report.epochs[report.best_epoch - 1].valid.unwrap();
     let min = report.epochs.iter().map(|e| e.valid.unwrap().loss).fold(f64::INFINITY, f64::min);
     assert_eq!(best.loss, min);
-    assert_eq!(evaluate(&n, &valid, None).unwrap(), best);
+    assert_eq!(evaluate(&n, &valid, None, 0).unwrap(), best);
     if report.stopped_early {
         assert_eq!(report.epochs.len(), report.best_epoch + cfg.patience);
     }
@@ -99,7 +99,7 @@ fn class_weights_shift_the_decision_towards_the_heavy_class() {
         let mut n = net(CellKind::Gru, 1, 3);
         let cfg = TrainConfig { max_epochs: 5, class_weights: Some(w), ..config() };
         train(&mut n, &cfg, &data, None).unwrap();
-        let p = n.predict(data.sequences()).unwrap();
+        let p = n.predict(data.sequences(), 0).unwrap();
         p.iter().filter(|&&p| p > 0.5).count()
     };
     assert!(positive_rate([1.0, 20.0]) > positive_rate([20.0, 1.0]));
@@ -109,7 +109,7 @@ fn class_weights_shift_the_decision_towards_the_heavy_class() {
 fn predict_one_agrees_with_the_batch() {
     let data = toy(20, 11);
     let n = net(CellKind::Lstm, 2, 4);
-    let batch = n.predict(data.sequences()).unwrap();
+    let batch = n.predict(data.sequences(), 0).unwrap();
     // One sequence alone takes the few-rows product path, whose sums run in
     // another order than the batched GEMM's: equal to rounding, not to the bit.
     for (s, p) in data.sequences().iter().zip(batch) {
@@ -129,12 +129,10 @@ fn one_or_two_threads_give_the_same_weights() {
         data.push(seq, i % 2 == 0).unwrap();
     }
     let run = |threads| {
-        cinet_nn::set_threads(threads);
         let cfg = NetworkConfig { cell: CellKind::Lstm, layers: 2, hidden: 50, input: 1000 };
         let mut n: Network = Network::new(cfg, 1).unwrap();
-        let tc = TrainConfig { max_epochs: 2, batch: 20, ..TrainConfig::default() };
+        let tc = TrainConfig { max_epochs: 2, batch: 20, threads, ..TrainConfig::default() };
         train(&mut n, &tc, &data, None).unwrap();
-        cinet_nn::set_threads(0);
         n.params().iter().map(|x| x.to_bits()).collect::<Vec<u32>>()
     };
     assert!(run(1) == run(2), "thread count changed the weights");

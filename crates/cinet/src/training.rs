@@ -54,12 +54,13 @@ pub fn train(
     Ok((net, report))
 }
 
-/// The probability of "add a context" for each pair.
-pub fn predict(net: &Network, pairs: &[&Pair], design: Design) -> Vec<f32> {
+/// The probability of "add a context" for each pair, on up to `threads`
+/// threads (0 = `min(2, cores)`, as in [`TrainConfig::threads`]).
+pub fn predict(net: &Network, pairs: &[&Pair], design: Design, threads: usize) -> Vec<f32> {
     let seqs: Vec<Vec<f32>> = pairs.iter().map(|p| p.summary.features(design)).collect();
     let mut out = Vec::with_capacity(seqs.len());
     for chunk in seqs.chunks(512) {
-        out.extend(net.predict(chunk).expect("features match the network's input"));
+        out.extend(net.predict(chunk, threads).expect("features match the network's input"));
     }
     out
 }
@@ -286,7 +287,7 @@ mod tests {
             ..TrainConfig::default()
         };
         let (net, _) = train(config, &tc, Design::Stats, &tr, &va).unwrap();
-        let s = score(&te, &predict(&net, &te, Design::Stats), 0.5);
+        let s = score(&te, &predict(&net, &te, Design::Stats, 0), 0.5);
         assert!(s.balanced_accuracy > 0.85, "{s:?}");
         // The objects-seen baseline fits and predicts probabilities.
         let b = SeenCountBaseline::fit(&tr);
