@@ -6,7 +6,7 @@
 //! the wasted work: padded steps are never computed, so they get zero gradient by construction.
 //! Does not own: the data set or the labels (see `train`).
 
-use crate::error::{NnError, Result};
+use crate::error::{Error, Result};
 use crate::scalar::Scalar;
 
 /// Where each step's rows sit in a packed batch.
@@ -53,11 +53,11 @@ pub(crate) fn pack<T: Scalar>(
     x: &mut Vec<T>,
 ) -> Result<()> {
     if seqs.is_empty() {
-        return Err(NnError::EmptyData { what: "batch" });
+        return Err(Error::EmptyData { what: "batch" });
     }
     for (index, s) in seqs.iter().enumerate() {
         if s.is_empty() || s.len() % input != 0 {
-            return Err(NnError::BadSequence { index, len: s.len(), input });
+            return Err(Error::BadSequence { index, len: s.len(), input });
         }
     }
     pk.order.clear();
@@ -111,7 +111,7 @@ mod tests {
     fn refuses_ragged_and_empty() {
         let (mut pk, mut x) = (Packing::default(), Vec::<f32>::new());
         let err = pack(&[&[1.0, 2.0][..], &[1.0, 2.0, 3.0]], 2, &mut pk, &mut x).unwrap_err();
-        assert!(matches!(err, NnError::BadSequence { index: 1, len: 3, input: 2 }));
+        assert!(matches!(err, Error::BadSequence { index: 1, len: 3, input: 2 }));
         assert!(pack::<f32>(&[], 2, &mut pk, &mut x).is_err());
         assert!(pack::<f32>(&[&[][..]], 2, &mut pk, &mut x).is_err());
     }

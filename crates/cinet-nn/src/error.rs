@@ -1,6 +1,6 @@
 //! The crate's one error type.
 //!
-//! Owns: [`NnError`], whose variants name the file, tensor or parameter at fault.
+//! Owns: [`Error`], whose variants name the file, tensor or parameter at fault.
 //! Does not own: panics for programming errors (mismatched slice lengths inside the crate).
 
 use std::path::PathBuf;
@@ -8,7 +8,13 @@ use std::path::PathBuf;
 /// Everything that can go wrong in `cinet-nn`.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
-pub enum NnError {
+pub enum Error {
+    /// A cell name other than `rnn`, `gru` or `lstm` (any case).
+    #[error("unknown cell {name:?} (expected rnn, gru or lstm)")]
+    UnknownCell {
+        /// The name given.
+        name: String,
+    },
     /// A configuration field is out of range.
     #[error("invalid configuration: {field} = {value} ({expected})")]
     InvalidConfig {
@@ -111,5 +117,5 @@ pub enum NnError {
     },
 }
 
-/// Result alias with [`NnError`].
-pub type Result<T, E = NnError> = std::result::Result<T, E>;
+/// Result alias with [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;

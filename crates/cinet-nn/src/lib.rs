@@ -29,7 +29,7 @@ pub mod train;
 pub mod weights;
 
 pub use cell::CellKind;
-pub use error::{NnError, Result};
+pub use error::{Error, Result};
 pub use loss::Objective;
 pub use network::{Network, NetworkConfig, TensorSpec};
 pub use optim::{Adam, AdamConfig};

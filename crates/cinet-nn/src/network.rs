@@ -8,7 +8,7 @@ use std::ops::Range;
 
 use crate::batch::{pack, Packing};
 use crate::cell::CellKind;
-use crate::error::{NnError, Result};
+use crate::error::{Error, Result};
 use crate::layer::{self, LayerDims, LayerGrads, LayerParams, LayerTape};
 use crate::linear;
 use crate::loss::{batch_loss, sigmoid, Objective};
@@ -38,7 +38,7 @@ impl NetworkConfig {
     /// Refuses layers outside 1..=3 and zero sizes.
     pub fn check(&self) -> Result<()> {
         let bad = |field, value: usize, expected| {
-            Err(NnError::InvalidConfig { field, value: value.to_string(), expected })
+            Err(Error::InvalidConfig { field, value: value.to_string(), expected })
         };
         if !(1..=3).contains(&self.layers) {
             return bad("layers", self.layers, "1..=3");

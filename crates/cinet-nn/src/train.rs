@@ -5,7 +5,7 @@
 //! after the epoch scores the validation set; the best weights by the chosen criterion are
 //! kept and restored. Does not own: the network's maths or the optimiser's.
 
-use crate::error::{NnError, Result};
+use crate::error::{Error, Result};
 use crate::loss::{bce_with_logits, Objective};
 use crate::network::{Network, Tape};
 use crate::optim::{Adam, AdamConfig};
@@ -30,7 +30,7 @@ impl Dataset {
     pub fn push(&mut self, steps: Vec<f32>, label: bool) -> Result<()> {
         if steps.is_empty() || self.input == 0 || steps.len() % self.input != 0 {
             let (index, len, input) = (self.len(), steps.len(), self.input);
-            return Err(NnError::BadSequence { index, len, input });
+            return Err(Error::BadSequence { index, len, input });
         }
         self.sequences.push(steps);
         self.labels.push(label);
@@ -174,7 +174,7 @@ pub fn evaluate(
     threads: usize,
 ) -> Result<Score> {
     if data.is_empty() {
-        return Err(NnError::EmptyData { what: "evaluation set" });
+        return Err(Error::EmptyData { what: "evaluation set" });
     }
     let obj = Objective { l2: 0.0, class_weights };
     let threads = resolve_threads(threads);
@@ -257,12 +257,12 @@ fn check(
 ) -> Result<()> {
     let input = net.config().input;
     if train_set.is_empty() {
-        return Err(NnError::EmptyData { what: "training set" });
+        return Err(Error::EmptyData { what: "training set" });
     }
     if valid.is_some_and(|v| v.is_empty()) {
-        return Err(NnError::EmptyData { what: "validation set" });
+        return Err(Error::EmptyData { what: "validation set" });
     }
-    let bad = |field, value: String, expected| NnError::InvalidConfig { field, value, expected };
+    let bad = |field, value: String, expected| Error::InvalidConfig { field, value, expected };
     for d in std::iter::once(train_set).chain(valid) {
         if d.input() != input {
             return Err(bad("dataset input", d.input().to_string(), "the network's input"));

@@ -31,7 +31,7 @@ use std::path::{Path, PathBuf};
 use safetensors::{Dtype, SafeTensors, View};
 
 use crate::cell::CellKind;
-use crate::error::{NnError, Result};
+use crate::error::{Error, Result};
 use crate::network::{Network, NetworkConfig};
 
 /// The `format` metadata value of every cinet-nn file.
@@ -85,7 +85,7 @@ fn checksum<'a>(chunks: impl Iterator<Item = &'a [u8]>) -> String {
 pub fn to_bytes(net: &Network, extra: &BTreeMap<String, String>) -> Result<Vec<u8>> {
     if let Some(k) = extra.keys().find(|k| RESERVED_KEYS.contains(&k.as_str())) {
         let expected = "a key other than the reserved ones";
-        return Err(NnError::InvalidConfig { field: "metadata key", value: k.clone(), expected });
+        return Err(Error::InvalidConfig { field: "metadata key", value: k.clone(), expected });
     }
     let tensors: Vec<(String, Bytes)> = net
         .tensors()
@@ -109,18 +109,18 @@ pub fn to_bytes(net: &Network, extra: &BTreeMap<String, String>) -> Result<Vec<u
         meta.insert(k.to_string(), v);
     }
     safetensors::serialize(tensors.iter().map(|(n, b)| (n.as_str(), b)), Some(meta))
-        .map_err(|e| NnError::Damaged { path: PathBuf::from("<memory>"), reason: e.to_string() })
+        .map_err(|e| Error::Damaged { path: PathBuf::from("<memory>"), reason: e.to_string() })
 }
 
 /// Writes `net` and `extra` to `path`.
 pub fn save(net: &Network, path: &Path, extra: &BTreeMap<String, String>) -> Result<()> {
     let bytes = to_bytes(net, extra)?;
-    std::fs::write(path, bytes).map_err(|source| NnError::Io { path: path.into(), source })
+    std::fs::write(path, bytes).map_err(|source| Error::Io { path: path.into(), source })
 }
 
 /// Reads a network from `path`, refusing damaged, foreign, other-version or misshapen files.
 pub fn load(path: &Path) -> Result<Checkpoint> {
-    let bytes = std::fs::read(path).map_err(|source| NnError::Io { path: path.into(), source })?;
+    let bytes = std::fs::read(path).map_err(|source| Error::Io { path: path.into(), source })?;
     from_bytes(&bytes, path)
 }
 
@@ -128,7 +128,7 @@ pub fn load(path: &Path) -> Result<Checkpoint> {
 pub fn from_bytes(bytes: &[u8], origin: &Path) -> Result<Checkpoint> {
     let path = || origin.to_path_buf();
     let damaged =
-        |e: safetensors::SafeTensorError| NnError::Damaged { path: path(), reason: e.to_string() };
+        |e: safetensors::SafeTensorError| Error::Damaged { path: path(), reason: e.to_string() };
     let (_, header) = SafeTensors::read_metadata(bytes).map_err(damaged)?;
     let st = SafeTensors::deserialize(bytes).map_err(damaged)?;
     let meta = header.metadata().clone().unwrap_or_default();
@@ -138,11 +138,11 @@ pub fn from_bytes(bytes: &[u8], origin: &Path) -> Result<Checkpoint> {
     for spec in config.tensors() {
         let view = st
             .tensor(&spec.name)
-            .map_err(|_| NnError::MissingTensor { path: path(), tensor: spec.name.clone() })?;
+            .map_err(|_| Error::MissingTensor { path: path(), tensor: spec.name.clone() })?;
         if view.dtype() != Dtype::F32 || view.shape() != spec.shape {
             let found = format!("{:?} {:?}", view.dtype(), view.shape());
             let (tensor, expected) = (spec.name.clone(), spec.shape.clone());
-            return Err(NnError::TensorShape { path: path(), tensor, expected, found });
+            return Err(Error::TensorShape { path: path(), tensor, expected, found });
         }
         raw.push(view.data());
         let le = |c: &[u8]| f32::from_le_bytes([c[0], c[1], c[2], c[3]]);
@@ -150,15 +150,15 @@ pub fn from_bytes(bytes: &[u8], origin: &Path) -> Result<Checkpoint> {
     }
     let known: Vec<String> = config.tensors().into_iter().map(|t| t.name).collect();
     if let Some(extra) = st.names().into_iter().find(|n| !known.iter().any(|k| k == n)) {
-        return Err(NnError::UnexpectedTensor { path: path(), tensor: extra.to_string() });
+        return Err(Error::UnexpectedTensor { path: path(), tensor: extra.to_string() });
     }
     let sum = checksum(raw.into_iter());
     if meta.get("checksum") != Some(&sum) {
         let reason =
             format!("checksum {:?} does not match the tensors ({sum})", meta.get("checksum"));
-        return Err(NnError::Damaged { path: path(), reason });
+        return Err(Error::Damaged { path: path(), reason });
     }
-    let network = Network::from_params(config, params).map_err(|e| NnError::BadMetadata {
+    let network = Network::from_params(config, params).map_err(|e| Error::BadMetadata {
         path: path(),
         key: "config",
         problem: e.to_string(),
@@ -171,24 +171,24 @@ pub fn from_bytes(bytes: &[u8], origin: &Path) -> Result<Checkpoint> {
 fn read_config(meta: &HashMap<String, String>, origin: &Path) -> Result<NetworkConfig> {
     let path = origin.to_path_buf();
     if meta.get("format").map(String::as_str) != Some(FORMAT) {
-        return Err(NnError::ForeignFormat { path, found: meta.get("format").cloned() });
+        return Err(Error::ForeignFormat { path, found: meta.get("format").cloned() });
     }
     let version = meta.get("format_version");
     if version.map(String::as_str) != Some(FORMAT_VERSION) {
         let found = version.cloned();
-        return Err(NnError::FormatVersion { path, found, expected: FORMAT_VERSION });
+        return Err(Error::FormatVersion { path, found, expected: FORMAT_VERSION });
     }
     let get = |key: &'static str| {
-        let v = meta.get(key).ok_or_else(|| NnError::BadMetadata {
+        let v = meta.get(key).ok_or_else(|| Error::BadMetadata {
             path: path.clone(),
             key,
             problem: "missing".into(),
         })?;
-        Ok::<_, NnError>((key, v))
+        Ok::<_, Error>((key, v))
     };
-    let bad = |key, problem: String| NnError::BadMetadata { path: path.clone(), key, problem };
+    let bad = |key, problem: String| Error::BadMetadata { path: path.clone(), key, problem };
     let (key, cell) = get("cell")?;
-    let cell: CellKind = cell.parse().map_err(|e| bad(key, e))?;
+    let cell: CellKind = cell.parse().map_err(|e: Error| bad(key, e.to_string()))?;
     let num = |key| {
         let (key, v) = get(key)?;
         v.parse::<usize>().map_err(|e| bad(key, format!("{v:?}: {e}")))

@@ -4,7 +4,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
 use cinet_nn::weights::{from_bytes, load, save, to_bytes};
-use cinet_nn::{CellKind, Network, NetworkConfig, NnError};
+use cinet_nn::{CellKind, Error, Network, NetworkConfig};
 use safetensors::tensor::TensorView;
 use safetensors::Dtype;
 
@@ -80,37 +80,37 @@ fn names_and_shapes_are_pytorchs() {
     assert_eq!(second, n.tensor("weight_ih_l0").unwrap()[1]);
 }
 
-fn refuse(bytes: &[u8]) -> NnError {
+fn refuse(bytes: &[u8]) -> Error {
     from_bytes(bytes, Path::new("x.safetensors")).unwrap_err()
 }
 
 #[test]
 fn refuses_damaged_files() {
     let good = to_bytes(&net(CellKind::Gru, 1), &extra()).unwrap();
-    assert!(matches!(refuse(&good[..good.len() - 3]), NnError::Damaged { .. }));
-    assert!(matches!(refuse(&good[..5]), NnError::Damaged { .. }));
-    assert!(matches!(refuse(b""), NnError::Damaged { .. }));
+    assert!(matches!(refuse(&good[..good.len() - 3]), Error::Damaged { .. }));
+    assert!(matches!(refuse(&good[..5]), Error::Damaged { .. }));
+    assert!(matches!(refuse(b""), Error::Damaged { .. }));
     let mut flipped = good.clone();
     let last = flipped.len() - 1;
     flipped[last] ^= 0x10; // a bit of head.bias
     let err = refuse(&flipped);
-    assert!(matches!(err, NnError::Damaged { .. }), "{err}");
+    assert!(matches!(err, Error::Damaged { .. }), "{err}");
     assert!(err.to_string().contains("x.safetensors"), "{err}");
     let missing = tmp("does-not-exist.safetensors");
-    assert!(matches!(load(&missing), Err(NnError::Io { .. })));
+    assert!(matches!(load(&missing), Err(Error::Io { .. })));
 }
 
 #[test]
 fn refuses_foreign_files_and_other_versions() {
     let shapes = vec![("weight_ih_l0", vec![5, 7])];
     let err = refuse(&raw_file(&shapes, &[]));
-    assert!(matches!(err, NnError::ForeignFormat { found: None, .. }), "{err}");
+    assert!(matches!(err, Error::ForeignFormat { found: None, .. }), "{err}");
     let err = refuse(&raw_file(&shapes, &[("format", "pt")]));
-    assert!(matches!(err, NnError::ForeignFormat { found: Some(_), .. }), "{err}");
+    assert!(matches!(err, Error::ForeignFormat { found: Some(_), .. }), "{err}");
     let err = refuse(&raw_file(&shapes, &[("format", "cinet-nn"), ("format_version", "2")]));
-    assert!(matches!(err, NnError::FormatVersion { .. }), "{err}");
+    assert!(matches!(err, Error::FormatVersion { .. }), "{err}");
     let err = refuse(&raw_file(&shapes, &[("format", "cinet-nn"), ("format_version", "1")]));
-    assert!(matches!(err, NnError::BadMetadata { key: "cell", .. }), "{err}");
+    assert!(matches!(err, Error::BadMetadata { key: "cell", .. }), "{err}");
 }
 
 const META: [(&str, &str); 6] = [
@@ -138,26 +138,20 @@ fn refuses_wrong_missing_and_unexpected_tensors() {
     let mut t = rnn_tensors();
     t[1].1 = vec![5, 6];
     let err = refuse(&raw_file(&t, &META));
-    assert!(
-        matches!(&err, NnError::TensorShape { tensor, .. } if tensor == "weight_hh_l0"),
-        "{err}"
-    );
+    assert!(matches!(&err, Error::TensorShape { tensor, .. } if tensor == "weight_hh_l0"), "{err}");
     let mut t = rnn_tensors();
     t.remove(5);
     let err = refuse(&raw_file(&t, &META));
-    assert!(
-        matches!(&err, NnError::MissingTensor { tensor, .. } if tensor == "head.bias"),
-        "{err}"
-    );
+    assert!(matches!(&err, Error::MissingTensor { tensor, .. } if tensor == "head.bias"), "{err}");
     let mut t = rnn_tensors();
     t.push(("weight_ih_l1", vec![5, 5]));
     let err = refuse(&raw_file(&t, &META));
-    assert!(matches!(&err, NnError::UnexpectedTensor { tensor, .. } if tensor == "weight_ih_l1"));
+    assert!(matches!(&err, Error::UnexpectedTensor { tensor, .. } if tensor == "weight_ih_l1"));
     let mut meta = META;
     meta[3] = ("layers", "4");
-    assert!(matches!(refuse(&raw_file(&rnn_tensors(), &meta)), NnError::BadMetadata { .. }));
+    assert!(matches!(refuse(&raw_file(&rnn_tensors(), &meta)), Error::BadMetadata { .. }));
     meta[3] = ("layers", "one");
-    assert!(matches!(refuse(&raw_file(&rnn_tensors(), &meta)), NnError::BadMetadata { .. }));
+    assert!(matches!(refuse(&raw_file(&rnn_tensors(), &meta)), Error::BadMetadata { .. }));
 }
 
 #[test]
@@ -165,5 +159,5 @@ fn refuses_reserved_metadata_keys() {
     let mut bad = extra();
     bad.insert("cell".into(), "gru".into());
     let err = to_bytes(&net(CellKind::Rnn, 1), &bad).unwrap_err();
-    assert!(matches!(err, NnError::InvalidConfig { .. }), "{err}");
+    assert!(matches!(err, Error::InvalidConfig { .. }), "{err}");
 }

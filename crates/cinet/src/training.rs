@@ -46,7 +46,7 @@ pub fn train(
     design: Design,
     train_pairs: &[&Pair],
     validation_pairs: &[&Pair],
-) -> Result<(Network, TrainReport), cinet_nn::NnError> {
+) -> Result<(Network, TrainReport), cinet_nn::Error> {
     let tr = sequences(train_pairs, design);
     let va = sequences(validation_pairs, design);
     let mut net = Network::new(NetworkConfig { input: tr.input(), ..config }, train.seed)?;

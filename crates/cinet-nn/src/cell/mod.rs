@@ -12,6 +12,8 @@ pub(crate) mod rnn;
 use std::fmt;
 use std::str::FromStr;
 
+use crate::error::{Error, Result};
+
 /// Which recurrent cell a network uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum CellKind {
@@ -54,15 +56,31 @@ impl fmt::Display for CellKind {
 }
 
 impl FromStr for CellKind {
-    type Err = String;
+    type Err = Error;
 
-    /// Parses `rnn`, `gru` or `lstm` (case-insensitive).
-    fn from_str(s: &str) -> Result<Self, String> {
+    /// Parses `rnn`, `gru` or `lstm` (case-insensitive); anything else is
+    /// [`Error::UnknownCell`].
+    fn from_str(s: &str) -> Result<Self> {
         match s.to_ascii_lowercase().as_str() {
             "rnn" => Ok(CellKind::Rnn),
             "gru" => Ok(CellKind::Gru),
             "lstm" => Ok(CellKind::Lstm),
-            _ => Err(format!("unknown cell {s:?} (expected rnn, gru or lstm)")),
+            _ => Err(Error::UnknownCell { name: s.to_string() }),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_parse_in_any_case_and_others_are_a_typed_error() {
+        for cell in CellKind::ALL {
+            assert_eq!(cell.name().to_uppercase().parse::<CellKind>().unwrap(), cell);
+        }
+        let err = "lstm2".parse::<CellKind>().unwrap_err();
+        assert!(matches!(&err, Error::UnknownCell { name } if name == "lstm2"));
+        assert_eq!(err.to_string(), r#"unknown cell "lstm2" (expected rnn, gru or lstm)"#);
     }
 }
