@@ -16,7 +16,7 @@ pub enum Error {
     Lda(#[from] cinet_lda::Error),
     /// From the network layer: weights files, network configurations.
     #[error(transparent)]
-    Nn(#[from] cinet_nn::NnError),
+    Nn(#[from] cinet_nn::Error),
     /// Reading or writing a file failed.
     #[error("{}: {source}", path.display())]
     Io {
