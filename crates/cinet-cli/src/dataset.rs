@@ -15,14 +15,10 @@ pub fn run(a: DatasetArgs) -> Result<()> {
         let shard = a.shard.as_deref().map(parse_shard).transpose()?.unwrap_or((0, 1));
         build(&params, shard, a.threads)?
     } else {
-        let shards = a
-            .merge
-            .iter()
-            .map(|p| store::load(p).map_err(|e| anyhow!(e)))
-            .collect::<Result<Vec<_>>>()?;
-        dataset::merge(shards).map_err(|e| anyhow!(e))?
+        let shards = a.merge.iter().map(|p| store::load(p)).collect::<cinet::Result<Vec<_>>>()?;
+        dataset::merge(shards)?
     };
-    store::save(&d, &a.out).map_err(|e| anyhow!(e))?;
+    store::save(&d, &a.out)?;
     let seconds = start.elapsed().as_secs_f64();
     let count = |s| d.pairs.iter().filter(|p| p.split == s).count();
     let (tr, va, te) = (
@@ -69,7 +65,7 @@ pub fn build(
     shard: (usize, usize),
     threads: Option<usize>,
 ) -> Result<dataset::Dataset> {
-    params.check().map_err(|e| anyhow!(e))?;
+    params.check()?;
     let total = (shard.0..params.worlds()).step_by(shard.1.max(1)).count();
     let bar = indicatif::ProgressBar::new(total as u64);
     bar.set_style(
@@ -85,7 +81,7 @@ pub fn build(
     let d =
         pool.install(|| dataset::build(params, shard, &|done, _| bar.set_position(done as u64)));
     bar.finish_and_clear();
-    d.map_err(|e| anyhow!(e))
+    Ok(d?)
 }
 
 fn parse_shard(s: &str) -> Result<(usize, usize)> {

@@ -41,8 +41,30 @@ fn main() -> std::process::ExitCode {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("cinet: error: {e:#}");
-            std::process::ExitCode::FAILURE
+            std::process::ExitCode::from(exit_code(&e))
         }
+    }
+}
+
+/// 2 for a parameter out of range (as clap exits on a bad flag), else 1.
+fn exit_code(e: &anyhow::Error) -> u8 {
+    let usage = e.chain().any(|c| {
+        matches!(
+            c.downcast_ref::<cinet::Error>(),
+            Some(
+                cinet::Error::InvalidParam { .. }
+                    | cinet::Error::UnknownPolicy { .. }
+                    | cinet::Error::Lda(cinet_lda::Error::InvalidParam { .. })
+            )
+        ) || matches!(
+            c.downcast_ref::<cinet_lda::Error>(),
+            Some(cinet_lda::Error::InvalidParam { .. })
+        )
+    });
+    if usage {
+        2
+    } else {
+        1
     }
 }
 

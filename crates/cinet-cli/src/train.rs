@@ -14,11 +14,11 @@ use serde_json::json;
 use crate::args::{EvaluateArgs, NetArgs, TrainArgs};
 
 pub fn run(a: TrainArgs) -> Result<()> {
-    let d = store::load(&a.dataset).map_err(|e| anyhow!(e))?;
+    let d = store::load(&a.dataset)?;
     let start = Instant::now();
     let (net, report) = train_net(&d, &a.net, 0)?;
     let seconds = start.elapsed().as_secs_f64();
-    net.save(&a.out).map_err(|e| anyhow!(e))?;
+    net.save(&a.out)?;
     let val = score(&net, &d, Split::Validation, 0.5, 0);
     let test = score(&net, &d, Split::Test, 0.5, 0);
     if a.json {
@@ -40,8 +40,8 @@ pub fn run(a: TrainArgs) -> Result<()> {
 }
 
 pub fn evaluate(a: EvaluateArgs) -> Result<()> {
-    let d = store::load(&a.dataset).map_err(|e| anyhow!(e))?;
-    let net = IncrementNet::load(&a.model).map_err(|e| anyhow!(e))?;
+    let d = store::load(&a.dataset)?;
+    let net = IncrementNet::load(&a.model)?;
     let split = match a.split.as_str() {
         "train" => Split::Train,
         "validation" => Split::Validation,
