@@ -1,5 +1,5 @@
 //! Raw command-line arguments, as clap parses them. The command-line
-//! contract (`design.md`) fixes the names of these flags: add, don't rename.
+//! contract (`../shared/docs/design.md`) fixes the names of these flags: add, don't rename.
 
 use std::path::PathBuf;
 

@@ -1,4 +1,4 @@
-//! The command-line contract of `design.md`: flags, `--json` outputs, exit
+//! The command-line contract of `../shared/docs/design.md`: flags, `--json` outputs, exit
 //! codes and error messages, run through the real binary.
 
 mod util;

@@ -1,4 +1,4 @@
-//! `cinet missing` and `cinet outlier` against the contract of `design.md`:
+//! `cinet missing` and `cinet outlier` against the contract of `../shared/docs/design.md`:
 //! one JSON object per scene, in order, with the contract's fields; unknown
 //! labels reported, never a crash; and `reproduce reasoning` writing its report.
 

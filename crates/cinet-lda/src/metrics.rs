@@ -31,7 +31,7 @@ pub enum LogBase {
 }
 
 /// Options of [`system_entropy`]. The paper's exact form is unknown
-/// (`baselines.md` §1), so both choices it leaves open are here.
+/// (`../shared/docs/baselines.md` §1), so both choices it leaves open are here.
 ///
 /// | field | default | purpose | range |
 /// |---|---|---|---|
@@ -72,7 +72,7 @@ pub fn entropy(p: &[f64]) -> f64 {
     -p.iter().filter(|&&x| x > 0.0).map(|&x| x * x.ln()).sum::<f64>()
 }
 
-/// The CINet system entropy of a model (`baselines.md` §1):
+/// The CINet system entropy of a model (`../shared/docs/baselines.md` §1):
 ///
 /// H = ρ·H(o|c) + (1−ρ)·H(c|s), with
 /// - H(o|c) = −Σ_c w_c Σ_o p(o|c) ln p(o|c), where w_c = p(c) (default) or

@@ -2,7 +2,7 @@
 //! ([`read_corpus`], [`read_corpus_from`]) or one scene at a time for the
 //! online loop ([`SceneReader`]).
 //!
-//! This module owns the input format of `design.md` and its error messages
+//! This module owns the input format of `../shared/docs/design.md` and its error messages
 //! (file, 1-based line, problem). It does not own the [`Corpus`] or
 //! [`Vocabulary`] types, nor any writing of files.
 

@@ -301,7 +301,7 @@ mod tests {
         let half: f64 = mean[..n / 2].iter().sum();
         assert!((half - 0.5).abs() < 0.08, "{half}");
         // With beta = 0.01 over 1000 objects a context concentrates on some
-        // tens of objects (replication.md: about 80 are used per context).
+        // tens of objects (`../shared/docs/replication.md`: about 80 are used per context).
         let per_context = big as f64 / reps as f64;
         assert!((10.0..150.0).contains(&per_context), "{per_context}");
     }

@@ -1,6 +1,6 @@
 //! The fit recovers the true contexts of a synthetic world: the bar
 //! is a mean total variation of at most 0.05 on the benchmark-sized k = 10
-//! corpus after 200 sweeps (performance.md: collapsed Gibbs plateaus near 0.034).
+//! corpus after 200 sweeps (`../shared/docs/performance.md`: collapsed Gibbs plateaus near 0.034).
 
 use cinet_lda::{recover, synth, LdaModel, LdaParams};
 

@@ -1,4 +1,4 @@
-//! Training throughput on the performance.md workload: batch 100, hidden 50, input 1000,
+//! Training throughput on the `../shared/docs/performance.md` workload: batch 100, hidden 50, input 1000,
 //! length 10, BCE + L2, Adam. Prints training sequences per second (median and best of 5 rounds of
 //! one epoch over 3000 sequences) for LSTM-3, GRU-1 and RNN-1, and LSTM-3 one-sequence inference.
 //!

@@ -5,7 +5,7 @@
 //!
 //! Context order: by token count n_c, largest first, ties by context id.
 //! Contexts are exchangeable, so one fixed order at training and run time
-//! is what lets a one-directional network compare them (replication.md: a
+//! is what lets a one-directional network compare them (`../shared/docs/replication.md`: a
 //! network trained on one order loses 10-20 points on another).
 
 use cinet_lda::LdaModel;
