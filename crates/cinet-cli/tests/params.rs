@@ -1,6 +1,7 @@
 //! Every out-of-range parameter gives one line naming it and exit code 2,
 //! the code clap gives a malformed flag, before any work is done.
 
+#[allow(dead_code)] // each test binary uses a part of the helpers
 mod util;
 
 use util::Dir;

@@ -84,14 +84,7 @@ impl LdaModel {
     /// is averaged over the second half. Labels the model does not know are
     /// listed in [`FoldIn::unknown`] and left out. Same seed, same answer.
     pub fn fold_in<S: AsRef<str>>(&self, labels: &[S], seed: u64) -> FoldIn {
-        let mut ids = Vec::with_capacity(labels.len());
-        let mut unknown = vec![];
-        for (i, l) in labels.iter().enumerate() {
-            match self.vocabulary.id(l.as_ref()) {
-                Some(w) => ids.push(w),
-                None => unknown.push(i),
-            }
-        }
+        let (ids, unknown) = self.vocabulary.resolve(labels);
         let phi = self.phi_by_object();
         FoldIn { theta: fold_in_ids(&phi, self.k, self.alpha, &ids, seed), unknown }
     }

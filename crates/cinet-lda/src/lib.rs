@@ -32,7 +32,7 @@ pub use metrics::{
     cao_juan_2009, deveaud_2014, log_likelihood, perplexity, system_entropy, EntropyOptions,
     LogLikelihood, SystemEntropy,
 };
-pub use model::{argmax, LdaModel};
+pub use model::{argmax, p_object, LdaModel};
 pub use params::{LdaParams, LdaValidParams, MAX_CONTEXTS};
 pub use recovery::{hungarian, recover, total_variation, Recovery};
 pub use scenes::{

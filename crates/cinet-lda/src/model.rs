@@ -270,17 +270,22 @@ impl LdaModel {
     /// Σ over tokens of ln Σ_c theta_dc phi_cw: the log-likelihood of the
     /// corpus under the point estimates, the numerator of perplexity.
     pub fn point_log_likelihood(&self) -> f64 {
-        let phi = self.p_object_given_context();
+        let (phi, k) = (self.phi_by_object(), self.k);
         let mut ll = 0.0;
         for d in 0..self.scenes() {
             let th = self.theta(d);
             for &w in self.scene_objects(d) {
-                let p: f64 = th.iter().zip(&phi).map(|(t, row)| t * row[w as usize]).sum();
-                ll += p.ln();
+                ll += p_object(&phi[w as usize * k..][..k], &th).ln();
             }
         }
         ll
     }
+}
+
+/// p(o|s) = Σ_c theta_sc phi_co, from the object's row of phi over the
+/// contexts (object-major, as [`LdaModel::phi_by_object`] lays it out).
+pub fn p_object(phi_o: &[f64], theta: &[f64]) -> f64 {
+    phi_o.iter().zip(theta).map(|(p, t)| p * t).sum()
 }
 
 /// The index of the largest value, the first one on ties.

@@ -45,6 +45,20 @@ impl Vocabulary {
         self.index.get(label).copied()
     }
 
+    /// The ids of the known labels of `labels` (input order, repeats kept)
+    /// and the positions in `labels` of those it does not know: the one
+    /// label-to-id step of fold-in and scene reasoning.
+    pub fn resolve<S: AsRef<str>>(&self, labels: &[S]) -> (Vec<u32>, Vec<usize>) {
+        let (mut ids, mut unknown) = (Vec::with_capacity(labels.len()), vec![]);
+        for (i, l) in labels.iter().enumerate() {
+            match self.id(l.as_ref()) {
+                Some(w) => ids.push(w),
+                None => unknown.push(i),
+            }
+        }
+        (ids, unknown)
+    }
+
     /// The label of `id`.
     ///
     /// # Panics

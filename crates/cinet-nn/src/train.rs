@@ -28,7 +28,7 @@ impl Dataset {
 
     /// Adds one sequence; refuses an empty one or one whose length is not a multiple of `input`.
     pub fn push(&mut self, steps: Vec<f32>, label: bool) -> Result<()> {
-        if steps.is_empty() || self.input == 0 || steps.len() % self.input != 0 {
+        if steps.is_empty() || self.input == 0 || !steps.len().is_multiple_of(self.input) {
             let (index, len, input) = (self.len(), steps.len(), self.input);
             return Err(Error::BadSequence { index, len, input });
         }

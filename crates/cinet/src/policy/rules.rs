@@ -62,9 +62,7 @@ impl Policy for AmbiguityRule {
         let k = lda.contexts();
         let ll = objects
             .iter()
-            .map(|&w| {
-                theta.iter().zip(&phi[w as usize * k..]).map(|(t, p)| t * p).sum::<f64>().ln()
-            })
+            .map(|&w| cinet_lda::p_object(&phi[w as usize * k..][..k], &theta).ln())
             .sum::<f64>()
             / objects.len() as f64;
         let (n, mean, m2) = self.stats;

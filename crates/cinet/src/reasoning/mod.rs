@@ -148,14 +148,8 @@ impl Reasoner {
 
     /// Splits labels into known ids and unknown labels.
     pub fn resolve<S: AsRef<str>>(&self, labels: &[S]) -> Resolved {
-        let mut r = Resolved::default();
-        for l in labels {
-            match self.vocabulary.id(l.as_ref()) {
-                Some(id) => r.ids.push(id),
-                None => r.unknown.push(l.as_ref().to_owned()),
-            }
-        }
-        r
+        let (ids, unknown) = self.vocabulary.resolve(labels);
+        Resolved { ids, unknown: unknown.iter().map(|&i| labels[i].as_ref().to_owned()).collect() }
     }
 
     /// theta_s = p(c|s) of the scene of known ids `ids` (repeats count
@@ -182,7 +176,7 @@ impl Reasoner {
 
     /// p(o|s) = Σ_c p(o|c) theta_sc for object `o`.
     pub fn p_object(&self, o: u32, theta: &[f64]) -> f64 {
-        self.phi_row(o).iter().zip(theta).map(|(p, t)| p * t).sum()
+        cinet_lda::p_object(self.phi_row(o), theta)
     }
 
     /// The phi rows of `ids`, one after another (n x K), for cache-friendly loops.
