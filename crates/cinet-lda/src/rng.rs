@@ -11,15 +11,7 @@ pub struct Rng {
     s: [u64; 4],
 }
 
-/// One SplitMix64 step: the standard way to expand a seed, and a good hash
-/// for deriving independent seeds from (seed, unit) pairs.
-pub fn splitmix64(x: &mut u64) -> u64 {
-    *x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *x;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
+pub use cinet_bits::splitmix64;
 
 /// A seed for unit `unit` of a job seeded with `seed`: the same pair always
 /// gives the same seed, so parallel work stays reproducible.

@@ -74,11 +74,7 @@ impl View for &Bytes {
 
 /// FNV-1a 64 over byte chunks, printed as 16 hex digits.
 fn checksum<'a>(chunks: impl Iterator<Item = &'a [u8]>) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in chunks.flatten() {
-        h = (h ^ *b as u64).wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    format!("{h:016x}")
+    format!("{:016x}", cinet_bits::fnv1a(chunks.flatten()))
 }
 
 /// Serialises `net` with the caller's `extra` metadata.

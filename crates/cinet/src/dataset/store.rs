@@ -39,7 +39,7 @@ pub fn to_bytes(d: &Dataset) -> Vec<u8> {
     for p in &d.pairs {
         put_pair(&mut b, p);
     }
-    let sum = fnv1a(&b);
+    let sum = cinet_bits::fnv1a(&b);
     b.extend_from_slice(&sum.to_le_bytes());
     b
 }
@@ -98,7 +98,7 @@ pub fn from_bytes(bytes: &[u8]) -> Result<Dataset> {
         return Err(Error::Version { path: Default::default(), what: WHAT, found, supported });
     }
     let (body, sum) = bytes.split_at(bytes.len() - 8);
-    if fnv1a(body) != u64::from_le_bytes(sum.try_into().unwrap()) {
+    if cinet_bits::fnv1a(body) != u64::from_le_bytes(sum.try_into().unwrap()) {
         return Err(Error::damaged(WHAT, "checksum mismatch"));
     }
     let mut r = Reader { b: body, at: 12 };
@@ -179,12 +179,6 @@ impl Reader<'_> {
 
 fn truncated() -> Error {
     Error::damaged(WHAT, "truncated")
-}
-
-/// FNV-1a, 64 bits: enough to catch truncation and bit rot, not an adversary.
-fn fnv1a(b: &[u8]) -> u64 {
-    b.iter()
-        .fold(0xcbf2_9ce4_8422_2325u64, |h, &x| (h ^ x as u64).wrapping_mul(0x0000_0100_0000_01b3))
 }
 
 #[cfg(test)]
