@@ -51,13 +51,13 @@ pub fn run(a: DemoArgs) -> Result<()> {
     let r =
         recovery::recover(&lda.p_object_given_context(), &world.truth.phi_over(lda.vocabulary()))?;
     std::fs::create_dir_all(&a.out)?;
-    let series = |name: &str, f: &dyn Fn(&online::Step) -> f64| crate::plot::Series {
+    let series = |name: &str, f: &dyn Fn(&online::Step) -> f64| cinet_experiments::plot::Series {
         name: name.into(),
         points: steps.iter().map(|s| ((s.scene + 1) as f64, f(s))).collect(),
         band: vec![],
     };
     let panels = [
-        crate::plot::Plot {
+        cinet_experiments::plot::Plot {
             title: format!("contexts as scenes arrive (true k = {})", a.contexts),
             x_label: "scenes seen".into(),
             y_label: "contexts".into(),
@@ -66,7 +66,7 @@ pub fn run(a: DemoArgs) -> Result<()> {
             x_range: None,
             vlines: vec![(a.warmup as f64, "first decision".into())],
         },
-        crate::plot::Plot {
+        cinet_experiments::plot::Plot {
             title: "system entropy".into(),
             x_label: "scenes seen".into(),
             y_label: "H (nats)".into(),
@@ -77,7 +77,7 @@ pub fn run(a: DemoArgs) -> Result<()> {
         },
     ];
     let stem = a.out.join("demo");
-    crate::plot::write_panels(&panels, 2, &stem)?;
+    cinet_experiments::plot::write_panels(&panels, 2, &stem)?;
     let seconds = start.elapsed().as_secs_f64();
     if a.json {
         crate::print_json(&json!({

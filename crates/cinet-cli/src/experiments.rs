@@ -12,7 +12,7 @@ use cinet::context_model::{ContextModel, ContextModelParams};
 use cinet::net::IncrementNet;
 use cinet::online;
 use cinet::policy::{self, Decider};
-use cinet::sweep::{choose_with, sweep, Choices, SweepPoint, EPSILON_GRID, TAU_H_GRID};
+use cinet_experiments::sweep::{choose_with, sweep, Choices, SweepPoint, EPSILON_GRID, TAU_H_GRID};
 use cinet_lda::synth::{sample_world, SceneSize, World, WorldParams};
 use rayon::prelude::*;
 
@@ -258,17 +258,17 @@ pub fn fig4(a: Fig4Args) -> Result<()> {
             points.push((k0 as f64, mean));
             band.push((k0 as f64, lo, hi));
         }
-        panels.push(crate::plot::Plot {
+        panels.push(cinet_experiments::plot::Plot {
             title: format!("true k = {k} ({} worlds; mean, min-max)", runs.len()),
             x_label: "contexts in the model (k0)".into(),
             y_label: "p(add a context)".into(),
-            series: vec![crate::plot::Series { name: "cinet".into(), points, band }],
+            series: vec![cinet_experiments::plot::Series { name: "cinet".into(), points, band }],
             y_range: Some((0.0, 1.0)),
             x_range: Some((1.0, (k + 5) as f64)),
             vlines: vec![(k as f64, "true k".into())],
         });
     }
-    crate::plot::write_panels(&panels, 3, &a.out.join("fig4"))?;
+    cinet_experiments::plot::write_panels(&panels, 3, &a.out.join("fig4"))?;
     eprintln!("cinet: wrote fig4.csv, fig4.svg and fig4.png in {}", a.out.display());
     Ok(())
 }
@@ -325,18 +325,18 @@ pub fn fig5(a: Fig5Args) -> Result<()> {
             for s in &run {
                 let _ = writeln!(csv, "{k},{name},{},{},{:.6}", s.scene, s.contexts, s.entropy);
             }
-            entropy.push(crate::plot::Series {
+            entropy.push(cinet_experiments::plot::Series {
                 name: name.clone(),
                 points: run.iter().map(|s| (s.scene as f64, s.entropy)).collect(),
                 band: vec![],
             });
-            contexts.push(crate::plot::Series {
+            contexts.push(cinet_experiments::plot::Series {
                 name: name.clone(),
                 points: run.iter().map(|s| (s.scene as f64, s.contexts as f64)).collect(),
                 band: vec![],
             });
         }
-        let plot = |title: String, y: &str, series| crate::plot::Plot {
+        let plot = |title: String, y: &str, series| cinet_experiments::plot::Plot {
             title,
             x_label: "scenes seen".into(),
             y_label: y.into(),
@@ -353,7 +353,7 @@ pub fn fig5(a: Fig5Args) -> Result<()> {
         panels.push(plot(format!("contexts, true k = {k}"), "contexts", contexts));
     }
     std::fs::write(a.out.join("fig5.csv"), csv)?;
-    crate::plot::write_panels(&panels, 2, &a.out.join("fig5"))?;
+    cinet_experiments::plot::write_panels(&panels, 2, &a.out.join("fig5"))?;
     eprintln!("cinet: wrote fig5.csv, fig5.svg and fig5.png in {}", a.out.display());
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! The `cinet` binary: parses arguments, resolves them into library calls,
 //! and prints results. Glue, not a library: the algorithms live in the
-//! `cinet-lda` and `cinet` crates.
+//! `cinet-lda` and `cinet` crates, the experiments and figures in
+//! `cinet-experiments`.
 
 mod args;
 mod dataset;
@@ -11,8 +12,6 @@ mod fit;
 mod input;
 mod missing;
 mod outlier;
-#[cfg_attr(not(test), allow(dead_code))]
-mod plot;
 mod query;
 mod reproduce;
 mod run;

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use anyhow::{bail, Context, Result};
-use cinet::reasoning::experiment::{self, Dataset, ExperimentParams};
+use cinet_experiments::reasoning::{self as experiment, Dataset, ExperimentParams};
 use cinet_lda::scenes::{read_corpus, ReadOptions};
 use serde_json::json;
 

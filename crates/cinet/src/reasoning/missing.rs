@@ -1,6 +1,7 @@
 //! "What is missing from this scene?": every object the model knows and the
 //! scene lacks, ranked by p(o|s). Owns the ranking and its edge cases; the
-//! fold-in is [`super::Reasoner`]'s and the baselines are in [`super::baselines`].
+//! fold-in is [`super::Reasoner`]'s. The model-free baselines it is measured
+//! against are in `cinet-experiments` (they rank with [`top_n`] too).
 
 use super::Reasoner;
 
@@ -54,7 +55,7 @@ impl Reasoner {
 
 /// The `n` largest `scores` among ids that `keep`, as (id, score), largest
 /// first, ties to the lower id. Partial selection: O(V + n log n).
-pub(crate) fn top_n(scores: &[f64], n: usize, keep: impl Fn(u32) -> bool) -> Vec<(u32, f64)> {
+pub fn top_n(scores: &[f64], n: usize, keep: impl Fn(u32) -> bool) -> Vec<(u32, f64)> {
     let mut cand: Vec<(u32, f64)> =
         (0..scores.len() as u32).filter(|&o| keep(o)).map(|o| (o, scores[o as usize])).collect();
     let order = |a: &(u32, f64), b: &(u32, f64)| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0));

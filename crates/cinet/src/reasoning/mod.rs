@@ -1,14 +1,13 @@
 //! Scene reasoning with a fitted context model, its contexts (phi) held
 //! fixed: the context distribution of a scene, the objects most likely
-//! missing from it ([`missing`]), the object least explained by the rest
-//! ([`outlier`]), the baselines they are measured against ([`baselines`]),
-//! and the `reproduce reasoning` experiment ([`experiment`]).
+//! missing from it ([`missing`]) and the object least explained by the rest
+//! ([`outlier`]).
 //!
 //! It owns the query side only. Fitting and growing models is `cinet-lda`'s;
-//! reading files and printing JSON is the CLI's.
+//! reading files and printing JSON is the CLI's; the `reproduce reasoning`
+//! experiment and the model-free baselines it measures these answers against
+//! are `cinet-experiments`'.
 
-pub mod baselines;
-pub mod experiment;
 pub mod missing;
 pub mod outlier;
 
@@ -236,7 +235,7 @@ pub(crate) fn fixed_point_to(
 }
 
 /// Distinct values of `ids` in first-seen order.
-pub(crate) fn distinct(ids: &[u32]) -> Vec<u32> {
+pub fn distinct(ids: &[u32]) -> Vec<u32> {
     let mut out: Vec<u32> = Vec::with_capacity(ids.len());
     for &o in ids {
         if !out.contains(&o) {

@@ -1,10 +1,11 @@
 //! The model-free baselines scene reasoning is measured against: object
 //! popularity and pairwise co-occurrence, counted over training scenes of
-//! object ids. Owns the counting and the two scores; the LDA answers are in
-//! [`super::missing`] and [`super::outlier`].
+//! object ids. Owns the counting and the two scores; the LDA answers are
+//! `cinet::reasoning`'s (`missing`, `outlier`). Not for a robot's queries:
+//! these exist to be measured against.
 
-use super::distinct;
-use super::missing::top_n;
+use cinet::reasoning::distinct;
+use cinet::reasoning::missing::top_n;
 
 /// Object popularity: df(o), the number of training scenes that hold o.
 ///
@@ -179,6 +180,6 @@ mod tests {
         assert_eq!(c.missing(&[], 1)[0].0, 0);
         // 4 never co-occurs with 0 or 1: it is the outlier.
         let scores = c.outlier_scores(&[0, 1, 4]);
-        assert_eq!(super::super::outlier::argmin(&scores), Some(4));
+        assert_eq!(cinet::reasoning::outlier::argmin(&scores), Some(4));
     }
 }

@@ -1,9 +1,9 @@
 //! Figures: line plots with optional spread bands and vertical reference
 //! lines, written as an SVG and a PNG side by side (`stem.svg`, `stem.png`).
 //!
-//! Owns the look of every figure the binary writes (colours, fonts, legend,
-//! axis ranges) and nothing about what is plotted: callers build a [`Plot`]
-//! from their results. The PNG's text is drawn with a font embedded in the
+//! Owns the look of every figure `cinet` writes (colours, fonts, legend,
+//! axis ranges; the experiments' figures and `cinet demo`'s) and nothing
+//! about what is plotted: callers build a [`Plot`] from their results. The PNG's text is drawn with a font embedded in the
 //! binary (Ubuntu Light from `epaint_default_fonts`), so rendering needs no
 //! system font library; the SVG names the generic `sans-serif` family. The
 //! PNG's glyphs are placed by [`GlyphText`], not by plotters' own ab_glyph
@@ -14,11 +14,12 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use ab_glyph::{Font, FontRef, ScaleFont};
-use anyhow::{ensure, Context};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 use plotters_backend::{self as backend, BackendColor, BackendCoord, DrawingErrorKind};
+
+use crate::{Error, Result};
 
 /// One line of a plot: its points `(x, y)` and, optionally, a spread band
 /// `(x, low, high)` drawn as a light shaded area in the line's colour (or as
@@ -74,36 +75,33 @@ const PALETTE: [RGBColor; 10] = [
 /// Series with at most this many points get a marker on each point.
 const MARKER_MAX_POINTS: usize = 40;
 
-/// Writes `stem.svg` and `stem.png` (e.g. stem = `DIR/fig4`), each one
-/// 800x500 panel with title, axis labels, ticks and legend. Creates the
-/// parent directory if missing.
-pub fn write(plot: &Plot, stem: &Path) -> anyhow::Result<()> {
-    write_panels(std::slice::from_ref(plot), 1, stem)
-}
-
-/// Writes `stem.svg` and `stem.png` with several panels in a grid of
-/// `columns` columns (fewer if there are fewer panels), filled row by row,
-/// each panel 800x500. Fails if `panels` is empty.
-pub fn write_panels(panels: &[Plot], columns: usize, stem: &Path) -> anyhow::Result<()> {
-    ensure!(!panels.is_empty(), "no panels to plot into {}", stem.display());
+/// Writes `stem.svg` and `stem.png` (e.g. stem = `DIR/fig4`) with `panels`
+/// in a grid of `columns` columns (fewer if there are fewer panels), filled
+/// row by row, each panel 800x500 with title, axis labels, ticks and legend.
+/// Creates the parent directory if missing. Fails if `panels` is empty.
+pub fn write_panels(panels: &[Plot], columns: usize, stem: &Path) -> Result<()> {
+    if panels.is_empty() {
+        return Err(Error::Msg(format!("no panels to plot into {}", stem.display())));
+    }
     register_font()?;
     let columns = columns.clamp(1, panels.len());
     let rows = panels.len().div_ceil(columns);
     let size = (PANEL.0 * columns as u32, PANEL.1 * rows as u32);
     if let Some(dir) = stem.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)
-            .with_context(|| format!("creating directory {}", dir.display()))?;
+            .map_err(|e| Error::Msg(format!("creating directory {}: {e}", dir.display())))?;
     }
 
+    let drawing = |path: &Path, e: &dyn std::fmt::Display| {
+        Error::Msg(format!("drawing {}: {e}", path.display()))
+    };
     let svg = with_suffix(stem, ".svg");
     let root = SVGBackend::new(&svg, size).into_drawing_area();
-    draw_grid(panels, rows, columns, &root)
-        .with_context(|| format!("drawing {}", svg.display()))?;
+    draw_grid(panels, rows, columns, &root).map_err(|e| drawing(&svg, &e))?;
 
     let png = with_suffix(stem, ".png");
     let root = GlyphText(BitMapBackend::new(&png, size)).into_drawing_area();
-    draw_grid(panels, rows, columns, &root)
-        .with_context(|| format!("drawing {}", png.display()))?;
+    draw_grid(panels, rows, columns, &root).map_err(|e| drawing(&png, &e))?;
     Ok(())
 }
 
@@ -125,7 +123,7 @@ fn font() -> &'static FontRef<'static> {
 
 /// Registers the embedded font as [`FAMILY`] with plotters, whose own text
 /// layout (chart areas, the SVG's text anchoring) needs it; once per process.
-fn register_font() -> anyhow::Result<()> {
+fn register_font() -> Result<()> {
     static OK: OnceLock<bool> = OnceLock::new();
     let ok = *OK.get_or_init(|| {
         plotters::style::register_font(
@@ -135,7 +133,9 @@ fn register_font() -> anyhow::Result<()> {
         )
         .is_ok()
     });
-    ensure!(ok, "the embedded plot font failed to load");
+    if !ok {
+        return Err(Error::Msg("the embedded plot font failed to load".into()));
+    }
     Ok(())
 }
 
@@ -304,16 +304,16 @@ impl DrawingBackend for GlyphText<'_> {
     }
 }
 
+/// What drawing on backend `DB` can fail with.
+type Drawn<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+
 /// Fills the root white, draws each panel into its cell and saves the file.
 fn draw_grid<DB: DrawingBackend>(
     panels: &[Plot],
     rows: usize,
     columns: usize,
     root: &DrawingArea<DB, Shift>,
-) -> anyhow::Result<()>
-where
-    DB::ErrorType: 'static,
-{
+) -> Drawn<DB> {
     root.fill(&WHITE)?;
     for (plot, area) in panels.iter().zip(root.split_evenly((rows, columns))) {
         draw_panel(plot, &area)?;
@@ -323,10 +323,7 @@ where
 }
 
 /// Draws one panel into `area`.
-fn draw_panel<DB: DrawingBackend>(plot: &Plot, area: &DrawingArea<DB, Shift>) -> anyhow::Result<()>
-where
-    DB::ErrorType: 'static,
-{
+fn draw_panel<DB: DrawingBackend>(plot: &Plot, area: &DrawingArea<DB, Shift>) -> Drawn<DB> {
     let (x0, x1) = axis_range(plot.x_range, x_values(plot));
     let (y0, y1) = axis_range(plot.y_range, y_values(plot));
     let in_x = |x: f64| x.is_finite() && x >= x0 && x <= x1;
@@ -589,6 +586,11 @@ mod tests {
         if std::env::var_os("CINET_KEEP_PLOTS").is_none() {
             std::fs::remove_dir_all(dir).unwrap();
         }
+    }
+
+    /// One panel into `stem.svg` and `stem.png`.
+    fn write(plot: &Plot, stem: &Path) -> Result<()> {
+        write_panels(std::slice::from_ref(plot), 1, stem)
     }
 
     /// Width and height from the PNG's IHDR chunk, after checking the signature.

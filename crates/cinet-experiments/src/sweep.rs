@@ -2,13 +2,17 @@
 //! decider's evidence recorded at each k0. Since every decider reads the
 //! same sequence of models, one sweep per corpus answers for all of them
 //! (the network, both rules, both metrics), and the comparison is like for
-//! like. The experiments that print these are in the command line crate.
+//! like.
+//!
+//! For: the experiments that compare deciders on whole corpora (`estimate`,
+//! `fig4`). Not for: deciding online as scenes arrive (that is
+//! `cinet::online` with a `cinet::policy`).
 
 use serde::Serialize;
 
-use crate::context_model::{ContextModel, ContextModelParams};
-use crate::net::IncrementNet;
-use crate::policy::{ambiguous_shares, Metric, RULE_EPSILON, RULE_TAU_H};
+use cinet::context_model::{ContextModel, ContextModelParams};
+use cinet::net::IncrementNet;
+use cinet::policy::{ambiguous_shares, Metric, RULE_EPSILON, RULE_TAU_H};
 
 /// The evidence at one k0 of a sweep.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -161,7 +165,7 @@ mod tests {
             ..cinet_lda::synth::WorldParams::new(4, 400)
         })
         .unwrap();
-        let pts = sweep(&w.corpus, ContextModelParams::default(), &[crate::net::default_net()], 6);
+        let pts = sweep(&w.corpus, ContextModelParams::default(), &[cinet::net::default_net()], 6);
         assert_eq!(pts.len(), 6);
         let c = choose(&pts, 0.5);
         assert_eq!(c.cinet, vec![4], "{pts:?}");

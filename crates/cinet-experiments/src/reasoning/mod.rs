@@ -10,11 +10,14 @@ use std::time::Instant;
 use cinet_lda::rng::{derive_seed, Rng};
 use cinet_lda::{deveaud_2014, Corpus, LdaModel, LdaParams, Vocabulary};
 
-use super::baselines::{Cooccurrence, Popularity};
-use super::outlier::argmin;
-use super::{distinct, FoldInMethod, Reasoner};
-use crate::context_model::ContextModelParams;
-use crate::policy::{CinetPolicy, Decider};
+use cinet::context_model::ContextModelParams;
+use cinet::policy::{CinetPolicy, Decider};
+use cinet::reasoning::outlier::argmin;
+use cinet::reasoning::{distinct, FoldInMethod, Reasoner};
+
+use baselines::{Cooccurrence, Popularity};
+
+pub mod baselines;
 
 /// One scene of a data set: its labels and its category, if it has a usable one.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -390,8 +393,8 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Report {
     // The context model grown on train by the default network, with the
     // priors it was trained with (as `cinet estimate` runs for a user).
     let mut cinet =
-        Decider::Policy(Box::new(CinetPolicy { net: crate::net::default_net(), threshold: 0.5 }));
-    let grown = crate::online::estimate(
+        Decider::Policy(Box::new(CinetPolicy { net: cinet::net::default_net(), threshold: 0.5 }));
+    let grown = cinet::online::estimate(
         &train,
         ContextModelParams { seed: p.seed, ..ContextModelParams::default() },
         &mut cinet,

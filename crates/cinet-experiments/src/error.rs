@@ -1,0 +1,34 @@
+//! The one error type of `cinet-experiments`.
+//!
+//! For: what an experiment can fail on (sampling a world, training a network,
+//! a thread pool, drawing a figure, a policy name) wrapped so the CLI can
+//! print it. Not for: errors of reading or writing the experiments' files,
+//! which the CLI does and reports itself.
+
+/// A `Result` with this crate's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// What went wrong in an experiment.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// Sampling a world or fitting a model failed.
+    #[error(transparent)]
+    Lda(#[from] cinet_lda::Error),
+    /// Building or training a network failed.
+    #[error(transparent)]
+    Nn(#[from] cinet_nn::NnError),
+    /// The experiment's thread pool could not be built.
+    #[error(transparent)]
+    Threads(#[from] rayon::ThreadPoolBuildError),
+    /// An error the lower crates report as text (`cinet` returns `String`
+    /// errors in places), or one of this crate's own checks.
+    #[error("{0}")]
+    Msg(String),
+}
+
+impl From<String> for Error {
+    fn from(s: String) -> Self {
+        Error::Msg(s)
+    }
+}
