@@ -1,96 +1,41 @@
 //! The `reproduce reasoning` experiment: fit on a training split, then on the
 //! same test trials measure missing-object top-1/5/10, out-of-context
-//! detection and scene category from theta, for LDA and the baselines; and
-//! its report (Markdown, CSV). Owns the protocol; reading files is the CLI's.
+//! detection and scene category from theta, for LDA, the context model the
+//! default network grows, and model-free baselines; and its report
+//! (Markdown, CSV).
+//!
+//! | module | for |
+//! |---|---|
+//! | this one | the settings, the protocol ([`run`]) and what it found ([`Report`]) |
+//! | `data` | scenes with categories ([`Dataset`]), and the train/test split |
+//! | `trials` | the trials every method is scored on, and the accuracies |
+//! | `category` | the scene-category classifiers (kNN, centroid, majority) |
+//! | [`baselines`] | popularity and co-occurrence, the model-free references |
+//! | `report` | the Markdown and CSV texts ([`Report::markdown`], [`Report::csv`]) |
+//!
+//! Owns the protocol. Not for: reading scene files (the CLI's), or answering
+//! a robot's queries (`cinet::reasoning`, whose answers are measured here).
 
-use std::collections::BTreeMap;
-use std::fmt::Write as _;
 use std::time::Instant;
-
-use cinet_lda::rng::{derive_seed, Rng};
-use cinet_lda::{deveaud_2014, Corpus, LdaModel, LdaParams, Vocabulary};
 
 use cinet::context_model::ContextModelParams;
 use cinet::policy::{CinetPolicy, Decider};
-use cinet::reasoning::outlier::argmin;
 use cinet::reasoning::{distinct, FoldInMethod, Reasoner};
+use cinet_lda::rng::{derive_seed, Rng};
+use cinet_lda::{deveaud_2014, Corpus, LdaModel, LdaParams};
 
 use baselines::{Cooccurrence, Popularity};
+use category::{category_baselines, category_from_theta};
+use data::{corpus_of, shuffle, to_ids};
+use trials::{make_trials, missing_accuracy, outlier_accuracy, Trial};
 
 pub mod baselines;
+mod category;
+mod data;
+mod report;
+mod trials;
 
-/// One scene of a data set: its labels and its category, if it has a usable one.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct LabeledScene {
-    /// Object labels.
-    pub labels: Vec<String>,
-    /// Category; `None` for an empty one or `idk` (left out of the category task).
-    pub category: Option<String>,
-}
-
-/// A data set split into training and test scenes.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Dataset {
-    /// Name for the report.
-    pub name: String,
-    /// How the split was made, for the report.
-    pub split: String,
-    /// Scenes to fit on.
-    pub train: Vec<LabeledScene>,
-    /// Scenes to evaluate on.
-    pub test: Vec<LabeledScene>,
-}
-
-impl Dataset {
-    /// Splits `scenes` (labels, category, split tag). If every scene's tag
-    /// is `train` or `test` that split is used (SUN RGB-D's official one);
-    /// otherwise a seeded stratified split puts `round(n / 3)` of each
-    /// category's n scenes in test. Categories `""` and `idk` become `None`.
-    pub fn split(
-        name: &str,
-        scenes: Vec<(Vec<String>, Option<String>, Option<String>)>,
-        seed: u64,
-    ) -> Dataset {
-        let official = !scenes.is_empty()
-            && scenes.iter().all(|s| matches!(s.2.as_deref(), Some("train" | "test")));
-        let clean = |c: Option<String>| c.filter(|c| !c.is_empty() && c != "idk");
-        let mut d =
-            Dataset { name: name.into(), split: String::new(), train: vec![], test: vec![] };
-        if official {
-            d.split = "official split (the `split` field: fit on train, evaluate on test)".into();
-            for (labels, c, s) in scenes {
-                let scene = LabeledScene { labels, category: clean(c) };
-                if s.as_deref() == Some("test") {
-                    d.test.push(scene)
-                } else {
-                    d.train.push(scene)
-                }
-            }
-            return d;
-        }
-        d.split = format!(
-            "no official split: seeded stratified split (seed {seed}), a third of each category in test"
-        );
-        let mut by_cat: BTreeMap<Option<String>, Vec<Vec<String>>> = BTreeMap::new();
-        for (labels, c, _) in scenes {
-            by_cat.entry(clean(c)).or_default().push(labels);
-        }
-        let mut rng = Rng::new(seed);
-        for (cat, mut group) in by_cat {
-            shuffle(&mut group, &mut rng);
-            let n_test = (group.len() as f64 / 3.0).round() as usize;
-            for (i, labels) in group.into_iter().enumerate() {
-                let scene = LabeledScene { labels, category: cat.clone() };
-                if i < n_test {
-                    d.test.push(scene)
-                } else {
-                    d.train.push(scene)
-                }
-            }
-        }
-        d
-    }
-}
+pub use data::{Dataset, LabeledScene};
 
 /// Settings of the experiment.
 ///
@@ -205,127 +150,6 @@ pub struct Report {
     pub seconds: f64,
 }
 
-/// One test trial: a scene's known objects with one removed, and intruders.
-struct Trial {
-    rest: Vec<u32>,
-    removed: u32,
-    /// rest with a uniform intruder inserted, and the intruder.
-    uniform: (Vec<u32>, u32),
-    /// rest with a popularity-drawn intruder inserted, and the intruder.
-    popular: (Vec<u32>, u32),
-}
-
-/// Scenes as ids over `vocabulary` (unknown labels dropped) and how many had any.
-fn to_ids(scenes: &[LabeledScene], vocabulary: &Vocabulary) -> (Vec<Vec<u32>>, usize) {
-    let mut with_unknown = 0;
-    let ids = scenes
-        .iter()
-        .map(|s| {
-            let ids: Vec<u32> = s.labels.iter().filter_map(|l| vocabulary.id(l)).collect();
-            with_unknown += (ids.len() < s.labels.len()) as usize;
-            ids
-        })
-        .collect();
-    (ids, with_unknown)
-}
-
-fn corpus_of<'a>(scenes: impl IntoIterator<Item = &'a LabeledScene>) -> Corpus {
-    let mut c = Corpus::new();
-    for s in scenes {
-        c.push_labels(&s.labels, s.category.clone());
-    }
-    c
-}
-
-fn shuffle<T>(xs: &mut [T], rng: &mut Rng) {
-    for i in (1..xs.len()).rev() {
-        xs.swap(i, rng.below(i + 1));
-    }
-}
-
-/// Draws the trials: scenes with at least two distinct known objects, in
-/// order, repeated (with fresh draws) until there are `min_trials`.
-fn make_trials(
-    scenes: &[Vec<u32>],
-    pop: &Popularity,
-    v: usize,
-    min: usize,
-    seed: u64,
-) -> Vec<Trial> {
-    let pool: Vec<Vec<u32>> = scenes.iter().map(|s| distinct(s)).filter(|s| s.len() >= 2).collect();
-    if pool.is_empty() {
-        return vec![];
-    }
-    let repeats = min.div_ceil(pool.len()).max(1);
-    let weights: Vec<f64> = (0..v as u32).map(|o| pop.p(o)).collect();
-    let mut trials = Vec::with_capacity(repeats * pool.len());
-    for r in 0..repeats {
-        for (i, s) in pool.iter().enumerate() {
-            let mut rng = Rng::new(derive_seed(seed, (r * pool.len() + i) as u64));
-            let mut rest = s.clone();
-            let removed = rest.remove(rng.below(rest.len()));
-            let absent = |o: u32| !s.contains(&o);
-            let uniform = loop {
-                let o = rng.below(v) as u32;
-                if absent(o) {
-                    break o;
-                }
-            };
-            let popular = draw_weighted(&weights, &mut rng, absent);
-            let with = |o: u32, rng: &mut Rng| {
-                let mut x = rest.clone();
-                x.insert(rng.below(x.len() + 1), o);
-                (x, o)
-            };
-            let (uniform, popular) = (with(uniform, &mut rng), with(popular, &mut rng));
-            trials.push(Trial { rest, removed, uniform, popular });
-        }
-    }
-    trials
-}
-
-/// An index drawn with probability ∝ `w`, among those `keep` allows.
-fn draw_weighted(w: &[f64], rng: &mut Rng, keep: impl Fn(u32) -> bool) -> u32 {
-    let total: f64 = (0..w.len() as u32).filter(|&o| keep(o)).map(|o| w[o as usize]).sum();
-    let mut u = rng.uniform() * total;
-    let mut last = 0;
-    for o in (0..w.len() as u32).filter(|&o| keep(o)) {
-        last = o;
-        u -= w[o as usize];
-        if u < 0.0 {
-            return o;
-        }
-    }
-    last
-}
-
-/// Top-1/5/10 accuracy of a ranker over the trials.
-fn missing_accuracy(trials: &[Trial], rank: impl Fn(usize, &[u32]) -> Vec<(u32, f64)>) -> [f64; 3] {
-    let mut hits = [0usize; 3];
-    for (i, t) in trials.iter().enumerate() {
-        let top = rank(i, &t.rest);
-        let pos = top.iter().position(|&(o, _)| o == t.removed);
-        for (h, n) in hits.iter_mut().zip([1, 5, 10]) {
-            *h += pos.is_some_and(|p| p < n) as usize;
-        }
-    }
-    hits.map(|h| h as f64 / trials.len().max(1) as f64)
-}
-
-/// Share of trials whose intruder is named, for the uniform and popular draws.
-fn outlier_accuracy(
-    trials: &[Trial],
-    score: impl Fn(usize, &[u32]) -> Vec<(u32, f64)>,
-) -> (f64, f64) {
-    let (mut u, mut p) = (0usize, 0usize);
-    for (i, t) in trials.iter().enumerate() {
-        u += (argmin(&score(i, &t.uniform.0)) == Some(t.uniform.1)) as usize;
-        p += (argmin(&score(i, &t.popular.0)) == Some(t.popular.1)) as usize;
-    }
-    let n = trials.len().max(1) as f64;
-    (u as f64 / n, p as f64 / n)
-}
-
 fn fit(
     corpus: &Corpus,
     k: usize,
@@ -349,7 +173,7 @@ fn fit(
 /// Protocol: the priors are chosen on a validation part of train by LDA
 /// missing top-5 at K = the category count (fixed-point fold-in); the models
 /// are then refitted on all of train. Unknown test labels are dropped from
-/// every method's input. See the crate's `docs/results/` for the write-up.
+/// every method's input. See the repository's `docs/results/` for the write-up.
 pub fn run(data: &Dataset, p: &ExperimentParams) -> Report {
     let start = Instant::now();
     let cats: std::collections::BTreeSet<&str> =
@@ -364,53 +188,11 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Report {
     let train_ids: Vec<Vec<u32>> = train.scenes.iter().map(|s| s.objects.clone()).collect();
     let (test_ids, with_unknown) = to_ids(&data.test, &train.vocabulary);
     let pop = Popularity::from_scenes(&train_ids, v);
-    let co = Cooccurrence::from_scenes(&train_ids, v);
     let trials = make_trials(&test_ids, &pop, v, p.min_trials, derive_seed(p.seed, 1));
     let eligible = test_ids.iter().filter(|s| distinct(s).len() >= 2).count();
-    let mut rows = vec![];
-    let mut r = Row::named("popularity");
-    r.missing = Some(missing_accuracy(&trials, |_, s| pop.missing(s, 10)));
-    (r.outlier_uniform, r.outlier_popular) =
-        split(outlier_accuracy(&trials, |_, s| pop.outlier_scores(s)));
-    rows.push(r);
-    let mut r = Row::named("co-occurrence");
-    r.missing = Some(missing_accuracy(&trials, |_, s| co.missing(s, 10)));
-    (r.outlier_uniform, r.outlier_popular) =
-        split(outlier_accuracy(&trials, |_, s| co.outlier_scores(s)));
-    rows.push(r);
+    let mut rows = baseline_rows(&trials, pop, &train_ids, v);
     rows.extend(category_baselines(data, &train_ids, &test_ids));
-    let fixed = fit(&train, k_cat, alpha, beta, p, 100);
-    let mut deveaud = vec![];
-    let mut chosen = (k_cat, f64::NEG_INFINITY, None);
-    for &k in p.k_grid.iter().filter(|&&k| k >= 2 && k <= train.len() / 2) {
-        let m = fit(&train, k, alpha, beta, p, 200 + k as u64);
-        let score = deveaud_2014(&m.p_object_given_context()).expect("phi rows are equal length");
-        deveaud.push((k, score));
-        if score > chosen.1 {
-            chosen = (k, score, Some(m));
-        }
-    }
-    // The context model grown on train by the default network, with the
-    // priors it was trained with (as `cinet estimate` runs for a user).
-    let mut cinet =
-        Decider::Policy(Box::new(CinetPolicy { net: cinet::net::default_net(), threshold: 0.5 }));
-    let grown = cinet::online::estimate(
-        &train,
-        ContextModelParams { seed: p.seed, ..ContextModelParams::default() },
-        &mut cinet,
-        None,
-    );
-    let models = [
-        (format!("LDA, fixed K = {k_cat} (category count)"), fixed),
-        (
-            format!("LDA, K = {} (Deveaud 2014 on train)", chosen.0),
-            chosen.2.unwrap_or_else(|| fit(&train, k_cat, alpha, beta, p, 100)),
-        ),
-        (
-            format!("cinet-grown, K = {} (default network on train)", grown.contexts),
-            grown.model.lda().clone(),
-        ),
-    ];
+    let (models, deveaud) = models(&train, k_cat, (alpha, beta), p);
     for (name, model) in &models {
         for method in [FoldInMethod::FixedPoint, FoldInMethod::Gibbs] {
             let re = Reasoner::new(model, method);
@@ -443,6 +225,66 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Report {
     }
 }
 
+/// The rows of the model-free baselines on the missing and out-of-context
+/// tasks: popularity and co-occurrence, counted over the training scenes.
+fn baseline_rows(trials: &[Trial], pop: Popularity, train: &[Vec<u32>], v: usize) -> Vec<Row> {
+    let co = Cooccurrence::from_scenes(train, v);
+    let mut r = Row::named("popularity");
+    r.missing = Some(missing_accuracy(trials, |_, s| pop.missing(s, 10)));
+    (r.outlier_uniform, r.outlier_popular) =
+        split(outlier_accuracy(trials, |_, s| pop.outlier_scores(s)));
+    let mut c = Row::named("co-occurrence");
+    c.missing = Some(missing_accuracy(trials, |_, s| co.missing(s, 10)));
+    (c.outlier_uniform, c.outlier_popular) =
+        split(outlier_accuracy(trials, |_, s| co.outlier_scores(s)));
+    vec![r, c]
+}
+
+/// The three models fitted on all of train, with their row names: LDA at
+/// K = the category count, LDA at the K Deveaud 2014 prefers on `k_grid`
+/// (with the score of each K tried), and the context model the default
+/// network grows.
+fn models(
+    train: &Corpus,
+    k_cat: usize,
+    (alpha, beta): (f64, f64),
+    p: &ExperimentParams,
+) -> (Vec<(String, LdaModel)>, Vec<(usize, f64)>) {
+    let fixed = fit(train, k_cat, alpha, beta, p, 100);
+    let mut deveaud = vec![];
+    let mut chosen = (k_cat, f64::NEG_INFINITY, None);
+    for &k in p.k_grid.iter().filter(|&&k| k >= 2 && k <= train.len() / 2) {
+        let m = fit(train, k, alpha, beta, p, 200 + k as u64);
+        let score = deveaud_2014(&m.p_object_given_context()).expect("phi rows are equal length");
+        deveaud.push((k, score));
+        if score > chosen.1 {
+            chosen = (k, score, Some(m));
+        }
+    }
+    // The context model grown on train by the default network, with the
+    // priors it was trained with (as `cinet estimate` runs for a user).
+    let mut cinet =
+        Decider::Policy(Box::new(CinetPolicy { net: cinet::net::default_net(), threshold: 0.5 }));
+    let grown = cinet::online::estimate(
+        train,
+        ContextModelParams { seed: p.seed, ..ContextModelParams::default() },
+        &mut cinet,
+        None,
+    );
+    let models = vec![
+        (format!("LDA, fixed K = {k_cat} (category count)"), fixed),
+        (
+            format!("LDA, K = {} (Deveaud 2014 on train)", chosen.0),
+            chosen.2.unwrap_or_else(|| fit(train, k_cat, alpha, beta, p, 100)),
+        ),
+        (
+            format!("cinet-grown, K = {} (default network on train)", grown.contexts),
+            grown.model.lda().clone(),
+        ),
+    ];
+    (models, deveaud)
+}
+
 fn split((a, b): (f64, f64)) -> (Option<f64>, Option<f64>) {
     (Some(a), Some(b))
 }
@@ -469,271 +311,6 @@ fn choose_priors(data: &Dataset, k: usize, p: &ExperimentParams) -> Vec<(f64, f6
         }
     }
     out
-}
-
-/// Index of the majority among `votes` (category id, weight), ties to the lower id.
-fn vote(votes: impl Iterator<Item = (usize, f64)>, n: usize) -> usize {
-    let mut w = vec![0.0; n];
-    votes.for_each(|(c, x)| w[c] += x);
-    (0..n).fold(0, |b, c| if w[c] > w[b] { c } else { b })
-}
-
-/// Category ids of train and test scenes (None: left out) and the category count.
-fn category_ids(data: &Dataset) -> (Vec<Option<usize>>, Vec<Option<usize>>, usize) {
-    let mut names: Vec<&str> = data.train.iter().filter_map(|s| s.category.as_deref()).collect();
-    names.sort_unstable();
-    names.dedup();
-    let id = |s: &LabeledScene| {
-        s.category.as_deref().map(|c| names.binary_search(&c).unwrap_or(usize::MAX))
-    };
-    let train = data.train.iter().map(id).collect();
-    let test = data.test.iter().map(id).collect();
-    (train, test, names.len())
-}
-
-/// kNN (cosine, `knn` neighbours, votes weighted by similarity) and
-/// nearest-centroid (Euclidean, on the same unit-length theta) accuracy of the category from theta. A test
-/// category absent from train counts as an error.
-fn category_from_theta(
-    re: &Reasoner,
-    data: &Dataset,
-    train: &[Vec<u32>],
-    test: &[Vec<u32>],
-    p: &ExperimentParams,
-) -> (f64, f64) {
-    let (ytr, yte, n) = category_ids(data);
-    if n == 0 {
-        return (0.0, 0.0);
-    }
-    let th = |ids: &[u32], i: usize| {
-        normalize(re.theta_ids(ids, derive_seed(p.seed, 5_000_000 + i as u64)))
-    };
-    let tr: Vec<(Vec<f64>, usize)> = train
-        .iter()
-        .zip(&ytr)
-        .enumerate()
-        .filter_map(|(i, (s, y))| y.map(|y| (th(s, i), y)))
-        .collect();
-    let k = re.contexts();
-    let mut centroids = vec![vec![0.0; k]; n];
-    let mut counts = vec![0usize; n];
-    for (t, y) in &tr {
-        centroids[*y].iter_mut().zip(t).for_each(|(c, x)| *c += x);
-        counts[*y] += 1;
-    }
-    centroids
-        .iter_mut()
-        .zip(&counts)
-        .for_each(|(c, &m)| c.iter_mut().for_each(|x| *x /= m.max(1) as f64));
-    let (mut knn_hits, mut cen_hits, mut total) = (0usize, 0usize, 0usize);
-    for (i, (s, y)) in test.iter().zip(&yte).enumerate() {
-        let Some(y) = *y else { continue };
-        total += 1;
-        let t = th(s, 1_000_000 + i);
-        let mut sims: Vec<(f64, usize)> = tr.iter().map(|(u, c)| (dot(&t, u), *c)).collect();
-        let kk = p.knn.min(sims.len());
-        sims.select_nth_unstable_by(kk.saturating_sub(1), |a, b| b.0.total_cmp(&a.0));
-        knn_hits += (vote(sims[..kk].iter().map(|&(s, c)| (c, s)), n) == y) as usize;
-        let near = (0..n).map(|c| (l2(&t, &centroids[c]), c)).fold((f64::INFINITY, 0), |b, x| {
-            if x.0 < b.0 {
-                x
-            } else {
-                b
-            }
-        });
-        cen_hits += (near.1 == y) as usize;
-    }
-    let n = total.max(1) as f64;
-    (knn_hits as f64 / n, cen_hits as f64 / n)
-}
-
-fn normalize(mut x: Vec<f64>) -> Vec<f64> {
-    let n = dot(&x, &x).sqrt().max(1e-300);
-    x.iter_mut().for_each(|v| *v /= n);
-    x
-}
-
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-fn l2(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
-}
-
-/// The category rows without LDA: the majority class, and kNN on the bag of
-/// objects itself (cosine of binary vectors), a model-free reference.
-fn category_baselines(data: &Dataset, train: &[Vec<u32>], test: &[Vec<u32>]) -> Vec<Row> {
-    let (ytr, yte, n) = category_ids(data);
-    if n == 0 {
-        return vec![];
-    }
-    let majority = vote(ytr.iter().flatten().map(|&c| (c, 1.0)), n);
-    let sets = |s: &[u32]| {
-        let mut d = distinct(s);
-        d.sort_unstable();
-        d
-    };
-    let tr: Vec<(Vec<u32>, usize)> =
-        train.iter().zip(&ytr).filter_map(|(s, y)| y.map(|y| (sets(s), y))).collect();
-    let (mut maj, mut knn, mut total) = (0usize, 0usize, 0usize);
-    for (s, y) in test.iter().zip(&yte) {
-        let Some(y) = *y else { continue };
-        total += 1;
-        maj += (majority == y) as usize;
-        let a = sets(s);
-        let mut sims: Vec<(f64, usize)> = tr
-            .iter()
-            .map(|(b, c)| {
-                (overlap(&a, b) as f64 / ((a.len() * b.len()) as f64).sqrt().max(1.0), *c)
-            })
-            .collect();
-        let kk = 10.min(sims.len());
-        sims.select_nth_unstable_by(kk.saturating_sub(1), |a, b| b.0.total_cmp(&a.0));
-        knn += (vote(sims[..kk].iter().map(|&(s, c)| (c, s)), n) == y) as usize;
-    }
-    let total = total.max(1) as f64;
-    let mut m = Row::named("majority class");
-    m.category_knn = Some(maj as f64 / total);
-    m.category_centroid = m.category_knn;
-    m.note = "always the most frequent training category (both category columns)".into();
-    let mut o = Row::named("objects kNN (no LDA)");
-    o.category_knn = Some(knn as f64 / total);
-    o.note = "cosine on the binary bag of objects, 10 neighbours".into();
-    vec![m, o]
-}
-
-/// |a ∩ b| of two sorted id lists.
-fn overlap(a: &[u32], b: &[u32]) -> usize {
-    let (mut i, mut j, mut n) = (0, 0, 0);
-    while i < a.len() && j < b.len() {
-        match a[i].cmp(&b[j]) {
-            std::cmp::Ordering::Less => i += 1,
-            std::cmp::Ordering::Greater => j += 1,
-            std::cmp::Ordering::Equal => {
-                n += 1;
-                i += 1;
-                j += 1;
-            }
-        }
-    }
-    n
-}
-
-/// A number as the tables print it: three decimals, or `—` for none.
-fn cell(x: Option<f64>) -> String {
-    x.map_or("—".into(), |x| format!("{x:.3}"))
-}
-
-impl Report {
-    /// The report as Markdown; `command` and its wall-clock time head it.
-    pub fn markdown(&self, command: &str) -> String {
-        let mut s = String::new();
-        let p = &self.params;
-        let _ = writeln!(s, "# Scene reasoning: {}\n", self.dataset);
-        let _ = writeln!(s, "Command: `{command}`  ");
-        let _ = writeln!(s, "Time: {:.1} s (one thread).\n", self.seconds);
-        let _ = writeln!(
-            s,
-            "- Split: {}; {} train, {} test scenes.",
-            self.split, self.scenes.0, self.scenes.1
-        );
-        let _ = writeln!(
-            s,
-            "- Trials: {} per task, drawn from the {} test scenes with at least two distinct objects known to the \
-             training vocabulary (each reused with fresh draws until there are at least {}). Labels unseen in \
-             training are dropped from every method's input; {} test scenes held one or more.",
-            self.trials, self.eligible, p.min_trials, self.with_unknown
-        );
-        let _ = writeln!(
-            s,
-            "- Missing: one known object removed at random; the rest of the training vocabulary ranked. \
-             Out of context: the same removal, plus an intruder absent from the scene, drawn uniformly from the \
-             training vocabulary (*uniform*) or by training popularity (*popular*, harder); a trial counts if the \
-             intruder gets the lowest score."
-        );
-        let _ = writeln!(
-            s,
-            "- Category: {} categories in train; {} train and {} test scenes with a category (empty and `idk` \
-             left out). kNN: cosine on theta, {} neighbours, similarity-weighted vote. Centroid: nearest mean of \
-             unit-length theta. theta of train scenes is also from fold-in, as at test time.",
-            self.categories.0, self.categories.1, self.categories.2, p.knn
-        );
-        let _ = writeln!(
-            s,
-            "- LDA: collapsed Gibbs, {} sweeps, alpha = {}, beta = {} (chosen on a {:.0}% validation part of \
-             train by missing top-5, never on test; table below). Seed {}.\n",
-            p.sweeps, self.priors.0, self.priors.1, p.validation_share * 100.0, p.seed
-        );
-        let half = 1.96 * (0.25 / self.trials.max(1) as f64).sqrt();
-        let _ = writeln!(
-            s,
-            "Accuracies are shares of the {} trials; the 95% binomial half-width is at most {half:.3} \
-             (all methods see the same trials, so their differences are paired and somewhat tighter).\n",
-            self.trials
-        );
-        let _ = writeln!(s, "| method | K | missing top-1 | top-5 | top-10 | out of context (uniform) | (popular) | category kNN | category centroid |");
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
-        for r in &self.rows {
-            let m = r.missing.map(|m| m.map(Some)).unwrap_or([None; 3]);
-            let _ = writeln!(
-                s,
-                "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-                r.method,
-                r.contexts.map_or("—".into(), |k| k.to_string()),
-                cell(m[0]),
-                cell(m[1]),
-                cell(m[2]),
-                cell(r.outlier_uniform),
-                cell(r.outlier_popular),
-                cell(r.category_knn),
-                cell(r.category_centroid)
-            );
-        }
-        let notes: Vec<&Row> = self.rows.iter().filter(|r| !r.note.is_empty()).collect();
-        if !notes.is_empty() {
-            let _ = writeln!(s);
-            for r in notes {
-                let _ = writeln!(s, "- *{}*: {}", r.method, r.note);
-            }
-        }
-        let _ = writeln!(s, "\n## Choices made on train\n\n| alpha | beta | validation missing top-5 |\n|---|---|---|");
-        for (a, b, t) in &self.validation {
-            let _ = writeln!(s, "| {a} | {b} | {t:.3} |");
-        }
-        let _ = writeln!(s, "\n| K | Deveaud 2014 (higher is better) |\n|---|---|");
-        for (k, d) in &self.deveaud {
-            let _ = writeln!(s, "| {k} | {d:.4} |");
-        }
-        s
-    }
-
-    /// The results table as CSV, one line per method, empty cells for `—`.
-    pub fn csv(&self) -> String {
-        let mut s = String::from(
-            "dataset,method,contexts,missing_top1,missing_top5,missing_top10,outlier_uniform,outlier_popular,category_knn,category_centroid,trials\n",
-        );
-        let f = |x: Option<f64>| x.map_or(String::new(), |x| format!("{x:.4}"));
-        for r in &self.rows {
-            let m = r.missing.map(|m| m.map(Some)).unwrap_or([None; 3]);
-            let _ = writeln!(
-                s,
-                "{},\"{}\",{},{},{},{},{},{},{},{},{}",
-                self.dataset,
-                r.method,
-                r.contexts.map_or(String::new(), |k| k.to_string()),
-                f(m[0]),
-                f(m[1]),
-                f(m[2]),
-                f(r.outlier_uniform),
-                f(r.outlier_popular),
-                f(r.category_knn),
-                f(r.category_centroid),
-                self.trials
-            );
-        }
-        s
-    }
 }
 
 #[cfg(test)]
@@ -793,16 +370,5 @@ mod tests {
         // Same seed, same report (but for the time).
         let again = run(&data, &p);
         assert_eq!(again.rows, r.rows);
-    }
-
-    #[test]
-    fn an_official_split_is_kept_and_idk_is_no_category() {
-        let s = |t: &str, c: &str| (vec!["a".to_owned()], Some(c.to_owned()), Some(t.to_owned()));
-        let d = Dataset::split("x", vec![s("train", "idk"), s("test", ""), s("train", "k")], 0);
-        assert_eq!((d.train.len(), d.test.len()), (2, 1));
-        assert_eq!(d.train[0].category, None);
-        assert_eq!(d.test[0].category, None);
-        assert_eq!(d.train[1].category.as_deref(), Some("k"));
-        assert!(d.split.starts_with("official"));
     }
 }

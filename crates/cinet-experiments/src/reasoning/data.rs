@@ -1,0 +1,129 @@
+//! The data of `reproduce reasoning`: scenes with their categories, split
+//! into training and test scenes, and the helpers that turn them into
+//! corpora and id lists over the training vocabulary.
+//!
+//! For: the split (official or seeded stratified) and the conversions the
+//! protocol needs. Not for: reading scene files (the CLI reads them and hands
+//! over labels, categories and split tags).
+
+use std::collections::BTreeMap;
+
+use cinet_lda::rng::Rng;
+use cinet_lda::{Corpus, Vocabulary};
+
+/// One scene of a data set: its labels and its category, if it has a usable one.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LabeledScene {
+    /// Object labels.
+    pub labels: Vec<String>,
+    /// Category; `None` for an empty one or `idk` (left out of the category task).
+    pub category: Option<String>,
+}
+
+/// A data set split into training and test scenes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dataset {
+    /// Name for the report.
+    pub name: String,
+    /// How the split was made, for the report.
+    pub split: String,
+    /// Scenes to fit on.
+    pub train: Vec<LabeledScene>,
+    /// Scenes to evaluate on.
+    pub test: Vec<LabeledScene>,
+}
+
+impl Dataset {
+    /// Splits `scenes` (labels, category, split tag). If every scene's tag
+    /// is `train` or `test` that split is used (SUN RGB-D's official one);
+    /// otherwise a seeded stratified split puts `round(n / 3)` of each
+    /// category's n scenes in test. Categories `""` and `idk` become `None`.
+    pub fn split(
+        name: &str,
+        scenes: Vec<(Vec<String>, Option<String>, Option<String>)>,
+        seed: u64,
+    ) -> Dataset {
+        let official = !scenes.is_empty()
+            && scenes.iter().all(|s| matches!(s.2.as_deref(), Some("train" | "test")));
+        let clean = |c: Option<String>| c.filter(|c| !c.is_empty() && c != "idk");
+        let mut d =
+            Dataset { name: name.into(), split: String::new(), train: vec![], test: vec![] };
+        if official {
+            d.split = "official split (the `split` field: fit on train, evaluate on test)".into();
+            for (labels, c, s) in scenes {
+                let scene = LabeledScene { labels, category: clean(c) };
+                if s.as_deref() == Some("test") {
+                    d.test.push(scene)
+                } else {
+                    d.train.push(scene)
+                }
+            }
+            return d;
+        }
+        d.split = format!(
+            "no official split: seeded stratified split (seed {seed}), a third of each category in test"
+        );
+        let mut by_cat: BTreeMap<Option<String>, Vec<Vec<String>>> = BTreeMap::new();
+        for (labels, c, _) in scenes {
+            by_cat.entry(clean(c)).or_default().push(labels);
+        }
+        let mut rng = Rng::new(seed);
+        for (cat, mut group) in by_cat {
+            shuffle(&mut group, &mut rng);
+            let n_test = (group.len() as f64 / 3.0).round() as usize;
+            for (i, labels) in group.into_iter().enumerate() {
+                let scene = LabeledScene { labels, category: cat.clone() };
+                if i < n_test {
+                    d.test.push(scene)
+                } else {
+                    d.train.push(scene)
+                }
+            }
+        }
+        d
+    }
+}
+
+/// Scenes as ids over `vocabulary` (unknown labels dropped) and how many had any.
+pub(super) fn to_ids(scenes: &[LabeledScene], vocabulary: &Vocabulary) -> (Vec<Vec<u32>>, usize) {
+    let mut with_unknown = 0;
+    let ids = scenes
+        .iter()
+        .map(|s| {
+            let ids: Vec<u32> = s.labels.iter().filter_map(|l| vocabulary.id(l)).collect();
+            with_unknown += (ids.len() < s.labels.len()) as usize;
+            ids
+        })
+        .collect();
+    (ids, with_unknown)
+}
+
+pub(super) fn corpus_of<'a>(scenes: impl IntoIterator<Item = &'a LabeledScene>) -> Corpus {
+    let mut c = Corpus::new();
+    for s in scenes {
+        c.push_labels(&s.labels, s.category.clone());
+    }
+    c
+}
+
+pub(super) fn shuffle<T>(xs: &mut [T], rng: &mut Rng) {
+    for i in (1..xs.len()).rev() {
+        xs.swap(i, rng.below(i + 1));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_official_split_is_kept_and_idk_is_no_category() {
+        let s = |t: &str, c: &str| (vec!["a".to_owned()], Some(c.to_owned()), Some(t.to_owned()));
+        let d = Dataset::split("x", vec![s("train", "idk"), s("test", ""), s("train", "k")], 0);
+        assert_eq!((d.train.len(), d.test.len()), (2, 1));
+        assert_eq!(d.train[0].category, None);
+        assert_eq!(d.test[0].category, None);
+        assert_eq!(d.train[1].category.as_deref(), Some("k"));
+        assert!(d.split.starts_with("official"));
+    }
+}

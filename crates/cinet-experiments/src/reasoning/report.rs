@@ -1,0 +1,165 @@
+//! The report of `reproduce reasoning`: the protocol as prose, the results
+//! table and the choices made on train, in Markdown; the results table alone
+//! in CSV.
+//!
+//! For: turning a [`Report`] into the texts the CLI writes. Not for: any
+//! number in them (all are computed by [`super::run`]).
+
+use std::fmt::Write as _;
+
+use super::{Report, Row};
+use crate::table::Table;
+
+/// A number as the Markdown tables print it: three decimals, or `—` for none.
+fn cell(x: Option<f64>) -> String {
+    x.map_or("—".into(), |x| format!("{x:.3}"))
+}
+
+/// A number as the CSV prints it: four decimals, or empty for none.
+fn csv_cell(x: Option<f64>) -> String {
+    x.map_or(String::new(), |x| format!("{x:.4}"))
+}
+
+/// A row's three missing-object accuracies, each `None` if it has none.
+fn missing(r: &Row) -> [Option<f64>; 3] {
+    r.missing.map(|m| m.map(Some)).unwrap_or([None; 3])
+}
+
+impl Report {
+    /// The report as Markdown; `command` and its wall-clock time head it.
+    pub fn markdown(&self, command: &str) -> String {
+        let mut s = String::new();
+        let _ = writeln!(s, "# Scene reasoning: {}\n", self.dataset);
+        let _ = writeln!(s, "Command: `{command}`  ");
+        let _ = writeln!(s, "Time: {:.1} s (one thread).\n", self.seconds);
+        self.protocol(&mut s);
+        s.push_str(&self.results().markdown());
+        let notes: Vec<&Row> = self.rows.iter().filter(|r| !r.note.is_empty()).collect();
+        if !notes.is_empty() {
+            let _ = writeln!(s);
+            for r in notes {
+                let _ = writeln!(s, "- *{}*: {}", r.method, r.note);
+            }
+        }
+        let mut priors = Table::new(["alpha", "beta", "validation missing top-5"]);
+        for (a, b, t) in &self.validation {
+            priors.push([a.to_string(), b.to_string(), format!("{t:.3}")]);
+        }
+        let _ = write!(s, "\n## Choices made on train\n\n{}", priors.markdown());
+        let mut deveaud = Table::new(["K", "Deveaud 2014 (higher is better)"]);
+        for (k, d) in &self.deveaud {
+            deveaud.push([k.to_string(), format!("{d:.4}")]);
+        }
+        let _ = write!(s, "\n{}", deveaud.markdown());
+        s
+    }
+
+    /// The protocol's bullet points and the trials' precision.
+    fn protocol(&self, s: &mut String) {
+        let p = &self.params;
+        let _ = writeln!(
+            s,
+            "- Split: {}; {} train, {} test scenes.",
+            self.split, self.scenes.0, self.scenes.1
+        );
+        let _ = writeln!(
+            s,
+            "- Trials: {} per task, drawn from the {} test scenes with at least two distinct objects known to the \
+             training vocabulary (each reused with fresh draws until there are at least {}). Labels unseen in \
+             training are dropped from every method's input; {} test scenes held one or more.",
+            self.trials, self.eligible, p.min_trials, self.with_unknown
+        );
+        let _ = writeln!(
+            s,
+            "- Missing: one known object removed at random; the rest of the training vocabulary ranked. \
+             Out of context: the same removal, plus an intruder absent from the scene, drawn uniformly from the \
+             training vocabulary (*uniform*) or by training popularity (*popular*, harder); a trial counts if the \
+             intruder gets the lowest score."
+        );
+        let _ = writeln!(
+            s,
+            "- Category: {} categories in train; {} train and {} test scenes with a category (empty and `idk` \
+             left out). kNN: cosine on theta, {} neighbours, similarity-weighted vote. Centroid: nearest mean of \
+             unit-length theta. theta of train scenes is also from fold-in, as at test time.",
+            self.categories.0, self.categories.1, self.categories.2, p.knn
+        );
+        let _ = writeln!(
+            s,
+            "- LDA: collapsed Gibbs, {} sweeps, alpha = {}, beta = {} (chosen on a {:.0}% validation part of \
+             train by missing top-5, never on test; table below). Seed {}.\n",
+            p.sweeps, self.priors.0, self.priors.1, p.validation_share * 100.0, p.seed
+        );
+        let half = 1.96 * (0.25 / self.trials.max(1) as f64).sqrt();
+        let _ = writeln!(
+            s,
+            "Accuracies are shares of the {} trials; the 95% binomial half-width is at most {half:.3} \
+             (all methods see the same trials, so their differences are paired and somewhat tighter).\n",
+            self.trials
+        );
+    }
+
+    /// The results table as the Markdown shows it, `—` where a method does not do a task.
+    fn results(&self) -> Table {
+        let mut t = Table::new([
+            "method",
+            "K",
+            "missing top-1",
+            "top-5",
+            "top-10",
+            "out of context (uniform)",
+            "(popular)",
+            "category kNN",
+            "category centroid",
+        ]);
+        for r in &self.rows {
+            let m = missing(r);
+            t.push([
+                r.method.clone(),
+                r.contexts.map_or("—".into(), |k| k.to_string()),
+                cell(m[0]),
+                cell(m[1]),
+                cell(m[2]),
+                cell(r.outlier_uniform),
+                cell(r.outlier_popular),
+                cell(r.category_knn),
+                cell(r.category_centroid),
+            ]);
+        }
+        t
+    }
+
+    /// The results table as CSV, one line per method, empty cells for `—`.
+    pub fn csv(&self) -> String {
+        let mut t = Table::new([
+            "dataset",
+            "method",
+            "contexts",
+            "missing_top1",
+            "missing_top5",
+            "missing_top10",
+            "outlier_uniform",
+            "outlier_popular",
+            "category_knn",
+            "category_centroid",
+            "trials",
+        ])
+        .quoted("method");
+        for r in &self.rows {
+            let m = missing(r);
+            t.push([
+                self.dataset.clone(),
+                r.method.clone(),
+                r.contexts.map_or(String::new(), |k| k.to_string()),
+                csv_cell(m[0]),
+                csv_cell(m[1]),
+                csv_cell(m[2]),
+                csv_cell(r.outlier_uniform),
+                csv_cell(r.outlier_popular),
+                csv_cell(r.category_knn),
+                csv_cell(r.category_centroid),
+                self.trials.to_string(),
+            ]);
+        }
+        t.csv()
+    }
+}
