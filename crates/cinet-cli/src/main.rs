@@ -7,7 +7,6 @@ mod args;
 mod dataset;
 mod demo;
 mod estimate;
-mod experiments;
 mod fit;
 mod input;
 mod missing;
@@ -16,7 +15,6 @@ mod query;
 mod reproduce;
 mod run;
 mod synth;
-mod table1;
 mod train;
 
 use clap::Parser;

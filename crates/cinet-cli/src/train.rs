@@ -1,14 +1,16 @@
-//! `cinet train` and `cinet evaluate`.
+//! `cinet train` and `cinet evaluate`: flags to a `NetSpec`, the dataset and
+//! weights files read and written, scores printed; the training is
+//! `cinet_experiments::train`'s.
 
-use std::collections::BTreeMap;
 use std::time::Instant;
 
 use anyhow::{anyhow, Result};
-use cinet::dataset::{store, Dataset, Split};
+use cinet::dataset::{store, Split};
 use cinet::features::Design;
 use cinet::net::IncrementNet;
-use cinet::training::{self, Scores};
-use cinet_nn::{CellKind, NetworkConfig, TrainConfig};
+use cinet::training::Scores;
+use cinet_experiments::train::{score, train_net, NetSpec};
+use cinet_nn::CellKind;
 use serde_json::json;
 
 use crate::args::{EvaluateArgs, NetArgs, TrainArgs};
@@ -16,7 +18,7 @@ use crate::args::{EvaluateArgs, NetArgs, TrainArgs};
 pub fn run(a: TrainArgs) -> Result<()> {
     let d = store::load(&a.dataset).map_err(|e| anyhow!(e))?;
     let start = Instant::now();
-    let (net, report) = train_net(&d, &a.net)?;
+    let (net, report) = train_net(&d, &spec(&a.net)?)?;
     let seconds = start.elapsed().as_secs_f64();
     net.save(&a.out).map_err(|e| anyhow!(e))?;
     let val = score(&net, &d, Split::Validation, 0.5);
@@ -57,39 +59,24 @@ pub fn evaluate(a: EvaluateArgs) -> Result<()> {
     Ok(())
 }
 
-/// Trains the network `n` describes on `d`'s training worlds.
-pub fn train_net(d: &Dataset, n: &NetArgs) -> Result<(IncrementNet, cinet_nn::TrainReport)> {
+/// The network and training settings of `n`, its names parsed.
+fn spec(n: &NetArgs) -> Result<NetSpec> {
     let cell: CellKind =
         n.cell.parse().map_err(|_| anyhow!("--cell {:?}: want rnn, gru or lstm", n.cell))?;
     let design = Design::from_name(&n.input)
-        .ok_or_else(|| anyhow!("--input {:?}: want pc, po, both, pc-masked or stats", n.input))?;
-    let tr = training::pairs_of(&d.pairs, Split::Train);
-    let va = training::pairs_of(&d.pairs, Split::Validation);
-    anyhow::ensure!(!tr.is_empty(), "the dataset has no training worlds");
-    let weights = n.class_weighted.then(|| training::balanced_class_weights(&tr));
-    let tc = TrainConfig {
+        .ok_or_else(|| anyhow!("--input {:?}: want {}", n.input, crate::reproduce::DESIGNS))?;
+    Ok(NetSpec {
+        cell,
+        layers: n.layers,
+        hidden: n.hidden,
+        design,
         lr: n.lr,
         l2: n.l2,
         max_epochs: n.max_epochs,
         patience: n.patience,
+        class_weighted: n.class_weighted,
         seed: n.seed,
-        class_weights: weights,
-        ..TrainConfig::default()
-    };
-    let config = NetworkConfig { cell, layers: n.layers, hidden: n.hidden, input: 0 };
-    let (network, report) = training::train(config, &tc, design, &tr, &va)?;
-    let mut metadata = BTreeMap::new();
-    metadata.insert("cinet.dataset_params".into(), serde_json::to_string(&d.params)?);
-    metadata.insert("cinet.train".into(), format!("{n:?}"));
-    let slots = d.params.objects;
-    Ok((IncrementNet { network, design, slots, metadata }, report))
-}
-
-/// Scores `net` on `split` of `d`.
-pub fn score(net: &IncrementNet, d: &Dataset, split: Split, threshold: f32) -> Scores {
-    let pairs = training::pairs_of(&d.pairs, split);
-    let p = training::predict(&net.network, &pairs, net.design);
-    training::score(&pairs, &p, threshold)
+    })
 }
 
 fn print_scores(name: &str, s: &Scores) {
