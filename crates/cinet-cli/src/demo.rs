@@ -3,12 +3,14 @@
 //! over its scenes, shows the contexts growing scene by scene and where the
 //! loop stopped against the truth, and plots it.
 
+use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Result;
 use cinet::context_model::{ContextModel, ContextModelParams};
 use cinet::online;
 use cinet::policy::{CinetPolicy, Policy};
+use cinet_experiments::plot::{write_panels, Plot, Series};
 use cinet_lda::{recovery, synth};
 use serde_json::json;
 
@@ -50,34 +52,7 @@ pub fn run(a: DemoArgs) -> Result<()> {
     let lda = model.lda();
     let r =
         recovery::recover(&lda.p_object_given_context(), &world.truth.phi_over(lda.vocabulary()))?;
-    std::fs::create_dir_all(&a.out)?;
-    let series = |name: &str, f: &dyn Fn(&online::Step) -> f64| cinet_experiments::plot::Series {
-        name: name.into(),
-        points: steps.iter().map(|s| ((s.scene + 1) as f64, f(s))).collect(),
-        band: vec![],
-    };
-    let panels = [
-        cinet_experiments::plot::Plot {
-            title: format!("contexts as scenes arrive (true k = {})", a.contexts),
-            x_label: "scenes seen".into(),
-            y_label: "contexts".into(),
-            series: vec![series("cinet", &|s| s.contexts as f64)],
-            y_range: Some((0.0, (found.max(a.contexts) + 2) as f64)),
-            x_range: None,
-            vlines: vec![(a.warmup as f64, "first decision".into())],
-        },
-        cinet_experiments::plot::Plot {
-            title: "system entropy".into(),
-            x_label: "scenes seen".into(),
-            y_label: "H (nats)".into(),
-            series: vec![series("cinet", &|s| s.entropy)],
-            y_range: None,
-            x_range: None,
-            vlines: vec![],
-        },
-    ];
-    let stem = a.out.join("demo");
-    cinet_experiments::plot::write_panels(&panels, 2, &stem)?;
+    let stem = plot(&a, &steps, found)?;
     let seconds = start.elapsed().as_secs_f64();
     if a.json {
         crate::print_json(&json!({
@@ -99,4 +74,38 @@ pub fn run(a: DemoArgs) -> Result<()> {
     );
     println!("Plot: {}.png and .svg ({seconds:.1} s in all).", stem.display());
     Ok(())
+}
+
+/// Plots the contexts and the system entropy scene by scene into
+/// `OUT/demo.svg` and `.png`; returns the stem `OUT/demo`.
+fn plot(a: &DemoArgs, steps: &[online::Step], found: usize) -> Result<PathBuf> {
+    std::fs::create_dir_all(&a.out)?;
+    let series = |name: &str, f: &dyn Fn(&online::Step) -> f64| Series {
+        name: name.into(),
+        points: steps.iter().map(|s| ((s.scene + 1) as f64, f(s))).collect(),
+        band: vec![],
+    };
+    let panels = [
+        Plot {
+            title: format!("contexts as scenes arrive (true k = {})", a.contexts),
+            x_label: "scenes seen".into(),
+            y_label: "contexts".into(),
+            series: vec![series("cinet", &|s| s.contexts as f64)],
+            y_range: Some((0.0, (found.max(a.contexts) + 2) as f64)),
+            x_range: None,
+            vlines: vec![(a.warmup as f64, "first decision".into())],
+        },
+        Plot {
+            title: "system entropy".into(),
+            x_label: "scenes seen".into(),
+            y_label: "H (nats)".into(),
+            series: vec![series("cinet", &|s| s.entropy)],
+            y_range: None,
+            x_range: None,
+            vlines: vec![],
+        },
+    ];
+    let stem = a.out.join("demo");
+    write_panels(&panels, 2, &stem)?;
+    Ok(stem)
 }

@@ -14,6 +14,8 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use ab_glyph::{Font, FontRef, ScaleFont};
+use plotters::coord::cartesian::Cartesian2d;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
@@ -322,11 +324,22 @@ fn draw_grid<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Draws one panel into `area`.
+/// A panel's chart, both axes in f64.
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// A panel's axis box: `((x0, x1), (y0, y1))`.
+type Frame = ((f64, f64), (f64, f64));
+
+/// Whether `x` is inside the frame's x range.
+fn in_x(((x0, x1), _): Frame, x: f64) -> bool {
+    x.is_finite() && x >= x0 && x <= x1
+}
+
+/// Draws one panel into `area`: axes, bands, lines, reference lines, legend.
 fn draw_panel<DB: DrawingBackend>(plot: &Plot, area: &DrawingArea<DB, Shift>) -> Drawn<DB> {
     let (x0, x1) = axis_range(plot.x_range, x_values(plot));
     let (y0, y1) = axis_range(plot.y_range, y_values(plot));
-    let in_x = |x: f64| x.is_finite() && x >= x0 && x <= x1;
+    let frame = ((x0, x1), (y0, y1));
 
     let mut chart = ChartBuilder::on(area)
         .caption(&plot.title, (FAMILY, 24))
@@ -350,58 +363,100 @@ fn draw_panel<DB: DrawingBackend>(plot: &Plot, area: &DrawingArea<DB, Shift>) ->
 
     // Bands first, so every line stays on top of every shaded area.
     for (i, s) in plot.series.iter().enumerate() {
-        let colour = PALETTE[i % PALETTE.len()];
-        let mut band: Vec<_> = s
-            .band
-            .iter()
-            .copied()
-            .filter(|&(x, lo, hi)| in_x(x) && lo.is_finite() && hi.is_finite())
-            .map(|(x, lo, hi)| (x, clamp(lo.min(hi), y0, y1), clamp(lo.max(hi), y0, y1)))
-            .collect();
-        band.sort_by(|a, b| a.0.total_cmp(&b.0));
-        if band.len() == 1 {
-            let (x, lo, hi) = band[0];
-            let style = colour.mix(0.6).stroke_width(2);
-            let cap = move |y: f64| {
-                EmptyElement::at((x, y)) + PathElement::new(vec![(-6, 0), (6, 0)], style)
-            };
-            chart.draw_series(std::iter::once(PathElement::new(vec![(x, lo), (x, hi)], style)))?;
-            chart.draw_series([cap(lo), cap(hi)])?;
-        } else if band.len() > 1 {
-            let outline: Vec<(f64, f64)> = band
-                .iter()
-                .map(|&(x, _, hi)| (x, hi))
-                .chain(band.iter().rev().map(|&(x, lo, _)| (x, lo)))
-                .collect();
-            chart.draw_series(std::iter::once(Polygon::new(outline, colour.mix(0.18).filled())))?;
-        }
+        draw_band(&mut chart, &s.band, PALETTE[i % PALETTE.len()], frame)?;
     }
-
     for (i, s) in plot.series.iter().enumerate() {
-        let colour = PALETTE[i % PALETTE.len()];
-        let points: Vec<(f64, f64)> =
-            s.points.iter().copied().filter(|&(x, y)| x.is_finite() && y.is_finite()).collect();
-        let visible: Vec<(f64, f64)> =
-            points.iter().copied().filter(|&(x, y)| in_x(x) && y >= y0 && y <= y1).collect();
-        let markers = points.len() <= MARKER_MAX_POINTS;
-        let paths = clip_polyline(&points, (x0, x1), (y0, y1));
-        let line = chart.draw_series(
-            paths.into_iter().map(|path| PathElement::new(path, colour.stroke_width(2))),
-        )?;
-        if !s.name.is_empty() {
-            line.label(&s.name).legend(move |(x, y)| {
-                EmptyElement::at((x, y))
-                    + PathElement::new(vec![(-2, 0), (20, 0)], colour.stroke_width(3))
-                    + Circle::new((9, 0), if markers { 3 } else { 0 }, colour.filled())
-            });
-        }
-        if markers {
-            chart.draw_series(visible.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
-        }
+        draw_line(&mut chart, s, PALETTE[i % PALETTE.len()], frame)?;
     }
+    draw_vlines(&mut chart, &plot.vlines, frame)?;
 
+    if plot.series.iter().any(|s| !s.name.is_empty()) {
+        chart
+            .configure_series_labels()
+            .position(legend_position(plot, (x0, x1), (y0, y1)))
+            .margin(12)
+            .label_font((FAMILY, 15))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.35))
+            .draw()?;
+    }
+    Ok(())
+}
+
+/// A series' spread band: a shaded area, or an error bar if it has one entry.
+fn draw_band<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    band: &[(f64, f64, f64)],
+    colour: RGBColor,
+    frame: Frame,
+) -> Drawn<DB> {
+    let (_, (y0, y1)) = frame;
+    let mut band: Vec<_> = band
+        .iter()
+        .copied()
+        .filter(|&(x, lo, hi)| in_x(frame, x) && lo.is_finite() && hi.is_finite())
+        .map(|(x, lo, hi)| (x, clamp(lo.min(hi), y0, y1), clamp(lo.max(hi), y0, y1)))
+        .collect();
+    band.sort_by(|a, b| a.0.total_cmp(&b.0));
+    if band.len() == 1 {
+        let (x, lo, hi) = band[0];
+        let style = colour.mix(0.6).stroke_width(2);
+        let cap =
+            move |y: f64| EmptyElement::at((x, y)) + PathElement::new(vec![(-6, 0), (6, 0)], style);
+        chart.draw_series(std::iter::once(PathElement::new(vec![(x, lo), (x, hi)], style)))?;
+        chart.draw_series([cap(lo), cap(hi)])?;
+    } else if band.len() > 1 {
+        let outline: Vec<(f64, f64)> = band
+            .iter()
+            .map(|&(x, _, hi)| (x, hi))
+            .chain(band.iter().rev().map(|&(x, lo, _)| (x, lo)))
+            .collect();
+        chart.draw_series(std::iter::once(Polygon::new(outline, colour.mix(0.18).filled())))?;
+    }
+    Ok(())
+}
+
+/// A series' line, clipped to the frame, with markers on short series and
+/// its legend entry if it has a name.
+fn draw_line<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    s: &Series,
+    colour: RGBColor,
+    frame: Frame,
+) -> Drawn<DB> {
+    let (xr, (y0, y1)) = frame;
+    let points: Vec<(f64, f64)> =
+        s.points.iter().copied().filter(|&(x, y)| x.is_finite() && y.is_finite()).collect();
+    let visible: Vec<(f64, f64)> =
+        points.iter().copied().filter(|&(x, y)| in_x(frame, x) && y >= y0 && y <= y1).collect();
+    let markers = points.len() <= MARKER_MAX_POINTS;
+    let paths = clip_polyline(&points, xr, (y0, y1));
+    let line = chart.draw_series(
+        paths.into_iter().map(|path| PathElement::new(path, colour.stroke_width(2))),
+    )?;
+    if !s.name.is_empty() {
+        line.label(&s.name).legend(move |(x, y)| {
+            EmptyElement::at((x, y))
+                + PathElement::new(vec![(-2, 0), (20, 0)], colour.stroke_width(3))
+                + Circle::new((9, 0), if markers { 3 } else { 0 }, colour.filled())
+        });
+    }
+    if markers {
+        chart.draw_series(visible.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
+    }
+    Ok(())
+}
+
+/// The dashed vertical reference lines inside the frame, each label on a
+/// light backing at the top.
+fn draw_vlines<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    vlines: &[(f64, String)],
+    frame: Frame,
+) -> Drawn<DB> {
+    let (_, (y0, y1)) = frame;
     let grey = RGBColor(80, 80, 80);
-    for (x, label) in plot.vlines.iter().filter(|(x, _)| in_x(*x)) {
+    for (x, label) in vlines.iter().filter(|(x, _)| in_x(frame, *x)) {
         chart.draw_series(DashedLineSeries::new(
             [(*x, y0), (*x, y1)],
             7,
@@ -421,17 +476,6 @@ fn draw_panel<DB: DrawingBackend>(plot: &Plot, area: &DrawingArea<DB, Shift>) ->
                     + Text::new(label.clone(), (5, 5), (FAMILY, 15).into_font().color(&grey)),
             ))?;
         }
-    }
-
-    if plot.series.iter().any(|s| !s.name.is_empty()) {
-        chart
-            .configure_series_labels()
-            .position(legend_position(plot, (x0, x1), (y0, y1)))
-            .margin(12)
-            .label_font((FAMILY, 15))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.35))
-            .draw()?;
     }
     Ok(())
 }
