@@ -1,13 +1,15 @@
 //! Figures: line plots with optional spread bands and vertical reference
 //! lines, written as an SVG and a PNG side by side (`stem.svg`, `stem.png`).
 //!
-//! Owns the look of every figure `cinet` writes (colours, fonts, legend,
-//! axis ranges; the experiments' figures and `cinet demo`'s) and nothing
-//! about what is plotted: callers build a [`Plot`] from their results. The PNG's text is drawn with a font embedded in the
-//! binary (Ubuntu Light from `epaint_default_fonts`), so rendering needs no
-//! system font library; the SVG names the generic `sans-serif` family. The
-//! PNG's glyphs are placed by [`GlyphText`], not by plotters' own ab_glyph
-//! code, which drops each glyph's side bearing (squeezing spaces away).
+//! For: the look of every figure `cinet` writes (colours, fonts, legend,
+//! axis ranges), the experiments' and `cinet demo`'s. Not for: what is
+//! plotted; callers build a [`Plot`] from their results.
+//!
+//! The PNG's text is drawn with a font embedded in the binary (Ubuntu Light
+//! from `epaint_default_fonts`), so rendering needs no system font library;
+//! the SVG names the generic `sans-serif` family. The PNG's glyphs are placed
+//! by `GlyphText`, not by plotters' own ab_glyph code, which drops each
+//! glyph's side bearing (squeezing spaces away).
 
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};

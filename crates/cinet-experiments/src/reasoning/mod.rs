@@ -240,6 +240,9 @@ fn baseline_rows(trials: &[Trial], pop: Popularity, train: &[Vec<u32>], v: usize
     vec![r, c]
 }
 
+/// A model with its name in the report.
+type Named = (String, LdaModel);
+
 /// The three models fitted on all of train, with their row names: LDA at
 /// K = the category count, LDA at the K Deveaud 2014 prefers on `k_grid`
 /// (with the score of each K tried), and the context model the default
@@ -249,7 +252,7 @@ fn models(
     k_cat: usize,
     (alpha, beta): (f64, f64),
     p: &ExperimentParams,
-) -> (Vec<(String, LdaModel)>, Vec<(usize, f64)>) {
+) -> (Vec<Named>, Vec<(usize, f64)>) {
     let fixed = fit(train, k_cat, alpha, beta, p, 100);
     let mut deveaud = vec![];
     let mut chosen = (k_cat, f64::NEG_INFINITY, None);
