@@ -43,7 +43,6 @@ pub mod net;
 pub mod online;
 pub mod policy;
 pub mod reasoning;
-pub mod sweep;
 pub mod training;
 
 pub use cinet_lda as lda;

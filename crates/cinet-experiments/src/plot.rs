@@ -1,24 +1,29 @@
 //! Figures: line plots with optional spread bands and vertical reference
 //! lines, written as an SVG and a PNG side by side (`stem.svg`, `stem.png`).
 //!
-//! Owns the look of every figure the binary writes (colours, fonts, legend,
-//! axis ranges) and nothing about what is plotted: callers build a [`Plot`]
-//! from their results. The PNG's text is drawn with a font embedded in the
-//! binary (Ubuntu Light from `epaint_default_fonts`), so rendering needs no
-//! system font library; the SVG names the generic `sans-serif` family. The
-//! PNG's glyphs are placed by [`GlyphText`], not by plotters' own ab_glyph
-//! code, which drops each glyph's side bearing (squeezing spaces away).
+//! For: the look of every figure `cinet` writes (colours, fonts, legend,
+//! axis ranges), the experiments' and `cinet demo`'s. Not for: what is
+//! plotted; callers build a [`Plot`] from their results.
+//!
+//! The PNG's text is drawn with a font embedded in the binary (Ubuntu Light
+//! from `epaint_default_fonts`), so rendering needs no system font library;
+//! the SVG names the generic `sans-serif` family. The PNG's glyphs are placed
+//! by `GlyphText`, not by plotters' own ab_glyph code, which drops each
+//! glyph's side bearing (squeezing spaces away).
 
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use ab_glyph::{Font, FontRef, ScaleFont};
-use anyhow::{ensure, Context};
+use plotters::coord::cartesian::Cartesian2d;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 use plotters_backend::{self as backend, BackendColor, BackendCoord, DrawingErrorKind};
+
+use crate::{Error, Result};
 
 /// One line of a plot: its points `(x, y)` and, optionally, a spread band
 /// `(x, low, high)` drawn as a light shaded area in the line's colour (or as
@@ -74,36 +79,33 @@ const PALETTE: [RGBColor; 10] = [
 /// Series with at most this many points get a marker on each point.
 const MARKER_MAX_POINTS: usize = 40;
 
-/// Writes `stem.svg` and `stem.png` (e.g. stem = `DIR/fig4`), each one
-/// 800x500 panel with title, axis labels, ticks and legend. Creates the
-/// parent directory if missing.
-pub fn write(plot: &Plot, stem: &Path) -> anyhow::Result<()> {
-    write_panels(std::slice::from_ref(plot), 1, stem)
-}
-
-/// Writes `stem.svg` and `stem.png` with several panels in a grid of
-/// `columns` columns (fewer if there are fewer panels), filled row by row,
-/// each panel 800x500. Fails if `panels` is empty.
-pub fn write_panels(panels: &[Plot], columns: usize, stem: &Path) -> anyhow::Result<()> {
-    ensure!(!panels.is_empty(), "no panels to plot into {}", stem.display());
+/// Writes `stem.svg` and `stem.png` (e.g. stem = `DIR/fig4`) with `panels`
+/// in a grid of `columns` columns (fewer if there are fewer panels), filled
+/// row by row, each panel 800x500 with title, axis labels, ticks and legend.
+/// Creates the parent directory if missing. Fails if `panels` is empty.
+pub fn write_panels(panels: &[Plot], columns: usize, stem: &Path) -> Result<()> {
+    if panels.is_empty() {
+        return Err(Error::Msg(format!("no panels to plot into {}", stem.display())));
+    }
     register_font()?;
     let columns = columns.clamp(1, panels.len());
     let rows = panels.len().div_ceil(columns);
     let size = (PANEL.0 * columns as u32, PANEL.1 * rows as u32);
     if let Some(dir) = stem.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)
-            .with_context(|| format!("creating directory {}", dir.display()))?;
+            .map_err(|e| Error::Msg(format!("creating directory {}: {e}", dir.display())))?;
     }
 
+    let drawing = |path: &Path, e: &dyn std::fmt::Display| {
+        Error::Msg(format!("drawing {}: {e}", path.display()))
+    };
     let svg = with_suffix(stem, ".svg");
     let root = SVGBackend::new(&svg, size).into_drawing_area();
-    draw_grid(panels, rows, columns, &root)
-        .with_context(|| format!("drawing {}", svg.display()))?;
+    draw_grid(panels, rows, columns, &root).map_err(|e| drawing(&svg, &e))?;
 
     let png = with_suffix(stem, ".png");
     let root = GlyphText(BitMapBackend::new(&png, size)).into_drawing_area();
-    draw_grid(panels, rows, columns, &root)
-        .with_context(|| format!("drawing {}", png.display()))?;
+    draw_grid(panels, rows, columns, &root).map_err(|e| drawing(&png, &e))?;
     Ok(())
 }
 
@@ -125,7 +127,7 @@ fn font() -> &'static FontRef<'static> {
 
 /// Registers the embedded font as [`FAMILY`] with plotters, whose own text
 /// layout (chart areas, the SVG's text anchoring) needs it; once per process.
-fn register_font() -> anyhow::Result<()> {
+fn register_font() -> Result<()> {
     static OK: OnceLock<bool> = OnceLock::new();
     let ok = *OK.get_or_init(|| {
         plotters::style::register_font(
@@ -135,7 +137,9 @@ fn register_font() -> anyhow::Result<()> {
         )
         .is_ok()
     });
-    ensure!(ok, "the embedded plot font failed to load");
+    if !ok {
+        return Err(Error::Msg("the embedded plot font failed to load".into()));
+    }
     Ok(())
 }
 
@@ -304,16 +308,16 @@ impl DrawingBackend for GlyphText<'_> {
     }
 }
 
+/// What drawing on backend `DB` can fail with.
+type Drawn<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+
 /// Fills the root white, draws each panel into its cell and saves the file.
 fn draw_grid<DB: DrawingBackend>(
     panels: &[Plot],
     rows: usize,
     columns: usize,
     root: &DrawingArea<DB, Shift>,
-) -> anyhow::Result<()>
-where
-    DB::ErrorType: 'static,
-{
+) -> Drawn<DB> {
     root.fill(&WHITE)?;
     for (plot, area) in panels.iter().zip(root.split_evenly((rows, columns))) {
         draw_panel(plot, &area)?;
@@ -322,14 +326,22 @@ where
     Ok(())
 }
 
-/// Draws one panel into `area`.
-fn draw_panel<DB: DrawingBackend>(plot: &Plot, area: &DrawingArea<DB, Shift>) -> anyhow::Result<()>
-where
-    DB::ErrorType: 'static,
-{
+/// A panel's chart, both axes in f64.
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// A panel's axis box: `((x0, x1), (y0, y1))`.
+type Frame = ((f64, f64), (f64, f64));
+
+/// Whether `x` is inside the frame's x range.
+fn in_x(((x0, x1), _): Frame, x: f64) -> bool {
+    x.is_finite() && x >= x0 && x <= x1
+}
+
+/// Draws one panel into `area`: axes, bands, lines, reference lines, legend.
+fn draw_panel<DB: DrawingBackend>(plot: &Plot, area: &DrawingArea<DB, Shift>) -> Drawn<DB> {
     let (x0, x1) = axis_range(plot.x_range, x_values(plot));
     let (y0, y1) = axis_range(plot.y_range, y_values(plot));
-    let in_x = |x: f64| x.is_finite() && x >= x0 && x <= x1;
+    let frame = ((x0, x1), (y0, y1));
 
     let mut chart = ChartBuilder::on(area)
         .caption(&plot.title, (FAMILY, 24))
@@ -353,58 +365,100 @@ where
 
     // Bands first, so every line stays on top of every shaded area.
     for (i, s) in plot.series.iter().enumerate() {
-        let colour = PALETTE[i % PALETTE.len()];
-        let mut band: Vec<_> = s
-            .band
-            .iter()
-            .copied()
-            .filter(|&(x, lo, hi)| in_x(x) && lo.is_finite() && hi.is_finite())
-            .map(|(x, lo, hi)| (x, clamp(lo.min(hi), y0, y1), clamp(lo.max(hi), y0, y1)))
-            .collect();
-        band.sort_by(|a, b| a.0.total_cmp(&b.0));
-        if band.len() == 1 {
-            let (x, lo, hi) = band[0];
-            let style = colour.mix(0.6).stroke_width(2);
-            let cap = move |y: f64| {
-                EmptyElement::at((x, y)) + PathElement::new(vec![(-6, 0), (6, 0)], style)
-            };
-            chart.draw_series(std::iter::once(PathElement::new(vec![(x, lo), (x, hi)], style)))?;
-            chart.draw_series([cap(lo), cap(hi)])?;
-        } else if band.len() > 1 {
-            let outline: Vec<(f64, f64)> = band
-                .iter()
-                .map(|&(x, _, hi)| (x, hi))
-                .chain(band.iter().rev().map(|&(x, lo, _)| (x, lo)))
-                .collect();
-            chart.draw_series(std::iter::once(Polygon::new(outline, colour.mix(0.18).filled())))?;
-        }
+        draw_band(&mut chart, &s.band, PALETTE[i % PALETTE.len()], frame)?;
     }
-
     for (i, s) in plot.series.iter().enumerate() {
-        let colour = PALETTE[i % PALETTE.len()];
-        let points: Vec<(f64, f64)> =
-            s.points.iter().copied().filter(|&(x, y)| x.is_finite() && y.is_finite()).collect();
-        let visible: Vec<(f64, f64)> =
-            points.iter().copied().filter(|&(x, y)| in_x(x) && y >= y0 && y <= y1).collect();
-        let markers = points.len() <= MARKER_MAX_POINTS;
-        let paths = clip_polyline(&points, (x0, x1), (y0, y1));
-        let line = chart.draw_series(
-            paths.into_iter().map(|path| PathElement::new(path, colour.stroke_width(2))),
-        )?;
-        if !s.name.is_empty() {
-            line.label(&s.name).legend(move |(x, y)| {
-                EmptyElement::at((x, y))
-                    + PathElement::new(vec![(-2, 0), (20, 0)], colour.stroke_width(3))
-                    + Circle::new((9, 0), if markers { 3 } else { 0 }, colour.filled())
-            });
-        }
-        if markers {
-            chart.draw_series(visible.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
-        }
+        draw_line(&mut chart, s, PALETTE[i % PALETTE.len()], frame)?;
     }
+    draw_vlines(&mut chart, &plot.vlines, frame)?;
 
+    if plot.series.iter().any(|s| !s.name.is_empty()) {
+        chart
+            .configure_series_labels()
+            .position(legend_position(plot, (x0, x1), (y0, y1)))
+            .margin(12)
+            .label_font((FAMILY, 15))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.35))
+            .draw()?;
+    }
+    Ok(())
+}
+
+/// A series' spread band: a shaded area, or an error bar if it has one entry.
+fn draw_band<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    band: &[(f64, f64, f64)],
+    colour: RGBColor,
+    frame: Frame,
+) -> Drawn<DB> {
+    let (_, (y0, y1)) = frame;
+    let mut band: Vec<_> = band
+        .iter()
+        .copied()
+        .filter(|&(x, lo, hi)| in_x(frame, x) && lo.is_finite() && hi.is_finite())
+        .map(|(x, lo, hi)| (x, clamp(lo.min(hi), y0, y1), clamp(lo.max(hi), y0, y1)))
+        .collect();
+    band.sort_by(|a, b| a.0.total_cmp(&b.0));
+    if band.len() == 1 {
+        let (x, lo, hi) = band[0];
+        let style = colour.mix(0.6).stroke_width(2);
+        let cap =
+            move |y: f64| EmptyElement::at((x, y)) + PathElement::new(vec![(-6, 0), (6, 0)], style);
+        chart.draw_series(std::iter::once(PathElement::new(vec![(x, lo), (x, hi)], style)))?;
+        chart.draw_series([cap(lo), cap(hi)])?;
+    } else if band.len() > 1 {
+        let outline: Vec<(f64, f64)> = band
+            .iter()
+            .map(|&(x, _, hi)| (x, hi))
+            .chain(band.iter().rev().map(|&(x, lo, _)| (x, lo)))
+            .collect();
+        chart.draw_series(std::iter::once(Polygon::new(outline, colour.mix(0.18).filled())))?;
+    }
+    Ok(())
+}
+
+/// A series' line, clipped to the frame, with markers on short series and
+/// its legend entry if it has a name.
+fn draw_line<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    s: &Series,
+    colour: RGBColor,
+    frame: Frame,
+) -> Drawn<DB> {
+    let (xr, (y0, y1)) = frame;
+    let points: Vec<(f64, f64)> =
+        s.points.iter().copied().filter(|&(x, y)| x.is_finite() && y.is_finite()).collect();
+    let visible: Vec<(f64, f64)> =
+        points.iter().copied().filter(|&(x, y)| in_x(frame, x) && y >= y0 && y <= y1).collect();
+    let markers = points.len() <= MARKER_MAX_POINTS;
+    let paths = clip_polyline(&points, xr, (y0, y1));
+    let line = chart.draw_series(
+        paths.into_iter().map(|path| PathElement::new(path, colour.stroke_width(2))),
+    )?;
+    if !s.name.is_empty() {
+        line.label(&s.name).legend(move |(x, y)| {
+            EmptyElement::at((x, y))
+                + PathElement::new(vec![(-2, 0), (20, 0)], colour.stroke_width(3))
+                + Circle::new((9, 0), if markers { 3 } else { 0 }, colour.filled())
+        });
+    }
+    if markers {
+        chart.draw_series(visible.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
+    }
+    Ok(())
+}
+
+/// The dashed vertical reference lines inside the frame, each label on a
+/// light backing at the top.
+fn draw_vlines<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    vlines: &[(f64, String)],
+    frame: Frame,
+) -> Drawn<DB> {
+    let (_, (y0, y1)) = frame;
     let grey = RGBColor(80, 80, 80);
-    for (x, label) in plot.vlines.iter().filter(|(x, _)| in_x(*x)) {
+    for (x, label) in vlines.iter().filter(|(x, _)| in_x(frame, *x)) {
         chart.draw_series(DashedLineSeries::new(
             [(*x, y0), (*x, y1)],
             7,
@@ -424,17 +478,6 @@ where
                     + Text::new(label.clone(), (5, 5), (FAMILY, 15).into_font().color(&grey)),
             ))?;
         }
-    }
-
-    if plot.series.iter().any(|s| !s.name.is_empty()) {
-        chart
-            .configure_series_labels()
-            .position(legend_position(plot, (x0, x1), (y0, y1)))
-            .margin(12)
-            .label_font((FAMILY, 15))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.35))
-            .draw()?;
     }
     Ok(())
 }
@@ -589,6 +632,11 @@ mod tests {
         if std::env::var_os("CINET_KEEP_PLOTS").is_none() {
             std::fs::remove_dir_all(dir).unwrap();
         }
+    }
+
+    /// One panel into `stem.svg` and `stem.png`.
+    fn write(plot: &Plot, stem: &Path) -> Result<()> {
+        write_panels(std::slice::from_ref(plot), 1, stem)
     }
 
     /// Width and height from the PNG's IHDR chunk, after checking the signature.

@@ -1,0 +1,381 @@
+//! The `reproduce reasoning` experiment: fit on a training split, then on the
+//! same test trials measure missing-object top-1/5/10, out-of-context
+//! detection and scene category from theta, for LDA, the context model the
+//! default network grows, and model-free baselines; and its report
+//! (Markdown, CSV).
+//!
+//! | module | for |
+//! |---|---|
+//! | this one | the settings, the protocol ([`run`]) and what it found ([`Report`]) |
+//! | `data` | scenes with categories ([`Dataset`]), and the train/test split |
+//! | `trials` | the trials every method is scored on, and the accuracies |
+//! | `category` | the scene-category classifiers (kNN, centroid, majority) |
+//! | [`baselines`] | popularity and co-occurrence, the model-free references |
+//! | `report` | the Markdown and CSV texts ([`Report::markdown`], [`Report::csv`]) |
+//!
+//! Owns the protocol. Not for: reading scene files (the CLI's), or answering
+//! a robot's queries (`cinet::reasoning`, whose answers are measured here).
+
+use std::time::Instant;
+
+use cinet::context_model::ContextModelParams;
+use cinet::policy::{CinetPolicy, Decider};
+use cinet::reasoning::{distinct, FoldInMethod, Reasoner};
+use cinet_lda::rng::{derive_seed, Rng};
+use cinet_lda::{deveaud_2014, Corpus, LdaModel, LdaParams};
+
+use crate::Result;
+use baselines::{Cooccurrence, Popularity};
+use category::{category_baselines, category_from_theta};
+use data::{corpus_of, shuffle, to_ids};
+use trials::{make_trials, missing_accuracy, outlier_accuracy, Trial};
+
+pub mod baselines;
+mod category;
+mod data;
+mod report;
+mod trials;
+
+pub use data::{Dataset, LabeledScene};
+
+/// Settings of the experiment.
+///
+/// | name | default | purpose |
+/// |---|---|---|
+/// | `sweeps` | 300 | Gibbs sweeps of every LDA fit |
+/// | `alphas`, `betas` | [0.1, 0.9], [0.01, 0.1] | priors tried; the pair with the best missing top-5 on the validation part of train is used |
+/// | `validation_share` | 0.2 | share of train held out to choose the priors (never the test split) |
+/// | `k_grid` | 2, 4, 6, 8, 10, 15, 20, 30, 45, 60 | K tried by Deveaud 2014 on train |
+/// | `knn` | 10 | neighbours of the category kNN (cosine on theta) |
+/// | `min_trials` | 1000 | test scenes are reused (fresh draws) until at least this many trials |
+/// | `seed` | 0 | every fit and draw follows from it |
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExperimentParams {
+    /// Sweeps per fit.
+    pub sweeps: usize,
+    /// Scene-context priors tried.
+    pub alphas: Vec<f64>,
+    /// Context-object priors tried.
+    pub betas: Vec<f64>,
+    /// Share of train held out for choosing the priors.
+    pub validation_share: f64,
+    /// K tried by the Deveaud criterion.
+    pub k_grid: Vec<usize>,
+    /// Neighbours for the category kNN.
+    pub knn: usize,
+    /// Least number of trials per task.
+    pub min_trials: usize,
+    /// Seed.
+    pub seed: u64,
+}
+
+impl Default for ExperimentParams {
+    fn default() -> Self {
+        ExperimentParams {
+            sweeps: 300,
+            alphas: vec![0.1, 0.9],
+            betas: vec![0.01, 0.1],
+            validation_share: 0.2,
+            k_grid: vec![2, 4, 6, 8, 10, 15, 20, 30, 45, 60],
+            knn: 10,
+            min_trials: 1000,
+            seed: 0,
+        }
+    }
+}
+
+/// One method's results; `None` where the method does not do the task.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// Method name.
+    pub method: String,
+    /// Contexts K, for LDA rows.
+    pub contexts: Option<usize>,
+    /// Missing object: top-1, top-5, top-10 accuracy.
+    pub missing: Option<[f64; 3]>,
+    /// Out of context, intruder drawn uniformly from the training vocabulary.
+    pub outlier_uniform: Option<f64>,
+    /// Out of context, intruder drawn by training popularity (harder).
+    pub outlier_popular: Option<f64>,
+    /// Scene category: kNN accuracy.
+    pub category_knn: Option<f64>,
+    /// Scene category: nearest-centroid accuracy.
+    pub category_centroid: Option<f64>,
+    /// Remarks.
+    pub note: String,
+}
+
+impl Row {
+    fn named(method: impl Into<String>) -> Row {
+        Row {
+            method: method.into(),
+            contexts: None,
+            missing: None,
+            outlier_uniform: None,
+            outlier_popular: None,
+            category_knn: None,
+            category_centroid: None,
+            note: String::new(),
+        }
+    }
+}
+
+/// What the experiment found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Report {
+    /// Data set name.
+    pub dataset: String,
+    /// How it was split.
+    pub split: String,
+    /// The settings.
+    pub params: ExperimentParams,
+    /// Training and test scenes.
+    pub scenes: (usize, usize),
+    /// Test scenes with at least two distinct known objects (the trials' pool).
+    pub eligible: usize,
+    /// Test scenes holding at least one label unseen in training.
+    pub with_unknown: usize,
+    /// Trials per task.
+    pub trials: usize,
+    /// Categories in train, and (train, test) scenes with a usable category.
+    pub categories: (usize, usize, usize),
+    /// Validation missing top-5 of each (alpha, beta) tried, and the pair chosen.
+    pub validation: Vec<(f64, f64, f64)>,
+    /// The chosen (alpha, beta).
+    pub priors: (f64, f64),
+    /// Deveaud 2014 score of each K tried, and the K chosen.
+    pub deveaud: Vec<(usize, f64)>,
+    /// One row per method.
+    pub rows: Vec<Row>,
+    /// Wall-clock seconds of the whole experiment.
+    pub seconds: f64,
+}
+
+fn fit(
+    corpus: &Corpus,
+    k: usize,
+    alpha: f64,
+    beta: f64,
+    p: &ExperimentParams,
+    unit: u64,
+) -> LdaModel {
+    let params = LdaParams {
+        alpha,
+        beta,
+        sweeps: p.sweeps,
+        seed: derive_seed(p.seed, unit),
+        ..LdaParams::new(k)
+    };
+    LdaModel::fit(corpus, &params.check().expect("the grid holds valid priors"))
+}
+
+/// Runs the experiment on `data`.
+///
+/// Protocol: the priors are chosen on a validation part of train by LDA
+/// missing top-5 at K = the category count (fixed-point fold-in); the models
+/// are then refitted on all of train. Unknown test labels are dropped from
+/// every method's input. See the repository's `docs/results/` for the write-up.
+pub fn run(data: &Dataset, p: &ExperimentParams) -> Result<Report> {
+    let start = Instant::now();
+    let cats: std::collections::BTreeSet<&str> =
+        data.train.iter().filter_map(|s| s.category.as_deref()).collect();
+    let k_cat = cats.len().max(2);
+    let validation = choose_priors(data, k_cat, p);
+    let best =
+        validation.iter().copied().fold((0.0, 0.0, -1.0), |b, x| if x.2 > b.2 { x } else { b });
+    let (alpha, beta) = (best.0, best.1);
+    let train = corpus_of(&data.train);
+    let v = train.vocabulary.len();
+    let train_ids: Vec<Vec<u32>> = train.scenes.iter().map(|s| s.objects.clone()).collect();
+    let (test_ids, with_unknown) = to_ids(&data.test, &train.vocabulary);
+    let pop = Popularity::from_scenes(&train_ids, v);
+    let trials = make_trials(&test_ids, &pop, v, p.min_trials, derive_seed(p.seed, 1));
+    let eligible = test_ids.iter().filter(|s| distinct(s).len() >= 2).count();
+    let mut rows = baseline_rows(&trials, pop, &train_ids, v);
+    rows.extend(category_baselines(data, &train_ids, &test_ids));
+    let (models, deveaud) = models(&train, k_cat, (alpha, beta), p)?;
+    for (name, model) in &models {
+        for method in [FoldInMethod::FixedPoint, FoldInMethod::Gibbs] {
+            let re = Reasoner::new(model, method);
+            let seed = |i: usize| derive_seed(p.seed, 1_000_000 + i as u64);
+            let mut r = Row::named(format!("{name}, {} fold-in", method.name()));
+            r.contexts = Some(model.contexts());
+            r.missing = Some(missing_accuracy(&trials, |i, s| re.missing_ids(s, 10, seed(i))));
+            (r.outlier_uniform, r.outlier_popular) =
+                split(outlier_accuracy(&trials, |i, s| re.outlier_scores_ids(s, seed(i))));
+            (r.category_knn, r.category_centroid) =
+                split(category_from_theta(&re, data, &train_ids, &test_ids, p));
+            rows.push(r);
+        }
+    }
+    let n_cat = |s: &[LabeledScene]| s.iter().filter(|s| s.category.is_some()).count();
+    Ok(Report {
+        dataset: data.name.clone(),
+        split: data.split.clone(),
+        params: p.clone(),
+        scenes: (data.train.len(), data.test.len()),
+        eligible,
+        with_unknown,
+        trials: trials.len(),
+        categories: (cats.len(), n_cat(&data.train), n_cat(&data.test)),
+        validation,
+        priors: (alpha, beta),
+        deveaud,
+        rows,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// The rows of the model-free baselines on the missing and out-of-context
+/// tasks: popularity and co-occurrence, counted over the training scenes.
+fn baseline_rows(trials: &[Trial], pop: Popularity, train: &[Vec<u32>], v: usize) -> Vec<Row> {
+    let co = Cooccurrence::from_scenes(train, v);
+    let mut r = Row::named("popularity");
+    r.missing = Some(missing_accuracy(trials, |_, s| pop.missing(s, 10)));
+    (r.outlier_uniform, r.outlier_popular) =
+        split(outlier_accuracy(trials, |_, s| pop.outlier_scores(s)));
+    let mut c = Row::named("co-occurrence");
+    c.missing = Some(missing_accuracy(trials, |_, s| co.missing(s, 10)));
+    (c.outlier_uniform, c.outlier_popular) =
+        split(outlier_accuracy(trials, |_, s| co.outlier_scores(s)));
+    vec![r, c]
+}
+
+/// A model with its name in the report.
+type Named = (String, LdaModel);
+
+/// The three models fitted on all of train, with their row names: LDA at
+/// K = the category count, LDA at the K Deveaud 2014 prefers on `k_grid`
+/// (with the score of each K tried), and the context model the default
+/// network grows.
+/// Deveaud 2014's score at each K tried, (K, score).
+type Scores = Vec<(usize, f64)>;
+
+fn models(
+    train: &Corpus,
+    k_cat: usize,
+    (alpha, beta): (f64, f64),
+    p: &ExperimentParams,
+) -> Result<(Vec<Named>, Scores)> {
+    let fixed = fit(train, k_cat, alpha, beta, p, 100);
+    let mut deveaud = vec![];
+    let mut chosen = (k_cat, f64::NEG_INFINITY, None);
+    for &k in p.k_grid.iter().filter(|&&k| k >= 2 && k <= train.len() / 2) {
+        let m = fit(train, k, alpha, beta, p, 200 + k as u64);
+        let score = deveaud_2014(&m.p_object_given_context()).expect("phi rows are equal length");
+        deveaud.push((k, score));
+        if score > chosen.1 {
+            chosen = (k, score, Some(m));
+        }
+    }
+    // The context model grown on train by the default network, with the
+    // priors it was trained with (as `cinet estimate` runs for a user).
+    let mut cinet =
+        Decider::Policy(Box::new(CinetPolicy { net: cinet::net::default_net(), threshold: 0.5 }));
+    let grown = cinet::online::estimate(
+        train,
+        ContextModelParams { seed: p.seed, ..ContextModelParams::default() },
+        &mut cinet,
+        None,
+    )?;
+    let models = vec![
+        (format!("LDA, fixed K = {k_cat} (category count)"), fixed),
+        (
+            format!("LDA, K = {} (Deveaud 2014 on train)", chosen.0),
+            chosen.2.unwrap_or_else(|| fit(train, k_cat, alpha, beta, p, 100)),
+        ),
+        (
+            format!("cinet-grown, K = {} (default network on train)", grown.contexts),
+            grown.model.lda().clone(),
+        ),
+    ];
+    Ok((models, deveaud))
+}
+
+fn split((a, b): (f64, f64)) -> (Option<f64>, Option<f64>) {
+    (Some(a), Some(b))
+}
+
+/// Validation missing top-5 of each (alpha, beta): fit on the rest of train.
+fn choose_priors(data: &Dataset, k: usize, p: &ExperimentParams) -> Vec<(f64, f64, f64)> {
+    let mut order: Vec<usize> = (0..data.train.len()).collect();
+    shuffle(&mut order, &mut Rng::new(derive_seed(p.seed, 2)));
+    let n_val = (data.train.len() as f64 * p.validation_share).round() as usize;
+    let fit_part = corpus_of(order[n_val..].iter().map(|&i| &data.train[i]));
+    let val: Vec<LabeledScene> = order[..n_val].iter().map(|&i| data.train[i].clone()).collect();
+    let (val_ids, _) = to_ids(&val, &fit_part.vocabulary);
+    let v = fit_part.vocabulary.len();
+    let fit_ids: Vec<Vec<u32>> = fit_part.scenes.iter().map(|s| s.objects.clone()).collect();
+    let pop = Popularity::from_scenes(&fit_ids, v);
+    let trials = make_trials(&val_ids, &pop, v, p.min_trials.min(500), derive_seed(p.seed, 3));
+    let mut out = vec![];
+    for &alpha in &p.alphas {
+        for &beta in &p.betas {
+            let m = fit(&fit_part, k, alpha, beta, p, 4);
+            let re = Reasoner::new(&m, FoldInMethod::FixedPoint);
+            let acc = missing_accuracy(&trials, |_, s| re.missing_ids(s, 10, 0));
+            out.push((alpha, beta, acc[1]));
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use cinet_lda::synth::{sample_world, SceneSize, WorldParams};
+
+    /// A small world whose scenes each come from one context, named by it.
+    fn dataset() -> Dataset {
+        let params = WorldParams {
+            objects: 120,
+            scene_size: SceneSize::Fixed(8),
+            alpha: 0.02,
+            presence_only: true,
+            seed: 3,
+            ..WorldParams::new(3, 240)
+        };
+        let w = sample_world(&params).unwrap();
+        let scenes = w
+            .corpus
+            .scenes
+            .iter()
+            .zip(&w.truth.theta)
+            .map(|(s, th)| {
+                let labels =
+                    s.objects.iter().map(|&o| w.corpus.vocabulary.label(o).to_owned()).collect();
+                let c = (0..3).max_by(|&a, &b| th[a].total_cmp(&th[b])).unwrap();
+                (labels, Some(format!("room{c}")), None)
+            })
+            .collect();
+        Dataset::split("synthetic", scenes, 1)
+    }
+
+    #[test]
+    fn the_experiment_runs_and_lda_finds_the_structure() {
+        let data = dataset();
+        assert_eq!((data.train.len(), data.test.len()), (160, 80));
+        let p = ExperimentParams {
+            sweeps: 60,
+            k_grid: vec![2, 3, 4],
+            min_trials: 100,
+            ..Default::default()
+        };
+        let r = run(&data, &p).unwrap();
+        assert_eq!(r.categories.0, 3);
+        assert!(r.trials >= 100);
+        let row = |name: &str| r.rows.iter().find(|x| x.method.starts_with(name)).unwrap();
+        let lda = row("LDA, fixed K = 3 (category count), fixed-point");
+        let pop = row("popularity");
+        assert!(lda.missing.unwrap()[1] > pop.missing.unwrap()[1], "{:?}", r.rows);
+        assert!(lda.category_knn.unwrap() > 0.9, "{:?}", lda);
+        assert!(lda.outlier_popular.unwrap() > 0.7, "{:?}", lda);
+        assert!(row("cinet-grown").missing.is_some());
+        let md = r.markdown("cinet reproduce reasoning");
+        assert!(md.contains("| popularity |") && md.contains("Deveaud"));
+        assert_eq!(r.csv().lines().count(), r.rows.len() + 1);
+        // Same seed, same report (but for the time).
+        let again = run(&data, &p).unwrap();
+        assert_eq!(again.rows, r.rows);
+    }
+}
