@@ -12,7 +12,8 @@ use serde::Serialize;
 
 use cinet::context_model::{ContextModel, ContextModelParams};
 use cinet::net::IncrementNet;
-use cinet::policy::{ambiguous_shares, Metric, RULE_EPSILON, RULE_TAU_H};
+use cinet::policy::{ambiguous_shares, best_k, first_stop, Metric, RULE_EPSILON, RULE_TAU_H};
+use cinet::policy::{AmbiguityRule, EntropyRule, Policy};
 
 /// The evidence at one k0 of a sweep.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -99,30 +100,32 @@ pub fn choose(points: &[SweepPoint], threshold: f64) -> Choices {
 #[track_caller]
 pub fn choose_with(points: &[SweepPoint], threshold: f64, tau: usize, epsilon: f64) -> Choices {
     let last = points.last().expect("a sweep has at least one point").contexts;
-    let first = |f: &dyn Fn(usize) -> bool| {
-        (0..points.len()).find(|&i| f(i)).map_or(last, |i| points[i].contexts)
-    };
+    // Each decider's stop rule is the one the online loop and `estimate`
+    // use (`cinet::policy`), read off the recorded walk.
+    let stop =
+        |walk: &mut dyn Iterator<Item = (usize, f64)>, t: f64| first_stop(walk, t).unwrap_or(last);
     let best = |key: &dyn Fn(&SweepPoint) -> f64| {
-        let mut b = 0;
-        for i in 1..points.len() {
-            if key(&points[i]) > key(&points[b]) {
-                b = i;
-            }
-        }
-        points[b].contexts
+        best_k(points.iter().map(|p| (p.contexts, key(p)))).expect("a sweep has at least one point")
     };
+    let rule_b = EntropyRule { epsilon };
     Choices {
         cinet: (0..points[0].p_cinet.len())
-            .map(|n| first(&|i| points[i].p_cinet[n] <= threshold))
+            .map(|n| stop(&mut points.iter().map(|p| (p.contexts, p.p_cinet[n])), threshold))
             .collect(),
         cao_juan: best(&|p| -p.cao_juan),
         deveaud: best(&|p| p.deveaud),
-        rule_ambiguity: first(&|i| {
-            points[i].ambiguity_shares.get(tau).copied().unwrap_or(0.0) <= 0.5
-        }),
-        rule_entropy: first(&|i| {
-            i + 1 < points.len() && points[i + 1].entropy >= points[i].entropy - epsilon
-        }),
+        rule_ambiguity: stop(
+            &mut points
+                .iter()
+                .map(|p| (p.contexts, p.ambiguity_shares.get(tau).copied().unwrap_or(0.0))),
+            AmbiguityRule::new(TAU_H_GRID[tau.min(TAU_H_GRID.len() - 1)], 0.0).threshold(),
+        ),
+        rule_entropy: stop(
+            &mut points
+                .windows(2)
+                .map(|w| (w[0].contexts, rule_b.adds(w[0].entropy, w[1].entropy) as u8 as f64)),
+            rule_b.threshold(),
+        ),
     }
 }
 

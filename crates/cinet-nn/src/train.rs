@@ -62,17 +62,26 @@ impl Dataset {
         &self.labels
     }
 
-    /// Weights `[w_neg, w_pos] = n / (2 n_class)` that make both classes weigh the same
-    /// (sklearn's "balanced"); `[1, 1]` if a class is absent.
+    /// [`balanced_class_weights`] of the labels.
     pub fn balanced_class_weights(&self) -> [f32; 2] {
-        let pos = self.labels.iter().filter(|&&y| y).count();
-        let neg = self.len() - pos;
-        if pos == 0 || neg == 0 {
-            return [1.0, 1.0];
-        }
-        let n = self.len() as f64;
-        [(n / (2.0 * neg as f64)) as f32, (n / (2.0 * pos as f64)) as f32]
+        balanced_class_weights(self.labels.iter().copied())
     }
+}
+
+/// Weights `[w_neg, w_pos] = n / (2 n_class)` that make both classes weigh the same
+/// (sklearn's "balanced"); `[1, 1]` if a class is absent.
+pub fn balanced_class_weights(labels: impl IntoIterator<Item = bool>) -> [f32; 2] {
+    let (mut n, mut pos) = (0usize, 0usize);
+    for y in labels {
+        n += 1;
+        pos += y as usize;
+    }
+    let neg = n - pos;
+    if pos == 0 || neg == 0 {
+        return [1.0, 1.0];
+    }
+    let n = n as f64;
+    [(n / (2.0 * neg as f64)) as f32, (n / (2.0 * pos as f64)) as f32]
 }
 
 /// What early stopping watches on the validation set.

@@ -27,15 +27,10 @@ pub fn sequences(pairs: &[&Pair], design: Design) -> cinet_nn::Dataset {
     d
 }
 
-/// Class weights `[w_no, w_add] = n / (2 n_class)` that make both labels
-/// weigh the same in the loss (about 82% of pairs say "add").
+/// Class weights `[w_no, w_add]` that make both labels weigh the same in
+/// the loss (about 82% of pairs say "add"): `cinet_nn`'s balanced weights.
 pub fn balanced_class_weights(pairs: &[&Pair]) -> [f32; 2] {
-    let add = pairs.iter().filter(|p| p.label()).count();
-    let (n, no) = (pairs.len() as f64, (pairs.len() - add) as f64);
-    if add == 0 || no == 0.0 {
-        return [1.0, 1.0];
-    }
-    [(n / (2.0 * no)) as f32, (n / (2.0 * add as f64)) as f32]
+    cinet_nn::train::balanced_class_weights(pairs.iter().map(|p| p.label()))
 }
 
 /// Trains a network of `config` on the training pairs, stopping early on the

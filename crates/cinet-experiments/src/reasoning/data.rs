@@ -69,7 +69,7 @@ impl Dataset {
         }
         let mut rng = Rng::new(seed);
         for (cat, mut group) in by_cat {
-            shuffle(&mut group, &mut rng);
+            rng.shuffle(&mut group);
             let n_test = (group.len() as f64 / 3.0).round() as usize;
             for (i, labels) in group.into_iter().enumerate() {
                 let scene = LabeledScene { labels, category: cat.clone() };
@@ -106,11 +106,6 @@ pub(super) fn corpus_of<'a>(scenes: impl IntoIterator<Item = &'a LabeledScene>) 
     c
 }
 
-pub(super) fn shuffle<T>(xs: &mut [T], rng: &mut Rng) {
-    for i in (1..xs.len()).rev() {
-        xs.swap(i, rng.below(i + 1));
-    }
-}
 
 #[cfg(test)]
 mod tests {

@@ -27,7 +27,7 @@ use cinet_lda::{deveaud_2014, Corpus, LdaModel, LdaParams};
 use crate::Result;
 use baselines::{Cooccurrence, Popularity};
 use category::{category_baselines, category_from_theta};
-use data::{corpus_of, shuffle, to_ids};
+use data::{corpus_of, to_ids};
 use trials::{make_trials, missing_accuracy, outlier_accuracy, Trial};
 
 pub mod baselines;
@@ -299,7 +299,7 @@ fn split((a, b): (f64, f64)) -> (Option<f64>, Option<f64>) {
 /// Validation missing top-5 of each (alpha, beta): fit on the rest of train.
 fn choose_priors(data: &Dataset, k: usize, p: &ExperimentParams) -> Vec<(f64, f64, f64)> {
     let mut order: Vec<usize> = (0..data.train.len()).collect();
-    shuffle(&mut order, &mut Rng::new(derive_seed(p.seed, 2)));
+    Rng::new(derive_seed(p.seed, 2)).shuffle(&mut order);
     let n_val = (data.train.len() as f64 * p.validation_share).round() as usize;
     let fit_part = corpus_of(order[n_val..].iter().map(|&i| &data.train[i]));
     let val: Vec<LabeledScene> = order[..n_val].iter().map(|&i| data.train[i].clone()).collect();

@@ -265,9 +265,7 @@ pub(crate) mod test_world {
         for _ in 0..400 {
             let c = rng.below(k);
             let mut js: Vec<usize> = (0..8).collect();
-            for i in (1..8).rev() {
-                js.swap(i, rng.below(i + 1));
-            }
+            rng.shuffle(&mut js);
             let mut labels: Vec<String> = js[..5].iter().map(|&j| label(c, j)).collect();
             if rng.below(10) == 0 {
                 labels.push(label((c + 1 + rng.below(k - 1)) % k, rng.below(8)));
