@@ -52,7 +52,7 @@ pub fn sweep(
     loop {
         points.push(SweepPoint {
             contexts: model.contexts(),
-            p_cinet: nets.iter().map(|n| n.p_increment(&model.summary(n.slots)) as f64).collect(),
+            p_cinet: nets.iter().map(|n| n.p_increment(&model.summary(n.slots())) as f64).collect(),
             entropy: model.entropy(),
             cao_juan: -Metric::CaoJuan2009.score(&model),
             deveaud: Metric::Deveaud2014.score(&model),

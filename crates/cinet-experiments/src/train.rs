@@ -121,7 +121,7 @@ pub fn train_net(d: &Dataset, n: &NetSpec, threads: usize) -> Result<(IncrementN
     metadata.insert("cinet.dataset_params".into(), params);
     metadata.insert("cinet.train".into(), n.provenance());
     let slots = d.params.objects;
-    Ok((IncrementNet { network, design: n.design, slots, metadata }, report))
+    Ok((IncrementNet::new(network, n.design, slots, metadata)?, report))
 }
 
 /// Scores `net` on `split` of `d`, deciding "add" when p exceeds `threshold`.
@@ -133,7 +133,7 @@ pub fn score(
     threads: usize,
 ) -> Scores {
     let pairs = training::pairs_of(&d.pairs, split);
-    let p = training::predict(&net.network, &pairs, net.design, threads);
+    let p = training::predict(net.network(), &pairs, net.design(), threads);
     training::score(&pairs, &p, threshold)
 }
 

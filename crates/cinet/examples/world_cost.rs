@@ -15,7 +15,10 @@ fn main() {
         let gains: Vec<String> = pairs
             .iter()
             .map(|x| {
-                format!("{:.2}", x.summary.stats.chunks(5).map(|c| c[0]).fold(f32::MIN, f32::max))
+                format!(
+                    "{:.2}",
+                    x.summary.parts().stats.chunks(5).map(|c| c[0]).fold(f32::MIN, f32::max)
+                )
             })
             .collect();
         println!("k = {:2}: {s:.2} s; max split gain by k0: {}", p.k_of(w), gains.join(" "));

@@ -13,17 +13,52 @@ use crate::features::{ContextSummary, Design};
 /// A network that answers "add a context?" for a fitted model.
 #[derive(Debug, Clone)]
 pub struct IncrementNet {
-    /// The recurrent classifier.
-    pub network: Network,
-    /// The input design it reads.
-    pub design: Design,
-    /// Object slots of the p(c|o) / p(o|c) designs.
-    pub slots: usize,
-    /// Everything else recorded at training (parameters, scores).
-    pub metadata: BTreeMap<String, String>,
+    network: Network,
+    design: Design,
+    slots: usize,
+    metadata: BTreeMap<String, String>,
 }
 
 impl IncrementNet {
+    /// A network that reads `design` over `slots` object slots, with the
+    /// training's `metadata` (parameters, scores) kept beside it.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParam`] if the network's input width is not the design's.
+    pub fn new(
+        network: Network,
+        design: Design,
+        slots: usize,
+        metadata: BTreeMap<String, String>,
+    ) -> Result<IncrementNet> {
+        let width = design.width(slots);
+        if network.config().input != width {
+            let reason = format!("design {} with {slots} slots needs {width}", design.name());
+            return Err(Error::param("input width", network.config().input, reason));
+        }
+        Ok(IncrementNet { network, design, slots, metadata })
+    }
+
+    /// The recurrent classifier.
+    pub fn network(&self) -> &Network {
+        &self.network
+    }
+
+    /// The input design it reads.
+    pub fn design(&self) -> Design {
+        self.design
+    }
+
+    /// Object slots of the p(c|o) / p(o|c) designs.
+    pub fn slots(&self) -> usize {
+        self.slots
+    }
+
+    /// Everything else recorded at training (parameters, scores).
+    pub fn metadata(&self) -> &BTreeMap<String, String> {
+        &self.metadata
+    }
+
     /// p(add a context) for a model summarised as `summary`.
     pub fn p_increment(&self, summary: &ContextSummary) -> f32 {
         self.network

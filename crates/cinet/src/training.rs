@@ -19,7 +19,7 @@ pub fn pairs_of(pairs: &[Pair], split: Split) -> Vec<&Pair> {
 
 /// The sequences and labels of `pairs` under `design`.
 pub fn sequences(pairs: &[&Pair], design: Design) -> cinet_nn::Dataset {
-    let slots = pairs.first().map_or(0, |p| p.summary.slots);
+    let slots = pairs.first().map_or(0, |p| p.summary.parts().slots);
     let mut d = cinet_nn::Dataset::new(design.width(slots));
     for p in pairs {
         d.push(p.summary.features(design), p.label()).expect("features have whole steps");
@@ -160,7 +160,7 @@ pub struct SeenCountBaseline {
 
 impl SeenCountBaseline {
     fn x(p: &Pair) -> [f64; 3] {
-        [1.0, p.k0 as f64, (p.summary.seen.len() as f64).ln_1p()]
+        [1.0, p.k0 as f64, (p.summary.parts().seen.len() as f64).ln_1p()]
     }
 
     /// Fits the baseline on `pairs`.

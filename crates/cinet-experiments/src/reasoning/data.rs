@@ -106,7 +106,6 @@ pub(super) fn corpus_of<'a>(scenes: impl IntoIterator<Item = &'a LabeledScene>) 
     c
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;

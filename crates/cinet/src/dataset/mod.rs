@@ -200,7 +200,7 @@ impl DatasetParams {
 }
 
 /// One training example: the state of a fit with k0 contexts on a world with k.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Pair {
     /// The world's id.
     pub world: u32,

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{Dataset, DatasetParams, Pair, Split};
 use crate::error::{Error, Result};
-use crate::features::{ContextSummary, STATS};
+use crate::features::{ContextSummary, SummaryParts, STATS};
 
 const MAGIC: &[u8; 8] = b"CINETDS\0";
 const WHAT: &str = "dataset";
@@ -45,7 +45,7 @@ pub fn to_bytes(d: &Dataset) -> Vec<u8> {
 }
 
 fn put_pair(b: &mut Vec<u8>, p: &Pair) {
-    let s = &p.summary;
+    let s = p.summary.parts();
     let u32s =
         |b: &mut Vec<u8>, xs: &[u32]| xs.iter().for_each(|x| b.extend_from_slice(&x.to_le_bytes()));
     u32s(b, &[p.world, p.k as u32, p.k0 as u32, split_code(p.split)]);
@@ -154,16 +154,10 @@ impl Reader<'_> {
             ));
         }
         let seen = self.u32s(n)?;
-        if seen.iter().any(|&w| w >= slots) || seen.windows(2).any(|w| w[0] >= w[1]) {
-            return Err(Error::damaged(
-                WHAT,
-                format!("world {world}: object ids out of order or range"),
-            ));
-        }
         let counts = self.u32s(n.checked_mul(kk).ok_or_else(truncated)?)?;
         let totals = self.u32s(kk)?;
         let stats = self.u32s(kk * STATS.len())?.into_iter().map(f32::from_bits).collect();
-        let summary = ContextSummary {
+        let summary = ContextSummary::try_from(SummaryParts {
             contexts: kk,
             slots: slots as usize,
             beta: f32::from_bits(beta),
@@ -172,7 +166,8 @@ impl Reader<'_> {
             counts,
             totals,
             stats,
-        };
+        })
+        .map_err(|e| Error::damaged(WHAT, format!("world {world}: {e}")))?;
         Ok(Pair { world, k: k as u16, k0: k0 as u16, split, summary })
     }
 }

@@ -71,9 +71,14 @@ impl Design {
 
 /// What the features of one fitted model are made from: the object-context
 /// counts of the first `slots` object ids, context totals, and the
-/// per-context statistics, contexts already in canonical order.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ContextSummary {
+/// per-context statistics, contexts already in canonical order. Built by
+/// [`ContextSummary::of`] or, checked, from its [`SummaryParts`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ContextSummary(SummaryParts);
+
+/// The parts of a [`ContextSummary`], as a dataset file stores them.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SummaryParts {
     /// Number of contexts k0.
     pub contexts: usize,
     /// Object slots of the p(c|o) / p(o|c) designs (the paper's 1000).
@@ -92,7 +97,38 @@ pub struct ContextSummary {
     pub stats: Vec<f32>,
 }
 
+impl TryFrom<SummaryParts> for ContextSummary {
+    type Error = String;
+
+    /// Checks that the parts fit together (lengths, ids ascending and below
+    /// `slots`, at least one context), so [`ContextSummary::features`] cannot fail.
+    fn try_from(p: SummaryParts) -> Result<Self, Self::Error> {
+        let k = p.contexts;
+        if k == 0 {
+            return Err("no contexts".into());
+        }
+        if p.seen.iter().any(|&w| w as usize >= p.slots) || p.seen.windows(2).any(|w| w[0] >= w[1])
+        {
+            return Err("object ids out of order or range".into());
+        }
+        let lengths = [
+            (p.counts.len(), p.seen.len().checked_mul(k)),
+            (p.totals.len(), Some(k)),
+            (p.stats.len(), k.checked_mul(STATS.len())),
+        ];
+        if lengths.iter().any(|&(got, want)| Some(got) != want) {
+            return Err("counts, totals or statistics of the wrong length".into());
+        }
+        Ok(ContextSummary(p))
+    }
+}
+
 impl ContextSummary {
+    /// The parts, read-only.
+    pub fn parts(&self) -> &SummaryParts {
+        &self.0
+    }
+
     /// Summarises `model`, given the split gain of each of its contexts
     /// (`LdaModel::split_tests`; run by the caller, who also grows by them).
     pub fn of(model: &LdaModel, slots: usize, gains: &[f64]) -> ContextSummary {
@@ -108,7 +144,7 @@ impl ContextSummary {
                 counts.extend(order.iter().map(|&c| row[c]));
             }
         }
-        ContextSummary {
+        ContextSummary(SummaryParts {
             contexts: k,
             slots,
             beta: model.beta() as f32,
@@ -117,41 +153,42 @@ impl ContextSummary {
             counts,
             totals: order.iter().map(|&c| model.context_counts()[c]).collect(),
             stats: order.iter().flat_map(|&c| stats_by_id[c]).collect(),
-        }
+        })
     }
 
     /// The input sequence for `design`: `contexts` steps of
     /// `design.width(slots)` values, flattened step-major.
     pub fn features(&self, design: Design) -> Vec<f32> {
-        let k = self.contexts;
-        let width = design.width(self.slots);
+        let s = &self.0;
+        let k = s.contexts;
+        let width = design.width(s.slots);
         let mut x = vec![0.0f32; k * width];
         let unseen_pc = if design == Design::PcMasked { 1.0 / k as f32 } else { 0.0 };
         let (pc_at, po_at) = match design {
             Design::Pc | Design::PcMasked => (Some(0), None),
             Design::Po => (None, Some(0)),
-            Design::Both => (Some(self.slots), Some(0)),
+            Design::Both => (Some(s.slots), Some(0)),
             Design::Stats => {
-                x.copy_from_slice(&self.stats);
+                x.copy_from_slice(&s.stats);
                 return x;
             }
         };
         if let Some(off) = pc_at {
             for c in 0..k {
-                x[c * width + off..c * width + off + self.slots].fill(unseen_pc);
+                x[c * width + off..c * width + off + s.slots].fill(unseen_pc);
             }
         }
-        let vb = self.vocabulary as f32 * self.beta;
-        for (i, &w) in self.seen.iter().enumerate() {
-            let row = &self.counts[i * k..(i + 1) * k];
-            let sum: f32 = row.iter().map(|&n| n as f32 + self.beta).sum();
+        let vb = s.vocabulary as f32 * s.beta;
+        for (i, &w) in s.seen.iter().enumerate() {
+            let row = &s.counts[i * k..(i + 1) * k];
+            let sum: f32 = row.iter().map(|&n| n as f32 + s.beta).sum();
             for c in 0..k {
-                let n = row[c] as f32 + self.beta;
+                let n = row[c] as f32 + s.beta;
                 if let Some(off) = pc_at {
                     x[c * width + off + w as usize] = n / sum;
                 }
                 if let Some(off) = po_at {
-                    x[c * width + off + w as usize] = n / (self.totals[c] as f32 + vb);
+                    x[c * width + off + w as usize] = n / (s.totals[c] as f32 + vb);
                 }
             }
         }
@@ -222,7 +259,7 @@ mod tests {
             assert_eq!(x.len(), 3 * 50);
             for w in 0..50 {
                 let col: f32 = (0..3).map(|c| x[c * 50 + w]).sum();
-                let seen = s.seen.contains(&(w as u32));
+                let seen = s.parts().seen.contains(&(w as u32));
                 let want = if seen || design == Design::PcMasked { 1.0 } else { 0.0 };
                 assert!((col - want).abs() < 1e-5, "{design:?} object {w}: {col}");
             }
@@ -250,7 +287,7 @@ mod tests {
     #[test]
     fn contexts_come_largest_first() {
         let s = summary(3);
-        assert!(s.totals.windows(2).all(|w| w[0] >= w[1]), "{:?}", s.totals);
+        assert!(s.parts().totals.windows(2).all(|w| w[0] >= w[1]), "{:?}", s.parts().totals);
         assert_eq!(canonical_order(&[3, 9, 3, 10]), vec![3, 1, 0, 2]);
     }
 }

@@ -19,7 +19,7 @@ impl Policy for CinetPolicy {
         "cinet".into()
     }
     fn p_increment(&mut self, model: &ContextModel, _: Option<usize>) -> f64 {
-        self.net.p_increment(&model.summary(self.net.slots)) as f64
+        self.net.p_increment(&model.summary(self.net.slots())) as f64
     }
     fn threshold(&self) -> f64 {
         self.threshold
