@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use cinet::net::IncrementNet;
 
-use crate::sweep::{choose_with, Choices, SweepPoint, EPSILON_GRID, TAU_H_GRID};
+use crate::sweep::{choose_with, Choices, SweepPoint, EPSILON_GRID, SPLIT_GRID, TAU_H_GRID};
 use crate::table::Table;
 use crate::worlds::sweeps;
 use crate::{Progress, Result};
@@ -68,6 +68,8 @@ struct Section {
     tau_h: f64,
     /// The tuned entropy drop of rule (B).
     epsilon: f64,
+    /// The tuned threshold of `rule-split`.
+    split_tau: f64,
     /// One row per method: exact, MAE, answers at k = 15 and 20.
     summary: Table,
 }
@@ -116,9 +118,10 @@ pub fn run(p: &EstimateParams, progress: Progress) -> Result<Estimate> {
         let tuning_jobs: Vec<(usize, usize)> =
             (3..=10).flat_map(|k| (0..p.seeds).map(move |s| (k, base + 100 + s))).collect();
         let tuning = sweeps(&tuning_jobs, p.scenes, presence, &|k| k + 5, &nets, progress)?;
-        let (tau, epsilon) = tune(&tuning_jobs, &tuning);
+        let (tau, epsilon, split_tau) = tune(&tuning_jobs, &tuning);
         let all = sweeps(&jobs, p.scenes, presence, &|_| p.kmax, &nets, progress)?;
-        let choices: Vec<Choices> = all.iter().map(|p| choose_with(p, 0.5, tau, epsilon)).collect();
+        let choices: Vec<Choices> =
+            all.iter().map(|p| choose_with(p, 0.5, tau, epsilon, split_tau)).collect();
         let methods = methods(&p.nets);
         let corpus = if presence { "presence" } else { "paper" };
         for (&(k, s), c) in jobs.iter().zip(&choices) {
@@ -137,6 +140,7 @@ pub fn run(p: &EstimateParams, progress: Progress) -> Result<Estimate> {
             tuned_on: tuning_jobs.len(),
             tau_h: TAU_H_GRID[tau],
             epsilon,
+            split_tau,
             summary: summary(&methods, &jobs, &choices),
         });
     }
@@ -157,7 +161,8 @@ fn methods(nets: &[(String, IncrementNet)]) -> Vec<(String, Method)> {
     for (i, (name, _)) in nets.iter().enumerate() {
         methods.push((name.clone(), Box::new(move |c: &Choices| c.cinet[i])));
     }
-    let pick: [(&str, Pick); 4] = [
+    let pick: [(&str, Pick); 5] = [
+        ("rule-split", |c| c.rule_split),
         ("metric:caojuan2009", |c| c.cao_juan),
         ("metric:deveaud2014", |c| c.deveaud),
         ("rule-ambiguity", |c| c.rule_ambiguity),
@@ -208,26 +213,34 @@ fn summary(methods: &[(String, Method)], jobs: &[(usize, usize)], choices: &[Cho
     t
 }
 
-/// The rule thresholds (index into `TAU_H_GRID`, epsilon) with the most
-/// exact answers on the tuning sweeps; ties to the first on the grid.
-fn tune(jobs: &[(usize, usize)], sweeps: &[Vec<SweepPoint>]) -> (usize, f64) {
+/// The rule thresholds (index into `TAU_H_GRID`, epsilon, split threshold)
+/// with the most exact answers on the tuning sweeps; ties to the first on the grid.
+fn tune(jobs: &[(usize, usize)], sweeps: &[Vec<SweepPoint>]) -> (usize, f64, f64) {
     let exact = |f: &dyn Fn(&[SweepPoint]) -> usize| {
         jobs.iter().zip(sweeps).filter(|((k, _), p)| f(p) == *k).count()
     };
     let tau = (0..TAU_H_GRID.len())
         .max_by_key(|&t| {
-            (exact(&|p| choose_with(p, 0.5, t, 0.0).rule_ambiguity), std::cmp::Reverse(t))
+            (exact(&|p| choose_with(p, 0.5, t, 0.0, 0.0).rule_ambiguity), std::cmp::Reverse(t))
         })
         .expect("a grid");
     let eps = EPSILON_GRID
         .iter()
         .enumerate()
         .max_by_key(|&(i, &e)| {
-            (exact(&|p| choose_with(p, 0.5, 0, e).rule_entropy), std::cmp::Reverse(i))
+            (exact(&|p| choose_with(p, 0.5, 0, e, 0.0).rule_entropy), std::cmp::Reverse(i))
         })
         .map(|(_, &e)| e)
         .expect("a grid");
-    (tau, eps)
+    let split = SPLIT_GRID
+        .iter()
+        .enumerate()
+        .max_by_key(|&(i, &t)| {
+            (exact(&|p| choose_with(p, 0.5, 0, 0.0, t).rule_split), std::cmp::Reverse(i))
+        })
+        .map(|(_, &t)| t)
+        .expect("a grid");
+    (tau, eps, split)
 }
 
 impl Estimate {
@@ -241,8 +254,8 @@ impl Estimate {
             let _ = writeln!(md, "## {}\n", s.kind);
             let _ = writeln!(
                 md,
-                "Rule thresholds tuned on {} other worlds of this kind (k = 3..10): rule-ambiguity tau_H = {}, rule-entropy epsilon = {} nats.\n",
-                s.tuned_on, s.tau_h, s.epsilon
+                "Rule thresholds tuned on {} other worlds of this kind (k = 3..10): rule-ambiguity tau_H = {}, rule-entropy epsilon = {} nats, rule-split threshold = {} nats per token.\n",
+                s.tuned_on, s.tau_h, s.epsilon, s.split_tau
             );
             let _ = writeln!(md, "{}", s.summary.markdown());
         }

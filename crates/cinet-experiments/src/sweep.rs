@@ -13,7 +13,7 @@ use serde::Serialize;
 use cinet::context_model::{ContextModel, ContextModelParams};
 use cinet::net::IncrementNet;
 use cinet::policy::{ambiguous_shares, best_k, first_stop, Metric, RULE_EPSILON, RULE_TAU_H};
-use cinet::policy::{AmbiguityRule, EntropyRule, Policy};
+use cinet::policy::{AmbiguityRule, EntropyRule, Policy, SplitRule, RULE_SPLIT_TAU};
 
 /// The evidence at one k0 of a sweep.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -31,12 +31,17 @@ pub struct SweepPoint {
     /// Rule (A) on the whole corpus: the share of ambiguous scenes at each
     /// threshold of [`TAU_H_GRID`] (the default is on the grid).
     pub ambiguity_shares: Vec<f64>,
+    /// The largest split gain of the model's contexts (what `rule-split` reads).
+    pub split_gain: f64,
 }
 
 /// Thresholds of rule (A) tried when tuning it.
 pub const TAU_H_GRID: [f64; 10] = [0.5, 0.6, 0.7, 0.8, 0.85, 0.9, 0.93, 0.95, 0.97, 0.99];
 /// Entropy drops (nats) of rule (B) tried when tuning it.
 pub const EPSILON_GRID: [f64; 10] = [0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.03, 0.05, 0.1, 0.2];
+/// Split-gain thresholds (nats per token) of `rule-split` tried when tuning it.
+pub const SPLIT_GRID: [f64; 14] =
+    [-1.0, -0.8, -0.6, -0.5, -0.4, -0.35, -0.3, -0.25, -0.2, -0.15, -0.1, -0.05, 0.0, 0.1];
 
 /// Grows a model of `corpus` from 1 to `kmax` contexts and records the
 /// evidence, asking each of `nets` (the growth does not depend on them).
@@ -57,6 +62,7 @@ pub fn sweep(
             cao_juan: -Metric::CaoJuan2009.score(&model),
             deveaud: Metric::Deveaud2014.score(&model),
             ambiguity_shares: ambiguous_shares(&model, &TAU_H_GRID),
+            split_gain: model.gains().into_iter().fold(f64::NEG_INFINITY, f64::max),
         });
         if !model.grow() {
             return Ok(points);
@@ -77,6 +83,8 @@ pub struct Choices {
     pub rule_ambiguity: usize,
     /// Rule (B): the first k0 whose next model does not lower the entropy by more than epsilon.
     pub rule_entropy: usize,
+    /// `rule-split`: the first k0 whose largest split gain is at most its threshold.
+    pub rule_split: usize,
 }
 
 /// What each decider picks from `points` (one sweep), the network stopping
@@ -90,15 +98,22 @@ pub fn choose(points: &[SweepPoint], threshold: f64) -> Choices {
         .iter()
         .position(|&t| (t - RULE_TAU_H).abs() < 1e-9)
         .expect("the default is on the grid");
-    choose_with(points, threshold, tau, RULE_EPSILON)
+    choose_with(points, threshold, tau, RULE_EPSILON, RULE_SPLIT_TAU)
 }
 
-/// [`choose`] with rule (A) at `TAU_H_GRID[tau]` and rule (B) at `epsilon`.
+/// [`choose`] with rule (A) at `TAU_H_GRID[tau]`, rule (B) at `epsilon` and
+/// `rule-split` at `split_tau`.
 ///
 /// # Panics
 /// If `points` is empty.
 #[track_caller]
-pub fn choose_with(points: &[SweepPoint], threshold: f64, tau: usize, epsilon: f64) -> Choices {
+pub fn choose_with(
+    points: &[SweepPoint],
+    threshold: f64,
+    tau: usize,
+    epsilon: f64,
+    split_tau: f64,
+) -> Choices {
     let last = points.last().expect("a sweep has at least one point").contexts;
     // Each decider's stop rule is the one the online loop and `estimate`
     // use (`cinet::policy`), read off the recorded walk.
@@ -108,6 +123,7 @@ pub fn choose_with(points: &[SweepPoint], threshold: f64, tau: usize, epsilon: f
         best_k(points.iter().map(|p| (p.contexts, key(p)))).expect("a sweep has at least one point")
     };
     let rule_b = EntropyRule { epsilon };
+    let split = SplitRule { tau: split_tau };
     Choices {
         cinet: (0..points[0].p_cinet.len())
             .map(|n| stop(&mut points.iter().map(|p| (p.contexts, p.p_cinet[n])), threshold))
@@ -126,6 +142,10 @@ pub fn choose_with(points: &[SweepPoint], threshold: f64, tau: usize, epsilon: f
                 .map(|w| (w[0].contexts, rule_b.adds(w[0].entropy, w[1].entropy) as u8 as f64)),
             rule_b.threshold(),
         ),
+        rule_split: stop(
+            &mut points.iter().map(|p| (p.contexts, split.adds([p.split_gain]) as u8 as f64)),
+            split.threshold(),
+        ),
     }
 }
 
@@ -141,6 +161,7 @@ mod tests {
             cao_juan: -deveaud,
             deveaud,
             ambiguity_shares: vec![p; 10],
+            split_gain: p - 0.5,
         }
     }
 
@@ -155,7 +176,14 @@ mod tests {
         let c = choose(&pts, 0.5);
         assert_eq!(
             c,
-            Choices { cinet: vec![3], cao_juan: 3, deveaud: 3, rule_ambiguity: 3, rule_entropy: 3 }
+            Choices {
+                cinet: vec![3],
+                cao_juan: 3,
+                deveaud: 3,
+                rule_ambiguity: 3,
+                rule_entropy: 3,
+                rule_split: 3
+            }
         );
         let never = vec![point(1, 0.9, 5.0, 0.0), point(2, 0.9, 4.0, 0.0)];
         assert_eq!(choose(&never, 0.5).cinet, vec![2]);

@@ -13,6 +13,7 @@ use std::time::Instant;
 use cinet::dataset::{Dataset, Split};
 use cinet::features::Design;
 use cinet::net::IncrementNet;
+use cinet::policy::SplitRule;
 use cinet::training::{self, SeenCountBaseline};
 use cinet_nn::CellKind;
 use rayon::prelude::*;
@@ -99,6 +100,7 @@ pub fn run(d: &Dataset, p: &Table1Params, progress: Progress) -> Result<Table1> 
         nets.push((n.name(), net));
     }
     rows.push(baseline_row(d));
+    rows.extend(split_row(d));
     let count = |s| d.pairs.iter().filter(|p| p.split == s).count();
     Ok(Table1 {
         rows,
@@ -146,6 +148,25 @@ fn baseline_row(d: &Dataset) -> Value {
         "test_balanced_accuracy": s.balanced_accuracy, "test_stop_accuracy": s.stop_accuracy,
         "test_k_exact": s.estimate.exact, "test_k_mae": s.estimate.mean_abs_error, "test_per_cell": s.per_cell,
     })
+}
+
+/// `rule-split`: a threshold on the largest split gain, fitted on the
+/// training pairs (`SplitRule::fit`); `None` without both labels there.
+fn split_row(d: &Dataset) -> Option<Value> {
+    let tr = training::pairs_of(&d.pairs, Split::Train);
+    let te = training::pairs_of(&d.pairs, Split::Test);
+    let examples: Vec<(f64, bool)> = tr.iter().map(|p| (p.max_split_gain(), p.label())).collect();
+    let rule = SplitRule { tau: SplitRule::fit(&examples)? };
+    let p = |pairs: &[&cinet::dataset::Pair]| -> Vec<f32> {
+        pairs.iter().map(|x| rule.adds([x.max_split_gain()]) as u8 as f32).collect()
+    };
+    let (s_tr, s) = (training::score(&tr, &p(&tr), 0.5), training::score(&te, &p(&te), 0.5));
+    Some(json!({
+        "cell": "rule-split", "layers": 0, "input": format!("max split gain > {:.4}", rule.tau),
+        "train_accuracy": s_tr.accuracy, "test_accuracy": s.accuracy,
+        "test_balanced_accuracy": s.balanced_accuracy, "test_stop_accuracy": s.stop_accuracy,
+        "test_k_exact": s.estimate.exact, "test_k_mae": s.estimate.mean_abs_error, "test_per_cell": s.per_cell,
+    }))
 }
 
 impl Table1 {

@@ -219,6 +219,13 @@ impl Pair {
     pub fn label(&self) -> bool {
         self.k0 < self.k
     }
+
+    /// The largest split gain of the fit's contexts (clamped as the `stats`
+    /// input clamps it): what `rule-split` reads.
+    pub fn max_split_gain(&self) -> f64 {
+        let stats = &self.summary.parts().stats;
+        stats.chunks(crate::features::STATS.len()).map(|c| c[0] as f64).fold(f64::MIN, f64::max)
+    }
 }
 
 /// A built dataset (or one shard of it).

@@ -1,7 +1,8 @@
 //! Increment policies: what decides, after each update, whether the context
 //! model needs one more context. One trait, [`Policy`], one module a family:
 //! the network ([`cinet`]), the rule-based incremental LDA of Çelikkanat et
-//! al. ([`rules`]), a fixed count ([`fixed`]); the topic-number metrics,
+//! al. ([`rules`]), a threshold on the split test ([`split`]), a fixed
+//! count ([`fixed`]); the topic-number metrics,
 //! which need a fit at every K and so are not policies, are in [`metric`].
 //! The names the command line and the Python bindings take are parsed by
 //! [`PolicySpec`]'s `FromStr`. The stop rules that read a walk over K are
@@ -14,6 +15,7 @@ pub mod fixed;
 pub mod metric;
 pub mod rules;
 mod spec;
+pub mod split;
 
 pub use self::cinet::CinetPolicy;
 pub use fixed::FixedPolicy;
@@ -22,6 +24,7 @@ pub use rules::{
     ambiguous_shares, AmbiguityRule, EntropyRule, RULE_EPSILON, RULE_TAU_H, RULE_TAU_L,
 };
 pub use spec::{parse, PolicySpec};
+pub use split::{SplitRule, RULE_SPLIT_TAU};
 
 use crate::context_model::ContextModel;
 

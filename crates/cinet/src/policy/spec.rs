@@ -5,6 +5,7 @@ use std::fmt;
 use std::str::FromStr;
 
 use super::{AmbiguityRule, CinetPolicy, Decider, EntropyRule, FixedPolicy, Metric, Policy};
+use super::{SplitRule, RULE_SPLIT_TAU};
 use super::{RULE_EPSILON, RULE_TAU_H, RULE_TAU_L};
 use crate::error::{Error, Result};
 use crate::net::IncrementNet;
@@ -18,14 +19,16 @@ pub enum PolicySpec {
     RuleAmbiguity,
     /// Rule (B) (`rule-entropy`).
     RuleEntropy,
+    /// The split rule (`rule-split`).
+    RuleSplit,
     /// Exactly K contexts (`fixed:K`, K >= 1).
     Fixed(usize),
     /// A topic-number metric (`metric:caojuan2009`, `metric:deveaud2014`); `estimate` only.
     Metric(Metric),
 }
 
-const KNOWN: &str =
-    "cinet, rule-ambiguity, rule-entropy, fixed:K, metric:caojuan2009 or metric:deveaud2014";
+const KNOWN: &str = "cinet, rule-split, rule-ambiguity, rule-entropy, fixed:K, \
+                     metric:caojuan2009 or metric:deveaud2014";
 
 impl FromStr for PolicySpec {
     type Err = Error;
@@ -35,6 +38,7 @@ impl FromStr for PolicySpec {
             "cinet" => PolicySpec::Cinet,
             "rule-ambiguity" => PolicySpec::RuleAmbiguity,
             "rule-entropy" => PolicySpec::RuleEntropy,
+            "rule-split" => PolicySpec::RuleSplit,
             "metric:caojuan2009" => PolicySpec::Metric(Metric::CaoJuan2009),
             "metric:deveaud2014" => PolicySpec::Metric(Metric::Deveaud2014),
             _ => match name.strip_prefix("fixed:").map(str::parse::<usize>) {
@@ -54,6 +58,7 @@ impl fmt::Display for PolicySpec {
             PolicySpec::Cinet => f.write_str("cinet"),
             PolicySpec::RuleAmbiguity => f.write_str("rule-ambiguity"),
             PolicySpec::RuleEntropy => f.write_str("rule-entropy"),
+            PolicySpec::RuleSplit => f.write_str("rule-split"),
             PolicySpec::Fixed(k) => write!(f, "fixed:{k}"),
             PolicySpec::Metric(m) => f.write_str(m.name()),
         }
@@ -83,6 +88,7 @@ impl PolicySpec {
             }),
             PolicySpec::RuleAmbiguity => Box::new(AmbiguityRule::new(RULE_TAU_H, RULE_TAU_L)),
             PolicySpec::RuleEntropy => Box::new(EntropyRule { epsilon: RULE_EPSILON }),
+            PolicySpec::RuleSplit => Box::new(SplitRule { tau: RULE_SPLIT_TAU }),
             PolicySpec::Fixed(k) => Box::new(FixedPolicy(k)),
             PolicySpec::Metric(m) => return Ok(Decider::Metric(m)),
         };
@@ -104,7 +110,14 @@ mod tests {
 
     #[test]
     fn names_round_trip_and_bad_ones_are_refused() {
-        for name in ["cinet", "rule-ambiguity", "rule-entropy", "fixed:7", "metric:deveaud2014"] {
+        for name in [
+            "cinet",
+            "rule-split",
+            "rule-ambiguity",
+            "rule-entropy",
+            "fixed:7",
+            "metric:deveaud2014",
+        ] {
             assert_eq!(name.parse::<PolicySpec>().unwrap().to_string(), name);
         }
         for bad in ["fixed:0", "fixed:x", "", "hdp?"] {
