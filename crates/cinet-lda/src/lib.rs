@@ -25,7 +25,7 @@ pub mod split_test;
 pub mod synth;
 pub mod vocabulary;
 
-pub use corpus::{Corpus, Scene};
+pub use corpus::{Cleanup, CleanupReport, Corpus, Scene};
 pub use error::{Error, Result};
 pub use incremental::{FoldIn, OnlineParams};
 pub use metrics::{
