@@ -251,8 +251,11 @@ fn fig5(a: Fig5Args) -> Result<()> {
         net: net(&a.model)?,
         truths: a.truths,
         scenes: a.scenes,
-        decide_every: a.decide_every,
-        warmup: a.warmup,
+        schedule: cinet::Schedule {
+            every: a.decide_every,
+            warmup: a.warmup,
+            ..cinet::Schedule::default()
+        },
     };
     write_figure(&fig5::run(&params, &progress)?, &a.out, "fig5")
 }

@@ -25,6 +25,12 @@ pub fn run(a: RunArgs) -> Result<()> {
         Some(p) => ContextModel::load(p)?,
         None => ContextModel::new(crate::estimate::params(&a.policy))?,
     };
+    let schedule = cinet::Schedule {
+        warmup: a.warmup,
+        every: a.decide_every.max(1),
+        ..cinet::Schedule::default()
+    };
+    schedule.check()?;
     let source = a.input.scenes.display().to_string();
     let reader: Box<dyn BufRead> = if source == "-" {
         Box::new(BufReader::new(std::io::stdin()))
@@ -53,9 +59,7 @@ pub fn run(a: RunArgs) -> Result<()> {
                 break;
             }
         };
-        let n = model.lda().scenes() + 1;
-        let ask = n >= a.warmup && (a.decide_every <= 1 || n % a.decide_every == 0);
-        let s = online::step(&mut model, &raw.labels, policy.as_mut(), ask);
+        let s = online::scheduled_step(&mut model, &raw.labels, policy.as_mut(), &schedule);
         seen += 1;
         if s.grew {
             increments.push(s.scene);

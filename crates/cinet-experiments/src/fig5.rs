@@ -8,7 +8,7 @@
 
 use cinet::context_model::{ContextModel, ContextModelParams};
 use cinet::net::IncrementNet;
-use cinet::online::{self, Step};
+use cinet::online::{self, Schedule, Step};
 use cinet::policy::{self, Decider};
 use rayon::prelude::*;
 
@@ -24,8 +24,7 @@ use crate::{Figure, Progress, Result};
 /// | `net` | the default network | cinet's network |
 /// | `truths` | 5, 10 | true numbers of contexts, one world each |
 /// | `scenes` | 1000 | scenes per world |
-/// | `decide_every` | 10 | each policy is asked after every N-th scene |
-/// | `warmup` | 100 | scenes before any policy is first asked (as `cinet run --warmup`) |
+/// | `schedule` | warm-up 100, every 10th scene, settle 0.1 | when each policy is asked (`cinet::Schedule`, as `cinet run` asks) |
 #[derive(Debug, Clone)]
 pub struct Fig5Params {
     /// cinet's network.
@@ -34,10 +33,8 @@ pub struct Fig5Params {
     pub truths: Vec<usize>,
     /// Scenes per world.
     pub scenes: usize,
-    /// Ask after every N-th scene.
-    pub decide_every: usize,
-    /// Scenes before the first decision.
-    pub warmup: usize,
+    /// When each policy is asked.
+    pub schedule: Schedule,
 }
 
 impl Default for Fig5Params {
@@ -46,8 +43,7 @@ impl Default for Fig5Params {
             net: cinet::net::default_net(),
             truths: vec![5, 10],
             scenes: 1000,
-            decide_every: 10,
-            warmup: 100,
+            schedule: Schedule { every: 10, ..Schedule::default() },
         }
     }
 }
@@ -111,8 +107,13 @@ fn runs(k: usize, p: &Fig5Params, progress: Progress) -> Result<Vec<(String, Vec
         .map(|s| s.objects.iter().map(|&o| w.corpus.vocabulary.label(o).to_string()).collect())
         .collect();
     // cinet last, so its line is drawn over fixed:k where the two coincide.
-    let names =
-        [format!("fixed:{k}"), "rule-ambiguity".into(), "rule-entropy".into(), "cinet".to_string()];
+    let names = [
+        format!("fixed:{k}"),
+        "rule-ambiguity".into(),
+        "rule-entropy".into(),
+        "rule-split".into(),
+        "cinet".to_string(),
+    ];
     let runs: Vec<Result<Vec<Step>>> = names
         .par_iter()
         .map(|name| {
@@ -122,11 +123,7 @@ fn runs(k: usize, p: &Fig5Params, progress: Progress) -> Result<Vec<(String, Vec
             let mut m = ContextModel::new(ContextModelParams::default())?;
             let steps = labels
                 .iter()
-                .enumerate()
-                .map(|(i, l)| {
-                    let ask = i + 1 >= p.warmup && (i + 1) % p.decide_every == 0;
-                    online::step(&mut m, l, policy.as_mut(), ask)
-                })
+                .map(|l| online::scheduled_step(&mut m, l, policy.as_mut(), &p.schedule))
                 .collect();
             progress(&format!("ran {name} on the k = {k} world"));
             Ok(steps)

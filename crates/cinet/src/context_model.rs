@@ -102,6 +102,8 @@ pub struct ContextModel {
     gains: Vec<(f64, u32)>,
     /// Split tests run so far: each gets its own seed.
     tests: u64,
+    /// Scenes in the model when it last grew.
+    grown_at: Option<usize>,
 }
 
 impl ContextModel {
@@ -127,7 +129,7 @@ impl ContextModel {
             ..LdaParams::new(1)
         };
         let lda = LdaModel::fit(corpus, &lp.check()?);
-        let mut m = ContextModel { lda, params, gains: vec![], tests: 0 };
+        let mut m = ContextModel { lda, params, gains: vec![], tests: 0, grown_at: None };
         m.retest_all();
         Ok(m)
     }
@@ -145,6 +147,11 @@ impl ContextModel {
     /// The number of contexts.
     pub fn contexts(&self) -> usize {
         self.lda.contexts()
+    }
+
+    /// The number of scenes the model held when it last grew; `None` if it never did.
+    pub fn grown_at(&self) -> Option<usize> {
+        self.grown_at
     }
 
     /// The split gain of each context (`features::split`), as last tested.
@@ -198,6 +205,7 @@ impl ContextModel {
         crate::growth::add_context(&mut self.lda, &tests, self.params.grow_sweeps)
             .expect("fresh tests of the model as it is, below max_contexts");
         self.retest_all();
+        self.grown_at = Some(self.lda.scenes());
         true
     }
 
@@ -220,6 +228,7 @@ impl ContextModel {
             "params": self.params,
             "gains": self.gains,
             "tests": self.tests,
+            "grown_at": self.grown_at,
             "lda": lda,
         })
         .to_string()
@@ -253,11 +262,13 @@ impl ContextModel {
         params.check().map_err(|e| Error::damaged(what, e.to_string()))?;
         let gains: Vec<(f64, u32)> = serde_json::from_value(v["gains"].take()).map_err(damaged)?;
         let tests = v["tests"].as_u64().ok_or_else(|| Error::damaged(what, "no test count"))?;
+        let grown_at: Option<usize> =
+            serde_json::from_value(v["grown_at"].take()).map_err(damaged)?;
         let lda = LdaModel::from_json_value(v["lda"].take())?;
         if gains.len() != lda.contexts() {
             return Err(Error::damaged(what, "one split gain per context expected"));
         }
-        Ok(ContextModel { lda, params, gains, tests })
+        Ok(ContextModel { lda, params, gains, tests, grown_at })
     }
 }
 

@@ -91,6 +91,60 @@ pub fn estimate(
     Ok(Estimate { contexts: model.contexts(), trace, model })
 }
 
+/// When the online loop asks its policy: after `warmup` scenes, at every
+/// `every`-th scene, and, once the model has grown, only when it has taken
+/// in `settle` (a share of the scenes it held when it grew, at least
+/// `settle_min` scenes) since: the evidence for each new context is then
+/// measured on a model that has absorbed the last one, and the loop cannot
+/// add contexts on consecutive scenes off one piece of evidence.
+///
+/// | name | default | purpose |
+/// |---|---|---|
+/// | `warmup` | 100 | no decision has evidence behind it on a handful of scenes |
+/// | `every` | 1 | ask after every N-th scene |
+/// | `settle` | 0.1 | after growing at n scenes, wait for 0.1 n more |
+/// | `settle_min` | 10 | and for at least this many |
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Schedule {
+    /// Scenes before the policy is first asked.
+    pub warmup: usize,
+    /// Ask after every N-th scene (N >= 1).
+    pub every: usize,
+    /// Share of the scenes held at the last growth to wait for after it.
+    pub settle: f64,
+    /// The least number of scenes to wait after a growth.
+    pub settle_min: usize,
+}
+
+impl Default for Schedule {
+    fn default() -> Self {
+        Schedule { warmup: 100, every: 1, settle: 0.1, settle_min: 10 }
+    }
+}
+
+impl Schedule {
+    /// Checks the settings; the error names the first one out of range.
+    pub fn check(&self) -> Result<()> {
+        if self.every == 0 {
+            return Err(Error::param("decide-every", 0, "must be at least 1"));
+        }
+        if !(self.settle >= 0.0 && self.settle.is_finite()) {
+            return Err(Error::param("settle", self.settle, "must be a finite share >= 0"));
+        }
+        Ok(())
+    }
+
+    /// Whether to ask the policy now that `model` holds its latest scene.
+    pub fn asks(&self, model: &ContextModel) -> bool {
+        let n = model.lda().scenes();
+        let settled = model.grown_at().is_none_or(|g| {
+            let wait = ((self.settle * g as f64).ceil() as usize).max(self.settle_min);
+            n >= g + wait
+        });
+        n >= self.warmup && n % self.every.max(1) == 0 && settled
+    }
+}
+
 /// What one scene of the online loop did.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Step {
@@ -110,6 +164,19 @@ pub struct Step {
     pub grew: bool,
 }
 
+/// The online loop's step with a [`Schedule`]: add the scene, ask the
+/// policy if the schedule says so, grow when the policy says so.
+pub fn scheduled_step<S: AsRef<str>>(
+    model: &mut ContextModel,
+    labels: &[S],
+    policy: &mut dyn Policy,
+    schedule: &Schedule,
+) -> Step {
+    let d = model.observe(labels);
+    let ask = schedule.asks(model);
+    decide(model, d, policy, ask)
+}
+
 /// The online loop's step: add the scene, ask the policy (if `ask`), grow
 /// when it says so.
 pub fn step<S: AsRef<str>>(
@@ -119,6 +186,11 @@ pub fn step<S: AsRef<str>>(
     ask: bool,
 ) -> Step {
     let d = model.observe(labels);
+    decide(model, d, policy, ask)
+}
+
+/// Asks the policy about scene `d` just added (if `ask`) and grows on its word.
+fn decide(model: &mut ContextModel, d: usize, policy: &mut dyn Policy, ask: bool) -> Step {
     let p = ask.then(|| policy.p_increment(model, Some(d)));
     let add = p.is_some_and(|p| !stops(p, policy.threshold()));
     let grew = add && model.grow();
@@ -195,5 +267,29 @@ mod tests {
             step(&mut resumed, &next, &mut policy, true),
             step(&mut m, &next, &mut policy, true)
         );
+    }
+
+    #[test]
+    fn the_schedule_waits_for_the_model_to_settle_after_each_growth() {
+        let w = world(3, 4);
+        let mut m = ContextModel::new(ContextModelParams::default()).unwrap();
+        let mut policy = FixedPolicy(3);
+        let schedule = Schedule { warmup: 5, every: 1, settle: 0.5, settle_min: 3 };
+        let grew: Vec<usize> = w.corpus.scenes[..20]
+            .iter()
+            .map(|s| {
+                let labels: Vec<&str> =
+                    s.objects.iter().map(|&o| w.corpus.vocabulary.label(o)).collect();
+                scheduled_step(&mut m, &labels, &mut policy, &schedule)
+            })
+            .filter(|s| s.grew)
+            .map(|s| s.scene + 1)
+            .collect();
+        // First at the warm-up (5 scenes), then 5 + max(3, 2.5) = 8.
+        assert_eq!(grew, vec![5, 8]);
+        assert_eq!(m.grown_at(), Some(8));
+        let back = ContextModel::from_json(&m.to_json()).unwrap();
+        assert_eq!(back.grown_at(), Some(8));
+        assert!(Schedule { every: 0, ..schedule }.check().is_err());
     }
 }
