@@ -2,21 +2,21 @@
 
 use std::time::Instant;
 
-use anyhow::{anyhow, bail, Context, Result};
+use anyhow::{Context, Result};
 use cinet::dataset::{self, store, DatasetParams};
 use serde_json::json;
 
-use crate::args::{BuildArgs, DatasetArgs};
+use crate::args::values::Shard;
+use crate::resolve::{Dataset, DatasetJob};
 
-pub fn run(a: DatasetArgs) -> Result<()> {
+pub fn run(a: Dataset) -> Result<()> {
     let start = Instant::now();
-    let d = if a.merge.is_empty() {
-        let params = params(&a.build);
-        let shard = a.shard.as_deref().map(parse_shard).transpose()?.unwrap_or((0, 1));
-        build(&params, shard, a.threads)?
-    } else {
-        let shards = a.merge.iter().map(|p| store::load(p)).collect::<cinet::Result<Vec<_>>>()?;
-        dataset::merge(shards)?
+    let d = match a.job {
+        DatasetJob::Build { params, shard, threads } => build(&params, shard, threads)?,
+        DatasetJob::Merge(paths) => {
+            let shards = paths.iter().map(|p| store::load(p)).collect::<cinet::Result<Vec<_>>>()?;
+            dataset::merge(shards)?
+        }
     };
     store::save(&d, &a.out)?;
     let seconds = start.elapsed().as_secs_f64();
@@ -41,32 +41,14 @@ pub fn run(a: DatasetArgs) -> Result<()> {
     Ok(())
 }
 
-/// Resolves the build flags, applying `--paper`.
-pub fn params(b: &BuildArgs) -> DatasetParams {
-    let base = if b.paper { DatasetParams::paper() } else { DatasetParams::default() };
-    DatasetParams {
-        k_min: b.k_min,
-        k_max: b.k_max,
-        train_worlds: b.train_worlds.unwrap_or(base.train_worlds),
-        test_worlds: b.test_worlds.unwrap_or(base.test_worlds),
-        scenes: b.scenes,
-        scene_size: b.scene_size,
-        sweeps: b.sweeps,
-        grow_sweeps: b.grow_sweeps,
-        varied: b.varied,
-        seed: b.seed,
-        ..base
-    }
-}
-
-/// Builds with a progress bar on standard error.
+/// Builds shard `shard` of the dataset `params` describes (checked), with a
+/// progress bar on standard error.
 pub fn build(
     params: &DatasetParams,
-    shard: (usize, usize),
+    shard: Shard,
     threads: Option<usize>,
 ) -> Result<dataset::Dataset> {
-    params.check()?;
-    let total = (shard.0..params.worlds()).step_by(shard.1.max(1)).count();
+    let total = (shard.index..params.worlds()).step_by(shard.count).count();
     let bar = indicatif::ProgressBar::new(total as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template(
@@ -78,17 +60,9 @@ pub fn build(
         .num_threads(threads.unwrap_or(0))
         .build()
         .context("thread pool")?;
+    let bounds = (shard.index, shard.count);
     let d =
-        pool.install(|| dataset::build(params, shard, &|done, _| bar.set_position(done as u64)));
+        pool.install(|| dataset::build(params, bounds, &|done, _| bar.set_position(done as u64)));
     bar.finish_and_clear();
     Ok(d?)
-}
-
-fn parse_shard(s: &str) -> Result<(usize, usize)> {
-    let (i, n) = s.split_once('/').ok_or_else(|| anyhow!("--shard {s:?}: want I/N, e.g. 0/4"))?;
-    let (i, n): (usize, usize) = (i.trim().parse()?, n.trim().parse()?);
-    if n == 0 || i >= n {
-        bail!("--shard {s}: want 0 <= I < N");
-    }
-    Ok((i, n))
 }

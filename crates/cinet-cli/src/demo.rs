@@ -7,29 +7,26 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Result;
-use cinet::context_model::{ContextModel, ContextModelParams};
+use cinet::context_model::ContextModel;
 use cinet::online;
 use cinet::policy::{CinetPolicy, Policy};
 use cinet_experiments::plot::{write_panels, Plot, Series};
 use cinet_lda::{recovery, synth};
 use serde_json::json;
 
-use crate::args::DemoArgs;
+use crate::resolve::Demo;
 
-pub fn run(a: DemoArgs) -> Result<()> {
+pub fn run(a: Demo) -> Result<()> {
     let start = Instant::now();
-    let world = synth::sample_world(&synth::WorldParams {
-        seed: a.seed,
-        ..synth::WorldParams::new(a.contexts, a.scenes)
-    })?;
+    let world = synth::sample_world(&a.world)?;
+    let (contexts, scenes) = (a.world.contexts, a.world.scenes);
     let vocab = &world.corpus.vocabulary;
-    let mut model =
-        ContextModel::new(ContextModelParams { seed: a.seed, ..ContextModelParams::default() })?;
+    let mut model = ContextModel::new(a.model.clone())?;
     let mut policy = CinetPolicy { net: cinet::net::default_net(), threshold: 0.5 };
     if !a.json {
         println!(
             "A world with {} contexts (hidden from the robot): {} scenes of 100 objects from a vocabulary of 1000.",
-            a.contexts, a.scenes
+            contexts, scenes
         );
         println!("The robot starts with one context and asks its network after each scene from scene {} on.\n", a.warmup);
     }
@@ -56,16 +53,16 @@ pub fn run(a: DemoArgs) -> Result<()> {
     let seconds = start.elapsed().as_secs_f64();
     if a.json {
         crate::print_json(&json!({
-            "true_contexts": a.contexts, "contexts": found, "scenes": a.scenes,
+            "true_contexts": contexts, "contexts": found, "scenes": scenes,
             "increments": steps.iter().filter(|s| s.grew).map(|s| s.scene).collect::<Vec<_>>(),
             "mean_tv": r.mean_tv, "worst_tv": r.worst_tv, "seconds": seconds, "policy": policy.name(),
         }));
         return Ok(());
     }
-    let verdict = if found == a.contexts {
+    let verdict = if found == contexts {
         "exactly the truth".to_string()
     } else {
-        format!("the truth is {}", a.contexts)
+        format!("the truth is {contexts}")
     };
     println!("\nThe loop settled on {found} contexts: {verdict}.");
     println!(
@@ -78,7 +75,7 @@ pub fn run(a: DemoArgs) -> Result<()> {
 
 /// Plots the contexts and the system entropy scene by scene into
 /// `OUT/demo.svg` and `.png`; returns the stem `OUT/demo`.
-fn plot(a: &DemoArgs, steps: &[online::Step], found: usize) -> Result<PathBuf> {
+fn plot(a: &Demo, steps: &[online::Step], found: usize) -> Result<PathBuf> {
     std::fs::create_dir_all(&a.out)?;
     let series = |name: &str, f: &dyn Fn(&online::Step) -> f64| Series {
         name: name.into(),
@@ -87,11 +84,11 @@ fn plot(a: &DemoArgs, steps: &[online::Step], found: usize) -> Result<PathBuf> {
     };
     let panels = [
         Plot {
-            title: format!("contexts as scenes arrive (true k = {})", a.contexts),
+            title: format!("contexts as scenes arrive (true k = {})", a.world.contexts),
             x_label: "scenes seen".into(),
             y_label: "contexts".into(),
             series: vec![series("cinet", &|s| s.contexts as f64)],
-            y_range: Some((0.0, (found.max(a.contexts) + 2) as f64)),
+            y_range: Some((0.0, (found.max(a.world.contexts) + 2) as f64)),
             x_range: None,
             vlines: vec![(a.warmup as f64, "first decision".into())],
         },

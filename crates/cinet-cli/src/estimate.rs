@@ -1,18 +1,14 @@
 //! `cinet estimate`: how many contexts a whole corpus holds.
 
 use anyhow::Result;
-use cinet::context_model::ContextModelParams;
-use cinet::net::IncrementNet;
 use cinet::online;
-use cinet::policy::{self, Decider};
 use serde_json::json;
 
-use crate::args::{EstimateArgs, PolicyArgs};
+use crate::resolve::Estimate;
 
-pub fn run(a: EstimateArgs) -> Result<()> {
-    let mut decider = decider(&a.policy)?;
-    let report = crate::input::read(&a.input)?;
-    let e = online::estimate(&report.corpus, params(&a.policy), &mut decider, a.sweep)?;
+pub fn run(mut a: Estimate) -> Result<()> {
+    let report = crate::input::read(&a.scenes)?;
+    let e = online::estimate(&report.corpus, a.model, &mut a.decider, a.sweep)?;
     if let Some(path) = &a.out {
         e.model.save(path)?;
     }
@@ -36,24 +32,4 @@ pub fn run(a: EstimateArgs) -> Result<()> {
         println!("{} contexts in {} scenes", e.contexts, report.corpus.len());
     }
     Ok(())
-}
-
-/// The decider the flags name, with the default network where none is given.
-pub fn decider(p: &PolicyArgs) -> Result<Decider> {
-    let net = match &p.model {
-        Some(path) => Some(IncrementNet::load(path)?),
-        None => None,
-    };
-    Ok(policy::parse(&p.policy, net, p.threshold)?)
-}
-
-/// The context model's settings from the flags.
-pub fn params(p: &PolicyArgs) -> ContextModelParams {
-    ContextModelParams {
-        alpha: p.alpha,
-        beta: p.beta,
-        max_contexts: p.max_contexts,
-        seed: p.seed,
-        ..ContextModelParams::default()
-    }
 }

@@ -3,28 +3,21 @@
 use std::time::Instant;
 
 use anyhow::Result;
-use cinet_lda::{metrics, recovery, synth::Truth, LdaModel, LdaParams};
+use cinet_lda::{metrics, recovery, synth::Truth, LdaModel};
 use serde_json::json;
 
-use crate::args::FitArgs;
+use crate::resolve::Fit;
 
-pub fn run(a: FitArgs) -> Result<()> {
-    let params = LdaParams {
-        alpha: a.alpha,
-        beta: a.beta,
-        sweeps: a.sweeps,
-        seed: a.seed,
-        ..LdaParams::new(a.contexts)
-    }
-    .check()?;
-    let truth = a.truth.as_deref().map(Truth::load).transpose()?;
-    let report = crate::input::read(&a.input)?;
+pub fn run(f: Fit) -> Result<()> {
+    let truth = f.truth.as_deref().map(Truth::load).transpose()?;
+    let report = crate::input::read(&f.scenes)?;
     let corpus = report.corpus;
-    let mut model = LdaModel::init(&corpus, &params);
+    let mut model = LdaModel::init(&corpus, &f.lda);
+    let (contexts, sweeps) = (f.lda.contexts, f.lda.sweeps);
     let start = Instant::now();
-    model.run_sweeps(a.sweeps);
+    model.run_sweeps(sweeps);
     let seconds = start.elapsed().as_secs_f64();
-    if let Some(path) = &a.out {
+    if let Some(path) = &f.out {
         model.save(path)?;
     }
     let phi = model.p_object_given_context();
@@ -33,11 +26,11 @@ pub fn run(a: FitArgs) -> Result<()> {
     let perplexity = metrics::perplexity(point, model.tokens());
     let recovery =
         truth.map(|t| recovery::recover(&phi, &t.phi_over(model.vocabulary()))).transpose()?;
-    let tokens_per_second = (a.sweeps * model.tokens()) as f64 / seconds.max(1e-12);
-    if a.json {
+    let tokens_per_second = (sweeps * model.tokens()) as f64 / seconds.max(1e-12);
+    if f.json {
         let mut v = json!({
-            "contexts": a.contexts,
-            "sweeps": a.sweeps,
+            "contexts": contexts,
+            "sweeps": sweeps,
             "log_likelihood": ll,
             "objects": model.vocabulary().labels(),
             "p_object_given_context": phi,
@@ -56,11 +49,11 @@ pub fn run(a: FitArgs) -> Result<()> {
         println!(
             "fitted {} contexts to {} scenes ({} objects, {} labels) in {} sweeps, {seconds:.3} s \
              ({:.1} M tokens/s)",
-            a.contexts,
+            contexts,
             model.scenes(),
             model.tokens(),
             model.vocabulary().len(),
-            a.sweeps,
+            sweeps,
             tokens_per_second / 1e6
         );
         println!("log p(w|z) = {ll:.1}, perplexity = {perplexity:.2}");

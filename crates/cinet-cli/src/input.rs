@@ -1,19 +1,49 @@
-//! Reading scenes for a command, and telling the user what was skipped.
+//! Reading scenes for a command: the one place a path becomes a reader
+//! (`-` is standard input), and telling the user what was skipped.
+
+use std::fs::File;
+use std::io::{self, BufRead, BufReader};
+use std::path::Path;
 
 use anyhow::Result;
-use cinet_lda::scenes::{read_corpus, ReadOptions, ReadReport};
+use cinet_lda::scenes::{read_corpus_from, ReadReport, SceneReader, SkippedLine};
+use cinet_lda::Vocabulary;
 
-use crate::args::ScenesArgs;
+use crate::resolve::Scenes;
 
-/// Reads the corpus that `a` names; skipped lines are listed on standard error.
-pub fn read(a: &ScenesArgs) -> Result<ReadReport> {
-    let opts = ReadOptions { skip_bad: a.skip_bad, ..ReadOptions::new(a.objects_field.clone()) };
-    let report = read_corpus(&a.scenes, &opts)?;
-    if !report.skipped.is_empty() {
-        eprintln!("cinet: skipped {} bad line(s) of {}:", report.skipped.len(), a.scenes.display());
-        for s in &report.skipped {
-            eprintln!("  line {}: {}", s.line, s.problem);
-        }
+/// A reader of the file at `path`, or of standard input for `-`.
+pub fn open(path: &Path) -> Result<Box<dyn BufRead>> {
+    if path.as_os_str() == "-" {
+        return Ok(Box::new(io::stdin().lock()));
     }
+    let file = File::open(path).map_err(|e| cinet_lda::Error::io(path, e))?;
+    Ok(Box::new(BufReader::with_capacity(1 << 16, file)))
+}
+
+/// The scenes of `s` one at a time, as they arrive (a live stream on standard input).
+pub fn scenes(s: &Scenes) -> Result<SceneReader<Box<dyn BufRead>>> {
+    Ok(SceneReader::new(open(&s.path)?, &name(s), &s.options))
+}
+
+/// Reads the whole corpus of `s`; skipped lines are listed on standard error.
+pub fn read(s: &Scenes) -> Result<ReadReport> {
+    let report = read_corpus_from(open(&s.path)?, &name(s), &s.options, Vocabulary::new())?;
+    report_skipped(&name(s), &report.skipped);
     Ok(report)
+}
+
+/// Lists lines skipped under `--skip-bad` on standard error.
+pub fn report_skipped(source: &str, skipped: &[SkippedLine]) {
+    if skipped.is_empty() {
+        return;
+    }
+    eprintln!("cinet: skipped {} bad line(s) of {source}:", skipped.len());
+    for s in skipped {
+        eprintln!("  line {}: {}", s.line, s.problem);
+    }
+}
+
+/// The name of the scenes' source in messages: the path, or `-`.
+pub fn name(s: &Scenes) -> String {
+    s.path.display().to_string()
 }

@@ -1,7 +1,7 @@
-//! The `cinet` binary: parses arguments, resolves them into library calls,
-//! and prints results. Glue, not a library: the algorithms live in the
-//! `cinet-lda` and `cinet` crates, the experiments and figures in
-//! `cinet-experiments`.
+//! The `cinet` binary: parses arguments (`args`), resolves them once into
+//! checked library parameters (`resolve`), runs the command and prints
+//! results. Glue, not a library: the algorithms live in the `cinet-lda` and
+//! `cinet` crates, the experiments and figures in `cinet-experiments`.
 
 mod args;
 mod dataset;
@@ -13,26 +13,29 @@ mod missing;
 mod outlier;
 mod query;
 mod reproduce;
+mod resolve;
 mod run;
 mod synth;
 mod train;
 
+use args::Command;
 use clap::Parser;
 
 fn main() -> std::process::ExitCode {
     let cli = args::Cli::parse();
+    // Raw flags, resolved once into checked settings, then run.
     let result = match cli.command {
-        args::Command::Synth(a) => synth::run(a),
-        args::Command::Fit(a) => fit::run(a),
-        args::Command::Demo(a) => demo::run(a),
-        args::Command::Dataset(a) => dataset::run(a),
-        args::Command::Train(a) => train::run(a),
-        args::Command::Evaluate(a) => train::evaluate(a),
-        args::Command::Estimate(a) => estimate::run(a),
-        args::Command::Run(a) => run::run(a),
-        args::Command::Missing(a) => missing::run(a),
-        args::Command::Outlier(a) => outlier::run(a),
-        args::Command::Reproduce(a) => reproduce::run(a),
+        Command::Synth(a) => resolve::synth(a).and_then(synth::run),
+        Command::Fit(a) => resolve::fit(a).and_then(fit::run),
+        Command::Demo(a) => resolve::demo(a).and_then(demo::run),
+        Command::Dataset(a) => resolve::dataset(a).and_then(dataset::run),
+        Command::Train(a) => resolve::train(a).and_then(train::run),
+        Command::Evaluate(a) => resolve::evaluate(a).and_then(train::evaluate),
+        Command::Reproduce(a) => resolve::reproduce(a).and_then(reproduce::run),
+        Command::Estimate(a) => resolve::estimate(a).and_then(estimate::run),
+        Command::Run(a) => resolve::run(a).and_then(run::run),
+        Command::Missing(a) => resolve::missing(a).and_then(missing::run),
+        Command::Outlier(a) => resolve::outlier(a).and_then(outlier::run),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -3,10 +3,10 @@
 use anyhow::Result;
 use serde_json::json;
 
-use crate::args::MissingArgs;
 use crate::query;
+use crate::resolve::Missing;
 
-pub fn run(a: MissingArgs) -> Result<()> {
+pub fn run(a: Missing) -> Result<()> {
     let r = query::reasoner(&a.query)?;
     let (seed, json) = (a.query.seed, a.query.json);
     query::each_scene(&a.query, |i, line, labels| {

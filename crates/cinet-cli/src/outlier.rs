@@ -3,13 +3,13 @@
 use anyhow::Result;
 use serde_json::json;
 
-use crate::args::OutlierArgs;
 use crate::query;
+use crate::resolve::Query;
 
-pub fn run(a: OutlierArgs) -> Result<()> {
-    let r = query::reasoner(&a.query)?;
-    let (seed, json) = (a.query.seed, a.query.json);
-    query::each_scene(&a.query, |i, line, labels| {
+pub fn run(q: Query) -> Result<()> {
+    let r = query::reasoner(&q)?;
+    let (seed, json) = (q.seed, q.json);
+    query::each_scene(&q, |i, line, labels| {
         let o = r.outlier(labels, query::scene_seed(seed, i));
         if json {
             let scores: serde_json::Map<String, serde_json::Value> =

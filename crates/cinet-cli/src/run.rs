@@ -2,49 +2,29 @@
 //! run it behind a detector. Each scene is read, learned from and reported
 //! before the next line is read, so standard input works as a live stream.
 
-use std::io::{BufRead, BufReader, Write};
+use std::io::Write;
 use std::time::Instant;
 
-use anyhow::{anyhow, bail, Result};
+use anyhow::Result;
 use cinet::context_model::ContextModel;
-use cinet::online;
-use cinet::policy::Decider;
-use cinet_lda::scenes::{ReadOptions, SceneReader};
+use cinet::online::{self, Step};
 use serde_json::json;
 
-use crate::args::RunArgs;
+use crate::resolve::{Run, Start};
 
-pub fn run(a: RunArgs) -> Result<()> {
-    let Decider::Policy(mut policy) = crate::estimate::decider(&a.policy)? else {
-        bail!(
-            "--policy {}: a metric needs fits at every K of the whole corpus; use `cinet estimate`",
-            a.policy.policy
-        );
+pub fn run(mut a: Run) -> Result<()> {
+    let mut model = match &a.start {
+        Start::New(params) => ContextModel::new(params.clone())?,
+        Start::Resume(path) => ContextModel::load(path)?,
     };
-    let mut model = match &a.resume {
-        Some(p) => ContextModel::load(p)?,
-        None => ContextModel::new(crate::estimate::params(&a.policy))?,
-    };
-    let source = a.input.scenes.display().to_string();
-    let reader: Box<dyn BufRead> = if source == "-" {
-        Box::new(BufReader::new(std::io::stdin()))
-    } else {
-        Box::new(BufReader::new(
-            std::fs::File::open(&a.input.scenes).map_err(|e| anyhow!("{source}: {e}"))?,
-        ))
-    };
-    let opts = ReadOptions {
-        skip_bad: a.input.skip_bad,
-        ..ReadOptions::new(a.input.objects_field.clone())
-    };
-    let mut scenes = SceneReader::new(reader, &source, &opts);
+    let mut scenes = crate::input::scenes(&a.scenes)?;
     let start = Instant::now();
     let (mut increments, mut seen, mut failure) = (vec![], 0usize, None);
     let mut out = std::io::stdout().lock();
     for item in scenes.by_ref() {
         let raw = match item {
             Ok(raw) => raw,
-            Err(e) if a.input.skip_bad => {
+            Err(e) if a.scenes.options.skip_bad => {
                 eprintln!("cinet: skipped {e}");
                 continue;
             }
@@ -54,29 +34,13 @@ pub fn run(a: RunArgs) -> Result<()> {
             }
         };
         let n = model.lda().scenes() + 1;
-        let ask = n >= a.warmup && (a.decide_every <= 1 || n % a.decide_every == 0);
-        let s = online::step(&mut model, &raw.labels, policy.as_mut(), ask);
+        let ask = n >= a.warmup && n % a.decide_every == 0;
+        let s = online::step(&mut model, &raw.labels, a.policy.as_mut(), ask);
         seen += 1;
         if s.grew {
             increments.push(s.scene);
         }
-        if a.json {
-            writeln!(
-                out,
-                "{}",
-                json!({"scene": s.scene, "contexts": s.contexts, "p_increment": s.p_increment, "context": s.context, "entropy": s.entropy, "theta": s.theta})
-            )?;
-        } else {
-            writeln!(
-                out,
-                "scene {:5}: {} contexts, p(add) = {}, context {}, entropy {:.4}",
-                s.scene,
-                s.contexts,
-                crate::p_text(s.p_increment),
-                s.context,
-                s.entropy
-            )?;
-        }
+        writeln!(out, "{}", line(&s, a.json))?;
         out.flush()?;
     }
     // What was learned is kept even when a bad line stops the run.
@@ -87,20 +51,35 @@ pub fn run(a: RunArgs) -> Result<()> {
         return Err(anyhow::Error::new(e).context(format!("stopped after {seen} scenes")));
     }
     let skipped: Vec<usize> = scenes.skipped().iter().map(|s| s.line).collect();
-    let summary = json!({"summary": {
-        "scenes": seen, "contexts": model.contexts(), "increments": increments,
-        "skipped_lines": skipped, "seconds": start.elapsed().as_secs_f64(), "policy": policy.name(),
-    }});
     if a.json {
+        let summary = json!({"summary": {
+            "scenes": seen, "contexts": model.contexts(), "increments": increments,
+            "skipped_lines": skipped, "seconds": start.elapsed().as_secs_f64(),
+            "policy": a.policy.name(),
+        }});
         writeln!(out, "{summary}")?;
     } else {
-        writeln!(
-            out,
-            "{} scenes, {} contexts (added at scenes {:?})",
-            seen,
-            model.contexts(),
-            increments
-        )?;
+        let contexts = model.contexts();
+        writeln!(out, "{seen} scenes, {contexts} contexts (added at scenes {increments:?})")?;
     }
     Ok(())
+}
+
+/// The line printed for one scene: its JSON object, or a sentence.
+fn line(s: &Step, json: bool) -> String {
+    if json {
+        return json!({
+            "scene": s.scene, "contexts": s.contexts, "p_increment": s.p_increment,
+            "context": s.context, "entropy": s.entropy, "theta": s.theta,
+        })
+        .to_string();
+    }
+    format!(
+        "scene {:5}: {} contexts, p(add) = {}, context {}, entropy {:.4}",
+        s.scene,
+        s.contexts,
+        crate::p_text(s.p_increment),
+        s.context,
+        s.entropy
+    )
 }

@@ -1,24 +1,21 @@
-//! `cinet train` and `cinet evaluate`: flags to a `NetSpec`, the dataset and
-//! weights files read and written, scores printed; the training is
+//! `cinet train` and `cinet evaluate`: the dataset and network files read
+//! and written, scores printed; the training is
 //! `cinet_experiments::train`'s.
 
 use std::time::Instant;
 
-use anyhow::{anyhow, Result};
+use anyhow::Result;
 use cinet::dataset::{store, Split};
-use cinet::features::Design;
-use cinet::net::IncrementNet;
 use cinet::training::Scores;
-use cinet_experiments::train::{score, train_net, NetSpec};
-use cinet_nn::CellKind;
+use cinet_experiments::train::{score, train_net};
 use serde_json::json;
 
-use crate::args::{EvaluateArgs, NetArgs, TrainArgs};
+use crate::resolve::{Evaluate, Train};
 
-pub fn run(a: TrainArgs) -> Result<()> {
+pub fn run(a: Train) -> Result<()> {
     let d = store::load(&a.dataset)?;
     let start = Instant::now();
-    let (net, report) = train_net(&d, &spec(&a.net)?, 0)?;
+    let (net, report) = train_net(&d, &a.spec, 0)?;
     let seconds = start.elapsed().as_secs_f64();
     net.save(&a.out)?;
     let val = score(&net, &d, Split::Validation, 0.5, 0);
@@ -41,42 +38,15 @@ pub fn run(a: TrainArgs) -> Result<()> {
     Ok(())
 }
 
-pub fn evaluate(a: EvaluateArgs) -> Result<()> {
+pub fn evaluate(a: Evaluate) -> Result<()> {
     let d = store::load(&a.dataset)?;
-    let net = IncrementNet::load(&a.model)?;
-    let split = match a.split.as_str() {
-        "train" => Split::Train,
-        "validation" => Split::Validation,
-        "test" => Split::Test,
-        s => return Err(anyhow!("--split {s:?}: want train, validation or test")),
-    };
-    let s = score(&net, &d, split, a.threshold, 0);
+    let s = score(&a.net, &d, a.split, a.threshold, 0);
     if a.json {
         crate::print_json(&serde_json::to_value(&s)?);
     } else {
-        print_scores(&a.split, &s);
+        print_scores(crate::args::values::split_name(a.split), &s);
     }
     Ok(())
-}
-
-/// The network and training settings of `n`, its names parsed.
-fn spec(n: &NetArgs) -> Result<NetSpec> {
-    let cell: CellKind =
-        n.cell.parse().map_err(|_| anyhow!("--cell {:?}: want rnn, gru or lstm", n.cell))?;
-    let design = Design::from_name(&n.input)
-        .ok_or_else(|| anyhow!("--input {:?}: want {}", n.input, crate::reproduce::DESIGNS))?;
-    Ok(NetSpec {
-        cell,
-        layers: n.layers,
-        hidden: n.hidden,
-        design,
-        lr: n.lr,
-        l2: n.l2,
-        max_epochs: n.max_epochs,
-        patience: n.patience,
-        class_weighted: n.class_weighted,
-        seed: n.seed,
-    })
 }
 
 fn print_scores(name: &str, s: &Scores) {

@@ -1,0 +1,300 @@
+//! Raw command-line arguments, as clap parses them: the low layer, which
+//! `crate::resolve` turns into checked library parameters once per command.
+//! Closed sets and counts are typed here (`values`), so a bad name or a
+//! count out of range is a clap error naming the flag (exit 2). The
+//! command-line contract (`../shared/docs/design.md`) fixes the names of
+//! these flags: add, don't rename.
+
+mod net;
+mod reproduce;
+pub mod values;
+
+use std::path::PathBuf;
+
+use cinet::reasoning::FoldInMethod;
+use cinet::PolicySpec;
+use clap::{Args, Parser, Subcommand};
+
+pub use net::{BuildArgs, DatasetArgs, EvaluateArgs, NetSpecArgs, TrainArgs};
+pub use reproduce::{
+    EstimateExperimentArgs, Fig4Args, Fig5Args, ReproduceArgs, ReproduceReasoningArgs,
+    ReproduceWhat, Table1Args,
+};
+use values::NotHere;
+
+/// cinet: incremental context modeling for robots.
+#[derive(Parser, Debug)]
+#[command(name = "cinet", version, about)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The commands.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Sample a corpus from the LDA generative model; writes FILE and FILE.truth.json.
+    Synth(SynthArgs),
+    /// Fit LDA with K contexts by collapsed Gibbs sampling.
+    Fit(FitArgs),
+    /// Sample a world with a known number of contexts, fit it, and show what was found.
+    Demo(DemoArgs),
+    /// Build a training set for the increment network (or merge shards of one).
+    Dataset(DatasetArgs),
+    /// Train an increment network on a dataset.
+    Train(TrainArgs),
+    /// Score an increment network on a dataset's held-out worlds.
+    Evaluate(EvaluateArgs),
+    /// Reproduce a table or figure of the paper.
+    Reproduce(ReproduceArgs),
+    /// Grow a model of a whole corpus from one context until the policy says stop.
+    Estimate(EstimateArgs),
+    /// The online loop: scenes one at a time, in file order; the model grows as the policy says.
+    Run(RunArgs),
+    /// For each scene, the objects most likely missing from it.
+    Missing(MissingArgs),
+    /// For each scene, the object least explained by the rest of it.
+    Outlier(OutlierArgs),
+}
+
+/// Where scenes come from and how to read them.
+#[derive(Args, Debug, Clone)]
+pub struct ScenesArgs {
+    /// JSON Lines scenes; `-` is standard input.
+    #[arg(long, value_name = "FILE")]
+    pub scenes: PathBuf,
+    /// The field holding each scene's array of object labels.
+    #[arg(long, value_name = "FIELD", default_value = "objects")]
+    pub objects_field: String,
+    /// Skip lines that are not valid scenes (and report them) instead of stopping.
+    #[arg(long)]
+    pub skip_bad: bool,
+}
+
+/// The policy that decides when to add a context, and its network.
+#[derive(Args, Debug, Clone)]
+pub struct PolicyArgs {
+    /// A trained network file (`cinet train --out`); without it, the default
+    /// network inside cinet is used.
+    #[arg(long, value_name = "NET")]
+    pub net: Option<PathBuf>,
+    /// Refused: `--model` names a context or LDA model; a network goes to `--net`.
+    #[arg(long, hide = true, value_name = "MODEL", value_parser = values::net_not_model)]
+    pub model: Option<NotHere>,
+    /// cinet (the network), rule-ambiguity, rule-entropy, fixed:K, or (estimate
+    /// only) metric:caojuan2009 or metric:deveaud2014.
+    #[arg(long, value_name = "NAME", default_value_t = PolicySpec::Cinet,
+          value_parser = clap::value_parser!(PolicySpec))]
+    pub policy: PolicySpec,
+    /// The cinet policy adds a context when p(add) exceeds this (0 to 1).
+    #[arg(long, value_name = "P", default_value_t = 0.5)]
+    pub threshold: f64,
+}
+
+/// The settings of a new context model.
+#[derive(Args, Debug, Clone)]
+pub struct ModelArgs {
+    /// Never grow past this many contexts.
+    #[arg(long, value_name = "K", default_value_t = 60, value_parser = values::at_least(1))]
+    pub max_contexts: usize,
+    /// Dirichlet prior of each scene's context mixture (> 0).
+    #[arg(long, default_value_t = 0.9)]
+    pub alpha: f64,
+    /// Dirichlet prior of each context's objects (> 0).
+    #[arg(long, default_value_t = 0.01)]
+    pub beta: f64,
+    /// Seed of the sampler and of every split test; same seed, same model.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+}
+
+/// `cinet estimate`.
+#[derive(Args, Debug)]
+pub struct EstimateArgs {
+    /// The corpus.
+    #[command(flatten)]
+    pub input: ScenesArgs,
+    /// The policy.
+    #[command(flatten)]
+    pub policy: PolicyArgs,
+    /// The context model.
+    #[command(flatten)]
+    pub context_model: ModelArgs,
+    /// Evaluate every k0 from 1 to KMAX without stopping (the paper's Figure 4 curve).
+    #[arg(long, value_name = "KMAX", value_parser = values::at_least(1))]
+    pub sweep: Option<usize>,
+    /// Write the final context model here.
+    #[arg(long, value_name = "MODEL")]
+    pub out: Option<PathBuf>,
+    /// Print one JSON object on standard output.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `cinet run`.
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    /// The stream of scenes.
+    #[command(flatten)]
+    pub input: ScenesArgs,
+    /// The policy.
+    #[command(flatten)]
+    pub policy: PolicyArgs,
+    /// The context model, where it starts empty.
+    #[command(flatten)]
+    pub context_model: ModelArgs,
+    /// Continue from a saved context model instead of starting empty.
+    #[arg(long, value_name = "MODEL")]
+    pub resume: Option<PathBuf>,
+    /// Ask the policy after every N-th scene only.
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = values::at_least(1))]
+    pub decide_every: usize,
+    /// Scenes to learn from before the policy is first asked: the network was
+    /// trained on corpora of 250 scenes and more, and on a handful of scenes no
+    /// decision has evidence behind it.
+    #[arg(long, value_name = "N", default_value_t = 100)]
+    pub warmup: usize,
+    /// Write the context model here at the end (also when a bad line stops the run).
+    #[arg(long, value_name = "MODEL")]
+    pub out: Option<PathBuf>,
+    /// Print one JSON object per scene, then a summary line.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `cinet synth`.
+#[derive(Args, Debug)]
+pub struct SynthArgs {
+    /// The true number of contexts k.
+    #[arg(long, value_name = "K", value_parser = values::at_least(1))]
+    pub contexts: usize,
+    /// Number of scenes.
+    #[arg(long, value_name = "N")]
+    pub scenes: usize,
+    /// Vocabulary size.
+    #[arg(long, value_name = "N", default_value_t = 1000, value_parser = values::at_least(1))]
+    pub objects: usize,
+    /// Objects per scene (the mean, with --poisson).
+    #[arg(long, value_name = "N", default_value_t = 100.0)]
+    pub scene_size: f64,
+    /// Draw each scene's size from a Poisson distribution with mean --scene-size.
+    #[arg(long)]
+    pub poisson: bool,
+    /// Each object at most once per scene, as in real detections.
+    #[arg(long)]
+    pub presence_only: bool,
+    /// Dirichlet prior of each scene's context mixture (> 0).
+    #[arg(long, default_value_t = 0.9)]
+    pub alpha: f64,
+    /// Dirichlet prior of each context's objects (> 0).
+    #[arg(long, default_value_t = 0.01)]
+    pub beta: f64,
+    /// Seed of the sampler; same seed, same corpus.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// The corpus file to write (JSON Lines); the truth goes to FILE.truth.json.
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// Print one JSON object on standard output.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `cinet fit`.
+#[derive(Args, Debug)]
+pub struct FitArgs {
+    /// The corpus.
+    #[command(flatten)]
+    pub input: ScenesArgs,
+    /// Number of contexts K.
+    #[arg(long, value_name = "K", value_parser = values::at_least(1))]
+    pub contexts: usize,
+    /// Gibbs sweeps over the corpus.
+    #[arg(long, value_name = "N", default_value_t = 200)]
+    pub sweeps: usize,
+    /// Seed of the sampler; same seed, same fit.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Dirichlet prior of each scene's context mixture (> 0).
+    #[arg(long, default_value_t = 0.9)]
+    pub alpha: f64,
+    /// Dirichlet prior of each context's objects (> 0).
+    #[arg(long, default_value_t = 0.01)]
+    pub beta: f64,
+    /// Write the fitted LDA model (state, vocabulary, hyperparameters) here,
+    /// for `missing` and `outlier --model`.
+    #[arg(long, value_name = "MODEL")]
+    pub out: Option<PathBuf>,
+    /// A truth file from `cinet synth`: report topic recovery against it.
+    #[arg(long, value_name = "FILE")]
+    pub truth: Option<PathBuf>,
+    /// Print one JSON object on standard output.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `cinet demo`.
+#[derive(Args, Debug)]
+pub struct DemoArgs {
+    /// The true number of contexts of the sampled world.
+    #[arg(long, value_name = "K", default_value_t = 6, value_parser = values::at_least(1))]
+    pub contexts: usize,
+    /// Scenes of the sampled world.
+    #[arg(long, value_name = "N", default_value_t = 800, value_parser = values::at_least(1))]
+    pub scenes: usize,
+    /// Scenes before the network is first asked.
+    #[arg(long, value_name = "N", default_value_t = 100)]
+    pub warmup: usize,
+    /// Seed of the world and of the model.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// The directory the plot (demo.png, demo.svg) goes to.
+    #[arg(long, value_name = "DIR", default_value = "cinet-demo")]
+    pub out: PathBuf,
+    /// Print one JSON object on standard output.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// A model and the scenes to ask it about (`missing`, `outlier`).
+#[derive(Args, Debug)]
+pub struct QueryArgs {
+    /// A context model (`cinet estimate` or `cinet run --out`) or an LDA
+    /// model (`cinet fit --out`).
+    #[arg(long, value_name = "MODEL")]
+    pub model: PathBuf,
+    /// The scenes to ask about.
+    #[command(flatten)]
+    pub input: ScenesArgs,
+    /// How each scene's context mixture is estimated, the model's contexts held
+    /// fixed: by deterministic EM (fixed-point) or 50 Gibbs sweeps seeded per scene (gibbs).
+    #[arg(long, value_name = "METHOD", default_value = "fixed-point",
+          value_parser = values::fold_in())]
+    pub fold_in: FoldInMethod,
+    /// Seed of the gibbs fold-in (one seed per scene is derived from it).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Print one JSON object per scene, one per line, on standard output.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `cinet missing`.
+#[derive(Args, Debug)]
+pub struct MissingArgs {
+    /// The model and the scenes.
+    #[command(flatten)]
+    pub query: QueryArgs,
+    /// How many objects to list per scene.
+    #[arg(long, value_name = "N", default_value_t = 10, value_parser = values::at_least(1))]
+    pub top: usize,
+}
+
+/// `cinet outlier`.
+#[derive(Args, Debug)]
+pub struct OutlierArgs {
+    /// The model and the scenes.
+    #[command(flatten)]
+    pub query: QueryArgs,
+}

@@ -1,0 +1,161 @@
+//! The raw flags of `cinet reproduce`: one struct per experiment.
+
+use std::path::PathBuf;
+
+use cinet::features::Design;
+use cinet_nn::CellKind;
+use clap::{Args, Subcommand};
+
+use super::values;
+
+/// `cinet reproduce`.
+#[derive(Args, Debug)]
+pub struct ReproduceArgs {
+    /// Which table or figure.
+    #[command(subcommand)]
+    pub what: ReproduceWhat,
+}
+
+/// The experiments.
+#[derive(Subcommand, Debug)]
+pub enum ReproduceWhat {
+    /// Table I: 3 cells x 3 depths x 3 inputs, and the inputs that hide the objects-seen count.
+    Table1(Table1Args),
+    /// Missing object, out-of-context object and scene category, LDA against baselines.
+    Reasoning(ReproduceReasoningArgs),
+    /// The number of contexts each policy finds on worlds the network never saw.
+    Estimate(EstimateExperimentArgs),
+    /// Figure 4: p(add a context) over k0 at true k = 5, 7, 10, 15, 20.
+    Fig4(Fig4Args),
+    /// Figure 5: system entropy and contexts as scenes arrive, per policy.
+    Fig5(Fig5Args),
+}
+
+/// `cinet reproduce table1`.
+#[derive(Args, Debug)]
+pub struct Table1Args {
+    /// Where table1.md, table1.json and the networks go.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Use this dataset instead of building the paper-scale one (and saving it as DIR/dataset.bin).
+    #[arg(long, value_name = "FILE")]
+    pub dataset: Option<PathBuf>,
+    /// Input designs to train, comma-separated.
+    #[arg(long, value_name = "DESIGNS", value_delimiter = ',',
+          default_value = "pc,po,both,pc-masked,stats", value_parser = values::design())]
+    pub inputs: Vec<Design>,
+    /// Recurrent cells to train, comma-separated.
+    #[arg(long, value_name = "CELLS", value_delimiter = ',', default_value = "rnn,gru,lstm",
+          value_parser = values::cell())]
+    pub cells: Vec<CellKind>,
+    /// Depths (stacked layers) to train, comma-separated.
+    #[arg(long, value_name = "NS", value_delimiter = ',', default_value = "1,2,3",
+          value_parser = values::at_least(1))]
+    pub layers: Vec<usize>,
+    /// The most epochs of each training.
+    #[arg(long, value_name = "N", default_value_t = 100, value_parser = values::at_least(1))]
+    pub max_epochs: usize,
+    /// Epochs without a better validation loss before a training stops.
+    #[arg(long, value_name = "N", default_value_t = 5)]
+    pub patience: usize,
+    /// Seed of every network.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+}
+
+/// `cinet reproduce estimate`.
+#[derive(Args, Debug)]
+pub struct EstimateExperimentArgs {
+    /// Where estimate.md and estimate.csv go.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Network files to compare (comma-separated) instead of the default network.
+    #[arg(long, value_name = "NETS", alias = "models", value_delimiter = ',')]
+    pub nets: Vec<PathBuf>,
+    /// Use validation worlds (for choosing a network) instead of the test worlds.
+    #[arg(long)]
+    pub validation: bool,
+    /// Worlds at each k = 3..10.
+    #[arg(long, value_name = "N", default_value_t = 2, value_parser = values::at_least(1))]
+    pub seeds: usize,
+    /// Worlds at k = 15 and 20.
+    #[arg(long, value_name = "N", default_value_t = 3)]
+    pub big_seeds: usize,
+    /// Scenes per world.
+    #[arg(long, value_name = "N", default_value_t = 1000, value_parser = values::at_least(1))]
+    pub scenes: usize,
+    /// Grow every model to KMAX contexts, evaluating every k0 on the way (as `estimate --sweep`).
+    #[arg(long, value_name = "KMAX", alias = "kmax", default_value_t = 30,
+          value_parser = values::at_least(1))]
+    pub sweep: usize,
+}
+
+/// `cinet reproduce fig4`.
+#[derive(Args, Debug)]
+pub struct Fig4Args {
+    /// Where fig4.csv, .svg and .png go.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// The network whose p(add) is drawn; without it, the default network.
+    #[arg(long, value_name = "NET", alias = "model")]
+    pub net: Option<PathBuf>,
+    /// Worlds at each true k.
+    #[arg(long, value_name = "N", default_value_t = 3, value_parser = values::at_least(1))]
+    pub worlds: usize,
+    /// Scenes per world.
+    #[arg(long, value_name = "N", default_value_t = 1000, value_parser = values::at_least(1))]
+    pub scenes: usize,
+}
+
+/// `cinet reproduce fig5`.
+#[derive(Args, Debug)]
+pub struct Fig5Args {
+    /// Where fig5.csv, .svg and .png go.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// The network of the cinet policy; without it, the default network.
+    #[arg(long, value_name = "NET", alias = "model")]
+    pub net: Option<PathBuf>,
+    /// True numbers of contexts, one world each.
+    #[arg(long, value_name = "KS", value_delimiter = ',', default_value = "5,10",
+          value_parser = values::at_least(1))]
+    pub truths: Vec<usize>,
+    /// Scenes per world.
+    #[arg(long, value_name = "N", default_value_t = 1000, value_parser = values::at_least(1))]
+    pub scenes: usize,
+    /// Ask each policy after every N-th scene.
+    #[arg(long, value_name = "N", default_value_t = 10, value_parser = values::at_least(1))]
+    pub decide_every: usize,
+    /// Scenes before any policy is first asked (as `cinet run --warmup`).
+    #[arg(long, value_name = "N", default_value_t = 100)]
+    pub warmup: usize,
+}
+
+/// `cinet reproduce reasoning`.
+#[derive(Args, Debug)]
+pub struct ReproduceReasoningArgs {
+    /// The scene file (JSON Lines). A `split` field of train/test is used as the split.
+    #[arg(long, value_name = "FILE")]
+    pub data: PathBuf,
+    /// The directory to write reasoning.md and reasoning.csv to.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// The category field; by default `scene_type` (SUN RGB-D), else `room_type` (AI2-THOR).
+    #[arg(long, value_name = "FIELD")]
+    pub category_field: Option<String>,
+    /// The field holding each scene's array of object labels.
+    #[arg(long, value_name = "FIELD", default_value = "objects")]
+    pub objects_field: String,
+    /// Gibbs sweeps of every LDA fit.
+    #[arg(long, value_name = "N", default_value_t = 300, value_parser = values::at_least(1))]
+    pub sweeps: usize,
+    /// Test scenes are reused with fresh draws until each task has this many trials.
+    #[arg(long, value_name = "N", default_value_t = 1000, value_parser = values::at_least(1))]
+    pub min_trials: usize,
+    /// Seed of the split, every fit and every draw.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Print one JSON object (where the report went) on standard output.
+    #[arg(long)]
+    pub json: bool,
+}

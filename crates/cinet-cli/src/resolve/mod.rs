@@ -1,0 +1,286 @@
+//! The resolve step: each command's raw flags (`crate::args`) become, in one
+//! function per command, the checked parameters of the library calls the
+//! command makes (`ContextModelParams`, `LdaParams`, `DatasetParams`, the
+//! experiments' parameter structs), calling their `check()` where they have
+//! one. Command modules read these settings, never a raw flag.
+//!
+//! Out-of-range values are the library's `InvalidParam` (exit 2). The only
+//! files read here are networks, which are part of a policy's or an
+//! experiment's parameters; scenes, models and datasets are the commands' own.
+
+mod net;
+mod reproduce;
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Result;
+use cinet::context_model::ContextModelParams;
+use cinet::policy::{Decider, Policy};
+use cinet::reasoning::FoldInMethod;
+use cinet::IncrementNet;
+use cinet_lda::scenes::ReadOptions;
+use cinet_lda::synth::{SceneSize, WorldParams};
+use cinet_lda::{LdaParams, LdaValidParams};
+
+pub use net::{dataset, evaluate, train, Dataset, DatasetJob, Evaluate, Train};
+pub use reproduce::{reproduce, EstimateExperiment, Fig4, Fig5, Reasoning, Reproduce, Table1};
+
+use crate::args::{
+    DemoArgs, EstimateArgs, FitArgs, MissingArgs, ModelArgs, OutlierArgs, PolicyArgs, QueryArgs,
+    RunArgs, ScenesArgs, SynthArgs,
+};
+
+/// Where scenes come from and how to read them.
+#[derive(Debug, Clone)]
+pub struct Scenes {
+    /// The file; `-` is standard input.
+    pub path: PathBuf,
+    /// The field names and whether to skip bad lines.
+    pub options: ReadOptions,
+}
+
+fn scenes(a: ScenesArgs) -> Result<Scenes> {
+    let options = ReadOptions::new(a.objects_field).skip_bad(a.skip_bad);
+    options.check()?;
+    Ok(Scenes { path: a.scenes, options })
+}
+
+/// Loads a network file; a model file given in its place is named as such.
+pub fn load_net(path: &Path) -> Result<IncrementNet> {
+    IncrementNet::load(path).map_err(|e| {
+        let hint = cinet::context_model::load_lda(path).is_ok().then(|| {
+            format!(
+                "{} is a context or LDA model, not a network: models go to --model \
+                 (missing, outlier) or --resume (run)",
+                path.display()
+            )
+        });
+        match hint {
+            Some(h) => anyhow::Error::new(e).context(h),
+            None => e.into(),
+        }
+    })
+}
+
+/// The network that `path` names, or the default one.
+pub fn net_or_default(path: Option<&Path>) -> Result<IncrementNet> {
+    path.map_or_else(|| Ok(cinet::default_net()), load_net)
+}
+
+/// The decider `--policy` names, with the network of `--net`.
+fn decider(p: PolicyArgs) -> Result<Decider> {
+    if let Some(never) = p.model {
+        match never {}
+    }
+    let net = p.net.as_deref().map(load_net).transpose()?;
+    Ok(p.policy.build(net, p.threshold)?)
+}
+
+/// The settings of a new context model.
+fn context_model(m: ModelArgs) -> Result<ContextModelParams> {
+    let p = ContextModelParams {
+        alpha: m.alpha,
+        beta: m.beta,
+        max_contexts: m.max_contexts,
+        seed: m.seed,
+        ..ContextModelParams::default()
+    };
+    p.check()?;
+    Ok(p)
+}
+
+/// `cinet synth`, resolved.
+pub struct Synth {
+    /// The world to sample.
+    pub world: WorldParams,
+    /// The corpus file; the truth goes beside it.
+    pub out: PathBuf,
+    /// `--json`.
+    pub json: bool,
+}
+
+/// Resolves `cinet synth`.
+pub fn synth(a: SynthArgs) -> Result<Synth> {
+    let scene_size = if a.poisson {
+        SceneSize::Poisson(a.scene_size)
+    } else if a.scene_size >= 0.0 && a.scene_size.fract() == 0.0 {
+        SceneSize::Fixed(a.scene_size as usize)
+    } else {
+        let reason = "must be a whole number unless --poisson is given";
+        return Err(cinet_lda::Error::param("scene-size", a.scene_size, reason).into());
+    };
+    let world = WorldParams {
+        contexts: a.contexts,
+        scenes: a.scenes,
+        objects: a.objects,
+        scene_size,
+        alpha: a.alpha,
+        beta: a.beta,
+        presence_only: a.presence_only,
+        seed: a.seed,
+    };
+    Ok(Synth { world, out: a.out, json: a.json })
+}
+
+/// `cinet fit`, resolved.
+pub struct Fit {
+    /// The corpus.
+    pub scenes: Scenes,
+    /// The fit.
+    pub lda: LdaValidParams,
+    /// A truth file to report recovery against.
+    pub truth: Option<PathBuf>,
+    /// Where the LDA model goes.
+    pub out: Option<PathBuf>,
+    /// `--json`.
+    pub json: bool,
+}
+
+/// Resolves `cinet fit`.
+pub fn fit(a: FitArgs) -> Result<Fit> {
+    let lda = LdaParams {
+        alpha: a.alpha,
+        beta: a.beta,
+        sweeps: a.sweeps,
+        seed: a.seed,
+        ..LdaParams::new(a.contexts)
+    }
+    .check()?;
+    Ok(Fit { scenes: scenes(a.input)?, lda, truth: a.truth, out: a.out, json: a.json })
+}
+
+/// `cinet demo`, resolved.
+pub struct Demo {
+    /// The world sampled.
+    pub world: WorldParams,
+    /// The context model grown over it.
+    pub model: ContextModelParams,
+    /// Scenes before the network is first asked.
+    pub warmup: usize,
+    /// The plot's directory.
+    pub out: PathBuf,
+    /// `--json`.
+    pub json: bool,
+}
+
+/// Resolves `cinet demo`.
+pub fn demo(a: DemoArgs) -> Result<Demo> {
+    let world = WorldParams { seed: a.seed, ..WorldParams::new(a.contexts, a.scenes) };
+    let model = ContextModelParams { seed: a.seed, ..ContextModelParams::default() };
+    model.check()?;
+    Ok(Demo { world, model, warmup: a.warmup, out: a.out, json: a.json })
+}
+
+/// `cinet estimate`, resolved.
+pub struct Estimate {
+    /// The corpus.
+    pub scenes: Scenes,
+    /// The policy or metric.
+    pub decider: Decider,
+    /// The context model grown.
+    pub model: ContextModelParams,
+    /// `--sweep KMAX`.
+    pub sweep: Option<usize>,
+    /// Where the final context model goes.
+    pub out: Option<PathBuf>,
+    /// `--json`.
+    pub json: bool,
+}
+
+/// Resolves `cinet estimate`.
+pub fn estimate(a: EstimateArgs) -> Result<Estimate> {
+    Ok(Estimate {
+        decider: decider(a.policy)?,
+        model: context_model(a.context_model)?,
+        scenes: scenes(a.input)?,
+        sweep: a.sweep,
+        out: a.out,
+        json: a.json,
+    })
+}
+
+/// Where the online loop starts.
+pub enum Start {
+    /// An empty model with these settings.
+    New(ContextModelParams),
+    /// The context model saved in this file.
+    Resume(PathBuf),
+}
+
+/// `cinet run`, resolved.
+pub struct Run {
+    /// The stream of scenes.
+    pub scenes: Scenes,
+    /// The policy (never a metric).
+    pub policy: Box<dyn Policy>,
+    /// The model the loop starts from.
+    pub start: Start,
+    /// Scenes before the policy is first asked.
+    pub warmup: usize,
+    /// The policy is asked after every N-th scene (N >= 1).
+    pub decide_every: usize,
+    /// Where the context model goes at the end.
+    pub out: Option<PathBuf>,
+    /// `--json`.
+    pub json: bool,
+}
+
+/// Resolves `cinet run`.
+pub fn run(a: RunArgs) -> Result<Run> {
+    let spec = a.policy.policy;
+    if spec.is_metric() {
+        let reason = "a metric needs fits at every K of the whole corpus; use `cinet estimate`";
+        return Err(cinet::Error::param("policy", spec, reason).into());
+    }
+    let Decider::Policy(policy) = decider(a.policy)? else {
+        unreachable!("only a metric builds a metric decider")
+    };
+    let model = context_model(a.context_model)?;
+    let start = a.resume.map_or(Start::New(model), Start::Resume);
+    Ok(Run {
+        scenes: scenes(a.input)?,
+        policy,
+        start,
+        warmup: a.warmup,
+        decide_every: a.decide_every,
+        out: a.out,
+        json: a.json,
+    })
+}
+
+/// `cinet missing` and `cinet outlier`, resolved.
+pub struct Query {
+    /// The context or LDA model file.
+    pub model: PathBuf,
+    /// The scenes to ask about.
+    pub scenes: Scenes,
+    /// How a scene's mixture is estimated.
+    pub fold_in: FoldInMethod,
+    /// Seed of the gibbs fold-in.
+    pub seed: u64,
+    /// `--json`.
+    pub json: bool,
+}
+
+fn query(a: QueryArgs) -> Result<Query> {
+    let (model, fold_in, seed, json) = (a.model, a.fold_in, a.seed, a.json);
+    Ok(Query { model, scenes: scenes(a.input)?, fold_in, seed, json })
+}
+
+/// `cinet missing`, resolved.
+pub struct Missing {
+    /// The model and the scenes.
+    pub query: Query,
+    /// Objects listed per scene (>= 1).
+    pub top: usize,
+}
+
+/// Resolves `cinet missing`.
+pub fn missing(a: MissingArgs) -> Result<Missing> {
+    Ok(Missing { query: query(a.query)?, top: a.top })
+}
+
+/// Resolves `cinet outlier`.
+pub fn outlier(a: OutlierArgs) -> Result<Query> {
+    query(a.query)
+}

@@ -1,0 +1,124 @@
+//! Resolving the network commands: `dataset`, `train`, `evaluate`.
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use cinet::dataset::{DatasetParams, Split};
+use cinet::IncrementNet;
+use cinet_experiments::train::NetSpec;
+
+use crate::args::values::Shard;
+use crate::args::{BuildArgs, DatasetArgs, EvaluateArgs, NetSpecArgs, TrainArgs};
+
+/// What `cinet dataset` does.
+pub enum DatasetJob {
+    /// Builds one shard of the dataset these parameters describe.
+    Build {
+        /// The dataset (checked).
+        params: DatasetParams,
+        /// Which worlds.
+        shard: Shard,
+        /// Worker threads; `None` for all cores.
+        threads: Option<usize>,
+    },
+    /// Joins these shard files.
+    Merge(Vec<PathBuf>),
+}
+
+/// `cinet dataset`, resolved.
+pub struct Dataset {
+    /// Build or merge.
+    pub job: DatasetJob,
+    /// The dataset file to write.
+    pub out: PathBuf,
+    /// `--json`.
+    pub json: bool,
+}
+
+/// Resolves `cinet dataset`.
+pub fn dataset(a: DatasetArgs) -> Result<Dataset> {
+    let job = if a.merge.is_empty() {
+        let params = build(&a.build);
+        params.check()?;
+        DatasetJob::Build { params, shard: a.shard.unwrap_or(Shard::WHOLE), threads: a.threads }
+    } else {
+        DatasetJob::Merge(a.merge)
+    };
+    Ok(Dataset { job, out: a.out, json: a.json })
+}
+
+/// The build flags as dataset parameters, `--paper` applied.
+fn build(b: &BuildArgs) -> DatasetParams {
+    let base = if b.paper { DatasetParams::paper() } else { DatasetParams::default() };
+    DatasetParams {
+        k_min: b.k_min,
+        k_max: b.k_max,
+        train_worlds: b.train_worlds.unwrap_or(base.train_worlds),
+        test_worlds: b.test_worlds.unwrap_or(base.test_worlds),
+        scenes: b.scenes,
+        scene_size: b.scene_size,
+        sweeps: b.sweeps,
+        grow_sweeps: b.grow_sweeps,
+        varied: b.varied,
+        seed: b.seed,
+        ..base
+    }
+}
+
+/// `cinet train`, resolved.
+pub struct Train {
+    /// The dataset file.
+    pub dataset: PathBuf,
+    /// The network and its training.
+    pub spec: NetSpec,
+    /// The network file to write.
+    pub out: PathBuf,
+    /// `--json`.
+    pub json: bool,
+}
+
+/// Resolves `cinet train`.
+pub fn train(a: TrainArgs) -> Result<Train> {
+    Ok(Train { dataset: a.dataset, spec: spec(a.net), out: a.out, json: a.json })
+}
+
+fn spec(n: NetSpecArgs) -> NetSpec {
+    NetSpec {
+        cell: n.cell,
+        layers: n.layers,
+        hidden: n.hidden,
+        design: n.input,
+        lr: n.lr,
+        l2: n.l2,
+        max_epochs: n.max_epochs,
+        patience: n.patience,
+        class_weighted: n.class_weighted,
+        seed: n.seed,
+    }
+}
+
+/// `cinet evaluate`, resolved.
+pub struct Evaluate {
+    /// The dataset file.
+    pub dataset: PathBuf,
+    /// The network scored.
+    pub net: IncrementNet,
+    /// Which worlds.
+    pub split: Split,
+    /// "add" when p exceeds this (in [0, 1]).
+    pub threshold: f32,
+    /// `--json`.
+    pub json: bool,
+}
+
+/// Resolves `cinet evaluate`.
+pub fn evaluate(a: EvaluateArgs) -> Result<Evaluate> {
+    if let Some(never) = a.model {
+        match never {}
+    }
+    if !(0.0..=1.0).contains(&a.threshold) {
+        return Err(cinet::Error::param("threshold", a.threshold, "must be in [0, 1]").into());
+    }
+    let net = super::load_net(&a.net)?;
+    Ok(Evaluate { dataset: a.dataset, net, split: a.split, threshold: a.threshold, json: a.json })
+}
