@@ -23,6 +23,14 @@ fn out_of_range_parameters_name_themselves_and_exit_2() {
         (&["fit", "--scenes", "s.jsonl", "--contexts", "0"], "contexts"),
         (&["fit", "--scenes", "s.jsonl", "--contexts", "2", "--alpha", "0"], "alpha"),
         (&["synth", "--contexts", "0", "--scenes", "5", "--out", "x.jsonl"], "contexts"),
+        (&["train", "--dataset", "d.bin", "--out", "n", "--lr=-1"], "lr"),
+        (&["train", "--dataset", "d.bin", "--out", "n", "--l2", "inf"], "l2"),
+        (&["evaluate", "--dataset", "d.bin", "--net", "n", "--threshold", "2"], "threshold"),
+        (
+            &["synth", "--contexts", "2", "--scenes", "5", "--scene-size", "2.5", "--out", "x"],
+            "scene-size",
+        ),
+        (&["dataset", "--k-min", "3", "--k-max", "2", "--out", "d.bin"], "k-max"),
     ];
     for (args, name) in cases {
         let out = d.run(args, "");

@@ -79,11 +79,20 @@ pub struct Train {
 
 /// Resolves `cinet train`.
 pub fn train(a: TrainArgs) -> Result<Train> {
-    Ok(Train { dataset: a.dataset, spec: spec(a.net), out: a.out, json: a.json })
+    Ok(Train { dataset: a.dataset, spec: spec(a.net)?, out: a.out, json: a.json })
 }
 
-fn spec(n: NetSpecArgs) -> NetSpec {
-    NetSpec {
+/// The network and its training. `NetSpec` has no `check()`: the step
+/// sizes are checked here with cinet-nn's ranges, so that a bad one is
+/// refused (exit 2) before the dataset is read.
+fn spec(n: NetSpecArgs) -> Result<NetSpec> {
+    if !(n.lr > 0.0 && n.lr.is_finite()) {
+        return Err(cinet::Error::param("lr", n.lr, "must be positive and finite").into());
+    }
+    if !(n.l2 >= 0.0 && n.l2.is_finite()) {
+        return Err(cinet::Error::param("l2", n.l2, "must be non-negative and finite").into());
+    }
+    Ok(NetSpec {
         cell: n.cell,
         layers: n.layers,
         hidden: n.hidden,
@@ -94,7 +103,7 @@ fn spec(n: NetSpecArgs) -> NetSpec {
         patience: n.patience,
         class_weighted: n.class_weighted,
         seed: n.seed,
-    }
+    })
 }
 
 /// `cinet evaluate`, resolved.
