@@ -24,7 +24,7 @@ use values::NotHere;
 
 /// cinet: incremental context modeling for robots.
 #[derive(Parser, Debug)]
-#[command(name = "cinet", version, about)]
+#[command(name = "cinet", version)]
 pub struct Cli {
     /// What to do.
     #[command(subcommand)]
@@ -38,13 +38,13 @@ pub enum Command {
     Synth(SynthArgs),
     /// Fit LDA with K contexts by collapsed Gibbs sampling.
     Fit(FitArgs),
-    /// Sample a world with a known number of contexts, fit it, and show what was found.
+    /// Sample a world of known contexts and watch the online loop grow a model of it.
     Demo(DemoArgs),
     /// Build a training set for the increment network (or merge shards of one).
     Dataset(DatasetArgs),
     /// Train an increment network on a dataset.
     Train(TrainArgs),
-    /// Score an increment network on a dataset's held-out worlds.
+    /// Score an increment network on a dataset's worlds (by default the held-out test worlds).
     Evaluate(EvaluateArgs),
     /// Reproduce a table or figure of the paper.
     Reproduce(ReproduceArgs),
