@@ -163,7 +163,7 @@ fn networks_go_to_net_and_model_is_refused_naming_net() {
     d.run(&["fit", "--scenes", "c.jsonl", "--contexts", "2", "--out", "m.json"], "");
     let out = d.run(&["estimate", "--scenes", "c.jsonl", "--net", "m.json"], "");
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && err.contains("not a network"), "{err}");
+    assert!(!out.status.success() && err.contains("context or LDA model"), "{err}");
     let out = d.run(&["missing", "--model", "net.safetensors", "--scenes", "c.jsonl"], "");
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && err.contains("--net"), "{err}");

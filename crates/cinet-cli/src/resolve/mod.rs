@@ -46,24 +46,19 @@ fn scenes(a: ScenesArgs) -> Result<Scenes> {
 }
 
 /// Loads a network file; a model file given in its place is named as such.
-pub fn load_net(path: &Path) -> Result<IncrementNet> {
+fn load_net(path: &Path) -> Result<IncrementNet> {
     IncrementNet::load(path).map_err(|e| {
-        let hint = cinet::context_model::load_lda(path).is_ok().then(|| {
-            format!(
-                "{} is a context or LDA model, not a network: models go to --model \
-                 (missing, outlier) or --resume (run)",
-                path.display()
-            )
-        });
-        match hint {
-            Some(h) => anyhow::Error::new(e).context(h),
-            None => e.into(),
+        if cinet::context_model::load_lda(path).is_err() {
+            return e.into();
         }
+        let found = "it is a context or LDA model: those go to --model (missing, outlier) \
+                     or --resume (run)";
+        cinet::Error::wrong_kind("network", found).in_file(path).into()
     })
 }
 
 /// The network that `path` names, or the default one.
-pub fn net_or_default(path: Option<&Path>) -> Result<IncrementNet> {
+fn net_or_default(path: Option<&Path>) -> Result<IncrementNet> {
     path.map_or_else(|| Ok(cinet::default_net()), load_net)
 }
 
