@@ -141,7 +141,7 @@ impl Schedule {
             let wait = ((self.settle * g as f64).ceil() as usize).max(self.settle_min);
             n >= g + wait
         });
-        n >= self.warmup && n % self.every.max(1) == 0 && settled
+        n >= self.warmup && n.is_multiple_of(self.every.max(1)) && settled
     }
 }
 
