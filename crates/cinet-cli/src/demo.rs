@@ -20,7 +20,7 @@ pub fn run(a: Demo) -> Result<()> {
     let start = Instant::now();
     let world = synth::sample_world(&a.world)?;
     let (contexts, scenes) = (a.world.contexts, a.world.scenes);
-    let vocab = &world.corpus.vocabulary;
+    let vocab = &world.corpus.vocabulary();
     let mut model = ContextModel::new(a.model.clone())?;
     let mut policy = CinetPolicy { net: cinet::net::default_net(), threshold: 0.5 };
     if !a.json {
@@ -31,7 +31,7 @@ pub fn run(a: Demo) -> Result<()> {
         println!("The robot starts with one context and asks its network after each scene from scene {} on.\n", a.warmup);
     }
     let mut steps = vec![];
-    for (i, s) in world.corpus.scenes.iter().enumerate() {
+    for (i, s) in world.corpus.scenes().iter().enumerate() {
         let labels: Vec<&str> = s.objects.iter().map(|&o| vocab.label(o)).collect();
         let st = online::step(&mut model, &labels, &mut policy, i + 1 >= a.warmup);
         if !a.json && (st.grew || (i + 1) % 100 == 0) {

@@ -71,12 +71,12 @@ fn run_table1(a: Table1) -> Result<()> {
 fn read_with(a: &Reasoning, field: &str) -> Result<Vec<(Vec<String>, Option<String>)>> {
     let options = ReadOptions::new(a.objects_field.as_str()).with_category(field);
     let report = crate::input::read(&Scenes { path: a.data.clone(), options })?;
-    let v = &report.corpus.vocabulary;
+    let v = &report.corpus.vocabulary();
     Ok(report
         .corpus
-        .scenes
-        .into_iter()
-        .map(|s| (s.objects.iter().map(|&o| v.label(o).to_owned()).collect(), s.category))
+        .scenes()
+        .iter()
+        .map(|s| (s.objects.iter().map(|&o| v.label(o).to_owned()).collect(), s.category.clone()))
         .collect())
 }
 

@@ -12,8 +12,8 @@ pub fn run(s: Synth) -> Result<()> {
     let world = sample_world(&s.world)?;
     let file = std::fs::File::create(&s.out).with_context(|| s.out.display().to_string())?;
     let mut out = std::io::BufWriter::new(file);
-    let vocab = &world.corpus.vocabulary;
-    for scene in &world.corpus.scenes {
+    let vocab = &world.corpus.vocabulary();
+    for scene in world.corpus.scenes() {
         let labels: Vec<&str> = scene.objects.iter().map(|&o| vocab.label(o)).collect();
         writeln!(out, "{}", json!({ "objects": labels }))
             .with_context(|| s.out.display().to_string())?;

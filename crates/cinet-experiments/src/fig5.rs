@@ -102,9 +102,9 @@ fn runs(k: usize, p: &Fig5Params, progress: Progress) -> Result<Vec<(String, Vec
     let w = world(k, 0, p.scenes, false)?;
     let labels: Vec<Vec<String>> = w
         .corpus
-        .scenes
+        .scenes()
         .iter()
-        .map(|s| s.objects.iter().map(|&o| w.corpus.vocabulary.label(o).to_string()).collect())
+        .map(|s| s.objects.iter().map(|&o| w.corpus.vocabulary().label(o).to_string()).collect())
         .collect();
     // cinet last, so its line is drawn over fixed:k where the two coincide.
     let names = [

@@ -13,19 +13,53 @@ pub struct Scene {
     pub category: Option<String>,
 }
 
-/// Scenes over a shared vocabulary.
+/// Scenes over a shared vocabulary. Every object id of every scene is an id
+/// of the vocabulary: [`Corpus::push_labels`] and [`Corpus::from_parts`]
+/// see to it, so a sampler never meets an id it cannot index.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Corpus {
-    /// Labels of the object ids used in `scenes`.
-    pub vocabulary: Vocabulary,
-    /// The scenes, in input order.
-    pub scenes: Vec<Scene>,
+    pub(crate) vocabulary: Vocabulary,
+    pub(crate) scenes: Vec<Scene>,
 }
 
 impl Corpus {
     /// An empty corpus.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// A corpus of `scenes` over `vocabulary`.
+    ///
+    /// # Errors
+    /// [`crate::Error::InvalidParam`] naming the first scene with an object
+    /// id the vocabulary does not have.
+    pub fn from_parts(vocabulary: Vocabulary, scenes: Vec<Scene>) -> crate::Result<Corpus> {
+        let v = vocabulary.len();
+        if let Some(d) = scenes.iter().position(|s| s.objects.iter().any(|&o| o as usize >= v)) {
+            let reason = format!("scene {d} names an object id beyond the {v} labels");
+            return Err(crate::Error::param("scenes", d, reason));
+        }
+        Ok(Corpus { vocabulary, scenes })
+    }
+
+    /// The labels of the object ids.
+    pub fn vocabulary(&self) -> &Vocabulary {
+        &self.vocabulary
+    }
+
+    /// The scenes, in input order.
+    pub fn scenes(&self) -> &[Scene] {
+        &self.scenes
+    }
+
+    /// Keeps the first `n` scenes (the vocabulary stays).
+    pub fn truncate(&mut self, n: usize) {
+        self.scenes.truncate(n);
+    }
+
+    /// Adds `label` to the vocabulary (unused until a scene names it); returns its id.
+    pub fn add_label(&mut self, label: &str) -> u32 {
+        self.vocabulary.insert(label)
     }
 
     /// Adds a scene given by labels, growing the vocabulary; returns its index.
@@ -130,6 +164,16 @@ impl Corpus {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn from_parts_refuses_an_id_beyond_the_vocabulary() {
+        let v = Vocabulary::from_labels(["cup", "plate"]);
+        let ok = vec![Scene { objects: vec![0, 1], category: None }];
+        assert_eq!(Corpus::from_parts(v.clone(), ok).unwrap().tokens(), 2);
+        let bad = vec![Scene::default(), Scene { objects: vec![2], category: None }];
+        let e = Corpus::from_parts(v, bad).unwrap_err().to_string();
+        assert!(e.contains("scene 1"), "{e}");
+    }
 
     #[test]
     fn cleanup_drops_named_and_rare_objects_and_reports_them() {

@@ -187,7 +187,7 @@ pub fn log_likelihood(
     let v = check_rows("phi", phi)?;
     Error::check_len(|| "theta rows (one per scene)".into(), corpus.len(), theta.len())?;
     let mut total = 0.0;
-    for (s, (scene, th)) in corpus.scenes.iter().zip(theta).enumerate() {
+    for (s, (scene, th)) in corpus.scenes().iter().zip(theta).enumerate() {
         Error::check_len(|| format!("theta row {s}"), phi.len(), th.len())?;
         for &o in &scene.objects {
             let o = o as usize;

@@ -50,7 +50,7 @@ impl LdaModel {
     pub fn init(corpus: &Corpus, params: &LdaValidParams) -> Self {
         let k = params.contexts;
         let mut m = LdaModel {
-            vocabulary: corpus.vocabulary.clone(),
+            vocabulary: corpus.vocabulary().clone(),
             alpha: params.alpha,
             beta: params.beta,
             k,
@@ -58,12 +58,12 @@ impl LdaModel {
             z: Vec::with_capacity(corpus.tokens()),
             starts: vec![0],
             nd: vec![0; corpus.len() * k],
-            nw: vec![0; corpus.vocabulary.len() * k],
+            nw: vec![0; corpus.vocabulary().len() * k],
             nk: vec![0; k],
             rng: Rng::new(params.seed),
             sweeps: 0,
         };
-        for (d, scene) in corpus.scenes.iter().enumerate() {
+        for (d, scene) in corpus.scenes().iter().enumerate() {
             for &w in &scene.objects {
                 let c = m.rng.below(k);
                 m.objects.push(w);

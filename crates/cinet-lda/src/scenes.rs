@@ -526,7 +526,7 @@ mod tests {
 
     fn labels(r: &ReadReport, scene: usize) -> Vec<&str> {
         let c = &r.corpus;
-        c.scenes[scene].objects.iter().map(|&id| c.vocabulary.label(id)).collect()
+        c.scenes()[scene].objects.iter().map(|&id| c.vocabulary().label(id)).collect()
     }
 
     const GOOD: &str = "{\"objects\": [\"cup\"]}\n";
@@ -535,8 +535,8 @@ mod tests {
     fn reads_scenes_and_grows_the_vocabulary() {
         let r = ok("{\"objects\": [\"cup\", \"plate\"], \"x\": {\"y\": [1]}}\n{\"objects\": [\"fork\", \"cup\"]}\n");
         assert_eq!(r.corpus.len(), 2);
-        assert_eq!(r.corpus.vocabulary.labels(), ["cup", "plate", "fork"]);
-        assert_eq!(r.corpus.scenes[1].objects, [2, 0]);
+        assert_eq!(r.corpus.vocabulary().labels(), ["cup", "plate", "fork"]);
+        assert_eq!(r.corpus.scenes()[1].objects, [2, 0]);
         assert_eq!((r.lines, r.blank_lines, r.skipped.len()), (2, 0, 0));
     }
 
@@ -544,8 +544,8 @@ mod tests {
     fn keeps_a_given_vocabulary() {
         let v = Vocabulary::from_labels(["fork", "knife"]);
         let r = read_corpus_from(Cursor::new(GOOD), "-", &ReadOptions::default(), v).unwrap();
-        assert_eq!(r.corpus.vocabulary.labels(), ["fork", "knife", "cup"]);
-        assert_eq!(r.corpus.scenes[0].objects, [2]);
+        assert_eq!(r.corpus.vocabulary().labels(), ["fork", "knife", "cup"]);
+        assert_eq!(r.corpus.scenes()[0].objects, [2]);
     }
 
     #[test]
@@ -655,7 +655,7 @@ mod tests {
         let text = format!("\u{FEFF}{GOOD}{GOOD}");
         let r = ok(&text);
         assert_eq!(r.corpus.len(), 2);
-        assert_eq!(r.corpus.vocabulary.labels(), ["cup"]);
+        assert_eq!(r.corpus.vocabulary().labels(), ["cup"]);
         // A BOM anywhere else is not whitespace to JSON.
         let (line, _) = bad(format!("{GOOD}\u{FEFF}{GOOD}").as_bytes());
         assert_eq!(line, 2);
@@ -664,7 +664,7 @@ mod tests {
     #[test]
     fn crlf_line_endings() {
         let r = ok("{\"objects\": [\"cup\"]}\r\n{\"objects\": [\"mug\"]}\r\n\r\n");
-        assert_eq!(r.corpus.vocabulary.labels(), ["cup", "mug"]);
+        assert_eq!(r.corpus.vocabulary().labels(), ["cup", "mug"]);
         assert_eq!((r.lines, r.blank_lines), (3, 1));
         let (line, _) = bad(b"{\"objects\": []}\r\n\r\n{\r\n");
         assert_eq!(line, 3);
@@ -695,13 +695,13 @@ mod tests {
     fn empty_scenes_are_kept() {
         let r = ok(&format!("{{\"objects\": []}}\n{GOOD}"));
         assert_eq!(r.corpus.len(), 2);
-        assert!(r.corpus.scenes[0].objects.is_empty());
+        assert!(r.corpus.scenes()[0].objects.is_empty());
     }
 
     #[test]
     fn duplicates_count_twice() {
         let r = ok("{\"objects\": [\"cup\", \"cup\", \"plate\", \"cup\"]}\n");
-        assert_eq!(r.corpus.scenes[0].objects, [0, 0, 1, 0]);
+        assert_eq!(r.corpus.scenes()[0].objects, [0, 0, 1, 0]);
         assert_eq!(r.corpus.tokens(), 4);
     }
 
@@ -709,7 +709,7 @@ mod tests {
     fn unicode_and_empty_labels_are_kept_exactly() {
         let r = ok("{\"objects\": [\"tasse à café\", \"茶杯\", \"\\u00e9\", \"é\", \"\", \"a\\nb\", \"🦀\"]}\n");
         assert_eq!(labels(&r, 0), ["tasse à café", "茶杯", "é", "é", "", "a\nb", "🦀"]);
-        assert_eq!(r.corpus.vocabulary.len(), 6);
+        assert_eq!(r.corpus.vocabulary().len(), 6);
     }
 
     #[test]
@@ -723,11 +723,11 @@ mod tests {
             "{\"room_type\": \"bath\\u0072oom\", \"objects\": [\"x\"]}\n",
         );
         let r = read(text.as_bytes(), &opts).unwrap();
-        let cats: Vec<_> = r.corpus.scenes.iter().map(|s| s.category.as_deref()).collect();
+        let cats: Vec<_> = r.corpus.scenes().iter().map(|s| s.category.as_deref()).collect();
         assert_eq!(cats, [Some("kitchen"), None, None, None, Some("bathroom")]);
         // Without a category field, categories are not read.
         let r = ok(text);
-        assert!(r.corpus.scenes.iter().all(|s| s.category.is_none()));
+        assert!(r.corpus.scenes().iter().all(|s| s.category.is_none()));
     }
 
     #[test]
@@ -751,7 +751,7 @@ mod tests {
         let text = "{\"objects\": 5, \"labels\": [\"a\"], \"scene_type\": \"lab\"}\n";
         let r = read(text.as_bytes(), &opts).unwrap();
         assert_eq!(labels(&r, 0), ["a"]);
-        assert_eq!(r.corpus.scenes[0].category.as_deref(), Some("lab"));
+        assert_eq!(r.corpus.scenes()[0].category.as_deref(), Some("lab"));
     }
 
     #[test]
@@ -767,9 +767,9 @@ mod tests {
         let text =
             format!("{{\"objects\": [\"{label}\"]}}\n{{\"objects\": [{}]}}\n", many.join(","));
         let r = ok(&text);
-        assert_eq!(r.corpus.vocabulary.label(0).len(), 1 << 20);
-        assert_eq!(r.corpus.scenes[1].objects.len(), 100_000);
-        assert_eq!(r.corpus.vocabulary.len(), 5001);
+        assert_eq!(r.corpus.vocabulary().label(0).len(), 1 << 20);
+        assert_eq!(r.corpus.scenes()[1].objects.len(), 100_000);
+        assert_eq!(r.corpus.vocabulary().len(), 5001);
     }
 
     #[test]

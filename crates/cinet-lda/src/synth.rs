@@ -322,11 +322,11 @@ mod tests {
         params.seed = 11;
         let w = sample_world(&params).unwrap();
         assert_eq!(w.corpus.len(), 3000);
-        assert!(w.corpus.scenes.iter().all(|s| s.objects.len() == 40));
+        assert!(w.corpus.scenes().iter().all(|s| s.objects.len() == 40));
         // The empirical object frequencies match sum_s theta_s phi.
         let mut expected = vec![0.0; 50];
         let mut seen = vec![0.0; 50];
-        for (s, th) in w.corpus.scenes.iter().zip(&w.truth.theta) {
+        for (s, th) in w.corpus.scenes().iter().zip(&w.truth.theta) {
             for (c, t) in th.iter().enumerate() {
                 for (o, e) in expected.iter_mut().enumerate() {
                     *e += t * w.truth.phi[c][o] * 40.0;
@@ -352,13 +352,13 @@ mod tests {
         params.scene_size = SceneSize::Poisson(12.0);
         params.presence_only = true;
         let w = sample_world(&params).unwrap();
-        let sizes: Vec<usize> = w.corpus.scenes.iter().map(|s| s.objects.len()).collect();
+        let sizes: Vec<usize> = w.corpus.scenes().iter().map(|s| s.objects.len()).collect();
         let mean = sizes.iter().sum::<usize>() as f64 / sizes.len() as f64;
         let var =
             sizes.iter().map(|&s| (s as f64 - mean).powi(2)).sum::<f64>() / sizes.len() as f64;
         assert!((mean - 12.0).abs() < 0.3, "{mean}");
         assert!((var - 12.0).abs() < 1.5, "{var}");
-        for s in &w.corpus.scenes {
+        for s in w.corpus.scenes() {
             let mut o = s.objects.clone();
             o.sort();
             o.dedup();

@@ -30,7 +30,7 @@ fn load(rel: &str, category: &str) -> Option<ReadReport> {
 
 fn category_sizes(report: &ReadReport) -> HashMap<Option<&str>, usize> {
     let mut sizes = HashMap::new();
-    for s in &report.corpus.scenes {
+    for s in report.corpus.scenes() {
         *sizes.entry(s.category.as_deref()).or_default() += 1;
     }
     sizes
@@ -41,15 +41,15 @@ fn sunrgbd_scenes() {
     let Some(r) = load("sunrgbd/scenes.jsonl", "scene_type") else { return };
     let c = &r.corpus;
     assert_eq!((c.len(), r.lines, r.blank_lines, r.skipped.len()), (10_335, 10_335, 0, 0));
-    assert_eq!(c.vocabulary.len(), 4_705);
+    assert_eq!(c.vocabulary().len(), 4_705);
     assert_eq!(c.tokens(), 86_577);
     // Presence only: no label repeats within a scene.
     assert!(c
-        .scenes
+        .scenes()
         .iter()
         .all(|s| s.objects.iter().collect::<HashSet<_>>().len() == s.objects.len()));
     // One empty scene, index 7965 (`"objects": []`), kept.
-    let empty: Vec<usize> = (0..c.len()).filter(|&i| c.scenes[i].objects.is_empty()).collect();
+    let empty: Vec<usize> = (0..c.len()).filter(|&i| c.scenes()[i].objects.is_empty()).collect();
     assert_eq!(empty, [7964]);
     // 45 scene types; the 40 `null` scene types read as no category.
     let sizes = category_sizes(&r);
@@ -63,8 +63,8 @@ fn sunrgbd_scenes() {
     // `floor` are missing from every scene; the file has them in a few
     // (as cleaned labels, never as raw labels): wall in 5 scenes, floor in 9.
     let in_scenes = |label: &str| {
-        let id = c.vocabulary.id(label).unwrap();
-        c.scenes.iter().filter(|s| s.objects.contains(&id)).count()
+        let id = c.vocabulary().id(label).unwrap();
+        c.scenes().iter().filter(|s| s.objects.contains(&id)).count()
     };
     assert_eq!((in_scenes("unknown"), in_scenes("wall"), in_scenes("floor")), (663, 5, 9));
 }
@@ -74,14 +74,14 @@ fn ai2thor_floorplans() {
     let Some(r) = load("ai2thor/floorplans.jsonl", "room_type") else { return };
     let c = &r.corpus;
     assert_eq!((c.len(), r.skipped.len()), (120, 0));
-    assert_eq!(c.vocabulary.len(), 110);
+    assert_eq!(c.vocabulary().len(), 110);
     assert_eq!(c.tokens(), 3_603);
     let sizes = category_sizes(&r);
     let expected: HashMap<Option<&str>, usize> =
         ["kitchen", "living_room", "bedroom", "bathroom"].map(|t| (Some(t), 30)).into();
     assert_eq!(sizes, expected);
     // Kitchens are FloorPlan1-30, the first 30 lines.
-    assert!(c.scenes[..30].iter().all(|s| s.category.as_deref() == Some("kitchen")));
+    assert!(c.scenes()[..30].iter().all(|s| s.category.as_deref() == Some("kitchen")));
 }
 
 #[test]
@@ -89,5 +89,5 @@ fn the_wrong_category_field_gives_no_categories() {
     // AI2-THOR has no `scene_type`: every category is None, nothing fails.
     let Some(r) = load("ai2thor/floorplans.jsonl", "scene_type") else { return };
     assert_eq!(r.corpus.len(), 120);
-    assert!(r.corpus.scenes.iter().all(|s| s.category.is_none()));
+    assert!(r.corpus.scenes().iter().all(|s| s.category.is_none()));
 }

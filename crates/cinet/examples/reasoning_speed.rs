@@ -35,10 +35,10 @@ fn main() {
             ..WorldParams::new(25, 300)
         })
         .unwrap();
-        let v = &world.corpus.vocabulary;
+        let v = &world.corpus.vocabulary();
         let scenes: Vec<Vec<&str>> = world
             .corpus
-            .scenes
+            .scenes()
             .iter()
             .map(|s| s.objects.iter().map(|&o| v.label(o)).collect())
             .collect();

@@ -18,12 +18,12 @@ fn main() {
         sample_world(&WorldParams { seed: 3, ..WorldParams::new(25, 800) }).expect("valid world");
     let labels: Vec<Vec<&str>> = w
         .corpus
-        .scenes
+        .scenes()
         .iter()
-        .map(|s| s.objects.iter().map(|&o| w.corpus.vocabulary.label(o)).collect())
+        .map(|s| s.objects.iter().map(|&o| w.corpus.vocabulary().label(o)).collect())
         .collect();
     let mut first = w.corpus.clone();
-    first.scenes.truncate(500);
+    first.truncate(500);
     let mut model = ContextModel::fit(&first, ContextModelParams::default()).expect("defaults");
     while model.contexts() < 24 {
         model.grow();

@@ -248,9 +248,9 @@ mod tests {
         let mut m = ContextModel::new(ContextModelParams::default()).unwrap();
         let mut policy = FixedPolicy(2);
         let labels = |s: &cinet_lda::Scene| -> Vec<String> {
-            s.objects.iter().map(|&o| w.corpus.vocabulary.label(o).to_string()).collect()
+            s.objects.iter().map(|&o| w.corpus.vocabulary().label(o).to_string()).collect()
         };
-        let steps: Vec<Step> = w.corpus.scenes[..30]
+        let steps: Vec<Step> = w.corpus.scenes()[..30]
             .iter()
             .map(|s| step(&mut m, &labels(s), &mut policy, true))
             .collect();
@@ -262,7 +262,7 @@ mod tests {
         // Saved and loaded, the model continues exactly as the original.
         let mut resumed = ContextModel::from_json(&m.to_json()).unwrap();
         assert_eq!(resumed, m);
-        let next = labels(&w.corpus.scenes[30]);
+        let next = labels(&w.corpus.scenes()[30]);
         assert_eq!(
             step(&mut resumed, &next, &mut policy, true),
             step(&mut m, &next, &mut policy, true)
@@ -275,11 +275,11 @@ mod tests {
         let mut m = ContextModel::new(ContextModelParams::default()).unwrap();
         let mut policy = FixedPolicy(3);
         let schedule = Schedule { warmup: 5, every: 1, settle: 0.5, settle_min: 3 };
-        let grew: Vec<usize> = w.corpus.scenes[..20]
+        let grew: Vec<usize> = w.corpus.scenes()[..20]
             .iter()
             .map(|s| {
                 let labels: Vec<&str> =
-                    s.objects.iter().map(|&o| w.corpus.vocabulary.label(o)).collect();
+                    s.objects.iter().map(|&o| w.corpus.vocabulary().label(o)).collect();
                 scheduled_step(&mut m, &labels, &mut policy, &schedule)
             })
             .filter(|s| s.grew)

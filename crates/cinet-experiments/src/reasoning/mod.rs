@@ -185,9 +185,9 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Result<Report> {
         validation.iter().copied().fold((0.0, 0.0, -1.0), |b, x| if x.2 > b.2 { x } else { b });
     let (alpha, beta) = (best.0, best.1);
     let train = corpus_of(&data.train);
-    let v = train.vocabulary.len();
-    let train_ids: Vec<Vec<u32>> = train.scenes.iter().map(|s| s.objects.clone()).collect();
-    let (test_ids, with_unknown) = to_ids(&data.test, &train.vocabulary);
+    let v = train.vocabulary().len();
+    let train_ids: Vec<Vec<u32>> = train.scenes().iter().map(|s| s.objects.clone()).collect();
+    let (test_ids, with_unknown) = to_ids(&data.test, &train.vocabulary());
     let pop = Popularity::from_scenes(&train_ids, v);
     let trials = make_trials(&test_ids, &pop, v, p.min_trials, derive_seed(p.seed, 1));
     let eligible = test_ids.iter().filter(|s| distinct(s).len() >= 2).count();
@@ -303,9 +303,9 @@ fn choose_priors(data: &Dataset, k: usize, p: &ExperimentParams) -> Vec<(f64, f6
     let n_val = (data.train.len() as f64 * p.validation_share).round() as usize;
     let fit_part = corpus_of(order[n_val..].iter().map(|&i| &data.train[i]));
     let val: Vec<LabeledScene> = order[..n_val].iter().map(|&i| data.train[i].clone()).collect();
-    let (val_ids, _) = to_ids(&val, &fit_part.vocabulary);
-    let v = fit_part.vocabulary.len();
-    let fit_ids: Vec<Vec<u32>> = fit_part.scenes.iter().map(|s| s.objects.clone()).collect();
+    let (val_ids, _) = to_ids(&val, &fit_part.vocabulary());
+    let v = fit_part.vocabulary().len();
+    let fit_ids: Vec<Vec<u32>> = fit_part.scenes().iter().map(|s| s.objects.clone()).collect();
     let pop = Popularity::from_scenes(&fit_ids, v);
     let trials = make_trials(&val_ids, &pop, v, p.min_trials.min(500), derive_seed(p.seed, 3));
     let mut out = vec![];
@@ -338,12 +338,12 @@ mod tests {
         let w = sample_world(&params).unwrap();
         let scenes = w
             .corpus
-            .scenes
+            .scenes()
             .iter()
             .zip(&w.truth.theta)
             .map(|(s, th)| {
                 let labels =
-                    s.objects.iter().map(|&o| w.corpus.vocabulary.label(o).to_owned()).collect();
+                    s.objects.iter().map(|&o| w.corpus.vocabulary().label(o).to_owned()).collect();
                 let c = (0..3).max_by(|&a, &b| th[a].total_cmp(&th[b])).unwrap();
                 (labels, Some(format!("room{c}")), None)
             })

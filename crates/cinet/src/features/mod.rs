@@ -307,12 +307,13 @@ mod invariance {
         let w =
             synth::sample_world(&synth::WorldParams { seed: 9, ..synth::WorldParams::new(4, 300) })
                 .unwrap();
-        let mut padded = Corpus {
-            vocabulary: Vocabulary::from_labels(w.corpus.vocabulary.labels()),
-            scenes: w.corpus.scenes.clone(),
-        };
+        let mut padded = Corpus::from_parts(
+            Vocabulary::from_labels(w.corpus.vocabulary().labels()),
+            w.corpus.scenes().to_vec(),
+        )
+        .unwrap();
         for i in 0..4000 {
-            padded.vocabulary.insert(&format!("unused-{i}"));
+            padded.add_label(&format!("unused-{i}"));
         }
         let net = crate::net::default_net();
         for k0 in [1, 3, 4] {

@@ -275,7 +275,7 @@ pub(crate) mod test_world {
         let mut corpus = Corpus::new();
         for c in 0..k {
             (0..8).for_each(|j| {
-                corpus.vocabulary.insert(&label(c, j));
+                corpus.add_label(&label(c, j));
             });
         }
         for (labels, _) in &scenes {
