@@ -187,7 +187,7 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Result<Report> {
     let train = corpus_of(&data.train);
     let v = train.vocabulary().len();
     let train_ids: Vec<Vec<u32>> = train.scenes().iter().map(|s| s.objects.clone()).collect();
-    let (test_ids, with_unknown) = to_ids(&data.test, &train.vocabulary());
+    let (test_ids, with_unknown) = to_ids(&data.test, train.vocabulary());
     let pop = Popularity::from_scenes(&train_ids, v);
     let trials = make_trials(&test_ids, &pop, v, p.min_trials, derive_seed(p.seed, 1));
     let eligible = test_ids.iter().filter(|s| distinct(s).len() >= 2).count();
@@ -303,7 +303,7 @@ fn choose_priors(data: &Dataset, k: usize, p: &ExperimentParams) -> Vec<(f64, f6
     let n_val = (data.train.len() as f64 * p.validation_share).round() as usize;
     let fit_part = corpus_of(order[n_val..].iter().map(|&i| &data.train[i]));
     let val: Vec<LabeledScene> = order[..n_val].iter().map(|&i| data.train[i].clone()).collect();
-    let (val_ids, _) = to_ids(&val, &fit_part.vocabulary());
+    let (val_ids, _) = to_ids(&val, fit_part.vocabulary());
     let v = fit_part.vocabulary().len();
     let fit_ids: Vec<Vec<u32>> = fit_part.scenes().iter().map(|s| s.objects.clone()).collect();
     let pop = Popularity::from_scenes(&fit_ids, v);
