@@ -7,7 +7,7 @@ use serde_json::json;
 use crate::resolve::Estimate;
 
 pub fn run(mut a: Estimate) -> Result<()> {
-    let report = crate::input::read(&a.scenes)?;
+    let (report, cleanup) = crate::input::read(&a.scenes)?;
     let e = online::estimate(&report.corpus, a.model, &mut a.decider, a.sweep)?;
     if let Some(path) = &a.out {
         e.model.save(path)?;
@@ -19,6 +19,7 @@ pub fn run(mut a: Estimate) -> Result<()> {
             "trace": e.trace,
             "assignments": assignments,
             "skipped_lines": report.skipped.iter().map(|s| s.line).collect::<Vec<_>>(),
+            "cleanup": cleanup,
         }));
     } else {
         for t in &e.trace {

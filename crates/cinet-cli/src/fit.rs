@@ -10,7 +10,7 @@ use crate::resolve::Fit;
 
 pub fn run(f: Fit) -> Result<()> {
     let truth = f.truth.as_deref().map(Truth::load).transpose()?;
-    let report = crate::input::read(&f.scenes)?;
+    let (report, cleanup) = crate::input::read(&f.scenes)?;
     let corpus = report.corpus;
     let mut model = LdaModel::init(&corpus, &f.lda);
     let (contexts, sweeps) = (f.lda.contexts, f.lda.sweeps);
@@ -40,6 +40,7 @@ pub fn run(f: Fit) -> Result<()> {
             "sampling_seconds": seconds,
             "tokens_per_second": tokens_per_second,
             "skipped_lines": report.skipped.iter().map(|s| s.line).collect::<Vec<_>>(),
+            "cleanup": cleanup,
         });
         if let Some(r) = &recovery {
             v["recovery"] = json!({ "mean_tv": r.mean_tv, "worst_tv": r.worst_tv });

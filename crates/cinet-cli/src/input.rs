@@ -7,7 +7,7 @@ use std::path::Path;
 
 use anyhow::Result;
 use cinet_lda::scenes::{read_corpus_from, ReadReport, SceneReader, SkippedLine};
-use cinet_lda::Vocabulary;
+use cinet_lda::{Cleanup, CleanupReport, Vocabulary};
 
 use crate::resolve::Scenes;
 
@@ -25,11 +25,33 @@ pub fn scenes(s: &Scenes) -> Result<SceneReader<Box<dyn BufRead>>> {
     Ok(SceneReader::new(open(&s.path)?, &name(s), &s.options))
 }
 
-/// Reads the whole corpus of `s`; skipped lines are listed on standard error.
-pub fn read(s: &Scenes) -> Result<ReadReport> {
-    let report = read_corpus_from(open(&s.path)?, &name(s), &s.options, Vocabulary::new())?;
+/// Reads the whole corpus of `s` and cleans it as `s.cleanup` says;
+/// skipped lines and what the clean-up removed are listed on standard error.
+pub fn read(s: &Scenes) -> Result<(ReadReport, Option<CleanupReport>)> {
+    let mut report = read_corpus_from(open(&s.path)?, &name(s), &s.options, Vocabulary::new())?;
     report_skipped(&name(s), &report.skipped);
-    Ok(report)
+    if s.cleanup == Cleanup::default() {
+        return Ok((report, None));
+    }
+    let (corpus, cleaned) = report.corpus.cleaned(&s.cleanup);
+    report.corpus = corpus;
+    for (label, n) in &cleaned.dropped_labels {
+        eprintln!("cinet: dropped {label:?} ({n} occurrences)");
+    }
+    if cleaned.rare_objects > 0 {
+        eprintln!(
+            "cinet: dropped {} objects seen in fewer than {} scenes ({} occurrences); {} objects kept",
+            cleaned.rare_objects, s.cleanup.min_scenes, cleaned.rare_tokens, cleaned.objects
+        );
+    }
+    Ok((report, Some(cleaned)))
+}
+
+/// Drops the labels `cleanup` names from one streamed scene.
+pub fn drop_labels(labels: &mut Vec<String>, cleanup: &Cleanup) {
+    if !cleanup.drop.is_empty() {
+        labels.retain(|l| !cleanup.drop.contains(l));
+    }
 }
 
 /// Lists lines skipped under `--skip-bad` on standard error.

@@ -32,11 +32,12 @@ pub fn each_scene(
     let mut out = io::BufWriter::new(stdout.lock());
     let mut i = 0;
     for item in scenes.by_ref() {
-        let raw = match item {
+        let mut raw = match item {
             Ok(raw) => raw,
             Err(Error::BadScene { .. }) if q.scenes.options.skip_bad => continue,
             Err(e) => return Err(e.into()),
         };
+        crate::input::drop_labels(&mut raw.labels, &q.scenes.cleanup);
         writeln!(out, "{}", answer(i, raw.line, &raw.labels)).context("writing standard output")?;
         i += 1;
     }

@@ -70,7 +70,8 @@ fn run_table1(a: Table1) -> Result<()> {
 /// (labels, value of `field`) per scene of `a.data`, in file order.
 fn read_with(a: &Reasoning, field: &str) -> Result<Vec<(Vec<String>, Option<String>)>> {
     let options = ReadOptions::new(a.objects_field.as_str()).with_category(field);
-    let report = crate::input::read(&Scenes { path: a.data.clone(), options })?;
+    let scenes = Scenes { path: a.data.clone(), options, cleanup: Default::default() };
+    let (report, _) = crate::input::read(&scenes)?;
     let v = &report.corpus.vocabulary();
     Ok(report
         .corpus

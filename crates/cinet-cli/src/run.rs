@@ -22,7 +22,7 @@ pub fn run(mut a: Run) -> Result<()> {
     let (mut increments, mut seen, mut failure) = (vec![], 0usize, None);
     let mut out = std::io::stdout().lock();
     for item in scenes.by_ref() {
-        let raw = match item {
+        let mut raw = match item {
             Ok(raw) => raw,
             Err(e) if a.scenes.options.skip_bad => {
                 eprintln!("cinet: skipped {e}");
@@ -33,6 +33,7 @@ pub fn run(mut a: Run) -> Result<()> {
                 break;
             }
         };
+        crate::input::drop_labels(&mut raw.labels, &a.scenes.cleanup);
         let s = online::scheduled_step(&mut model, &raw.labels, a.policy.as_mut(), &a.schedule);
         seen += 1;
         if s.grew {

@@ -11,12 +11,12 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 #[non_exhaustive]
 pub enum Error {
     /// Reading or writing a file failed.
-    #[error("{path}: {source}")]
+    #[error("{path}: {error}")]
     Io {
         /// The file (`-` for standard input or output).
         path: PathBuf,
-        /// The underlying error.
-        source: std::io::Error,
+        /// The operating system's error (in the message, not a `source`, so it is printed once).
+        error: std::io::Error,
     },
     /// A line of a scene file could not be used.
     #[error("{file}:{line}: {problem}")]
@@ -62,7 +62,7 @@ pub enum Error {
 impl Error {
     /// An [`Error::Io`] for `path`.
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        Error::Io { path: path.into(), source }
+        Error::Io { path: path.into(), error: source }
     }
 
     /// An [`Error::Shape`] unless `got == expected`.

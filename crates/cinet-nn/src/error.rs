@@ -44,12 +44,12 @@ pub enum Error {
         what: &'static str,
     },
     /// Reading or writing a weight file failed.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
-        /// The underlying error.
-        source: std::io::Error,
+        /// The operating system's error (in the message, not a `source`, so it is printed once).
+        error: std::io::Error,
     },
     /// The file is not a readable safetensors file (truncated, corrupted header, bad offsets).
     #[error("{}: damaged safetensors file: {reason}", path.display())]

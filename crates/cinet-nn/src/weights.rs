@@ -111,12 +111,13 @@ pub fn to_bytes(net: &Network, extra: &BTreeMap<String, String>) -> Result<Vec<u
 /// Writes `net` and `extra` to `path`.
 pub fn save(net: &Network, path: &Path, extra: &BTreeMap<String, String>) -> Result<()> {
     let bytes = to_bytes(net, extra)?;
-    std::fs::write(path, bytes).map_err(|source| Error::Io { path: path.into(), source })
+    std::fs::write(path, bytes).map_err(|source| Error::Io { path: path.into(), error: source })
 }
 
 /// Reads a network from `path`, refusing damaged, foreign, other-version or misshapen files.
 pub fn load(path: &Path) -> Result<Checkpoint> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Io { path: path.into(), source })?;
+    let bytes =
+        std::fs::read(path).map_err(|source| Error::Io { path: path.into(), error: source })?;
     from_bytes(&bytes, path)
 }
 

@@ -18,12 +18,12 @@ pub enum Error {
     #[error(transparent)]
     Nn(#[from] cinet_nn::Error),
     /// Reading or writing a file failed.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
-        /// The underlying error.
-        source: std::io::Error,
+        /// The operating system's error (in the message, not a `source`, so it is printed once).
+        error: std::io::Error,
     },
     /// A file of another kind than the one asked for (a network where a
     /// model was expected, a foreign file).
@@ -86,7 +86,7 @@ impl Error {
 
     /// An [`Error::Io`] for `path`.
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        Error::Io { path: path.into(), source }
+        Error::Io { path: path.into(), error: source }
     }
 
     /// An [`Error::Damaged`] naming no file yet.

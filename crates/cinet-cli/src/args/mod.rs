@@ -70,6 +70,14 @@ pub struct ScenesArgs {
     /// Skip lines that are not valid scenes (and report them) instead of stopping.
     #[arg(long)]
     pub skip_bad: bool,
+    /// Keep only objects seen in at least N scenes (whole-corpus commands;
+    /// what was removed is reported).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub min_scenes: usize,
+    /// Drop this label wherever it appears (a detector's `unknown`); repeat
+    /// for several. What was removed is reported.
+    #[arg(long, value_name = "LABEL")]
+    pub drop: Vec<String>,
 }
 
 /// The policy that decides when to add a context, and its network.

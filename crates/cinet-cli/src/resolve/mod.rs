@@ -37,12 +37,24 @@ pub struct Scenes {
     pub path: PathBuf,
     /// The field names and whether to skip bad lines.
     pub options: ReadOptions,
+    /// Labels and rare objects to remove.
+    pub cleanup: cinet_lda::Cleanup,
 }
 
 fn scenes(a: ScenesArgs) -> Result<Scenes> {
     let options = ReadOptions::new(a.objects_field).skip_bad(a.skip_bad);
     options.check()?;
-    Ok(Scenes { path: a.scenes, options })
+    let cleanup = cinet_lda::Cleanup { min_scenes: a.min_scenes, drop: a.drop };
+    Ok(Scenes { path: a.scenes, options, cleanup })
+}
+
+/// [`scenes`] for a stream, where objects cannot be counted over the whole corpus first.
+fn stream(a: ScenesArgs) -> Result<Scenes> {
+    if a.min_scenes > 1 {
+        let reason = "needs the whole corpus; a stream is learned from as it arrives";
+        return Err(cinet::Error::param("min-scenes", a.min_scenes, reason).into());
+    }
+    scenes(a)
 }
 
 /// Loads a network file; a model file given in its place is named as such.
@@ -239,7 +251,7 @@ pub fn run(a: RunArgs) -> Result<Run> {
     let model = context_model(a.context_model)?;
     let start = a.resume.map_or(Start::New(model), Start::Resume);
     Ok(Run {
-        scenes: scenes(a.input)?,
+        scenes: stream(a.input)?,
         policy,
         start,
         schedule: schedule(a.warmup, a.decide_every)?,
@@ -264,7 +276,7 @@ pub struct Query {
 
 fn query(a: QueryArgs) -> Result<Query> {
     let (model, fold_in, seed, json) = (a.model, a.fold_in, a.seed, a.json);
-    Ok(Query { model, scenes: scenes(a.input)?, fold_in, seed, json })
+    Ok(Query { model, scenes: stream(a.input)?, fold_in, seed, json })
 }
 
 /// `cinet missing`, resolved.
