@@ -15,7 +15,17 @@ pub fn run(f: Fit) -> Result<()> {
     let mut model = LdaModel::init(&corpus, &f.lda);
     let (contexts, sweeps) = (f.lda.contexts, f.lda.sweeps);
     let start = Instant::now();
-    model.run_sweeps(sweeps);
+    if f.learn_priors {
+        // Burn-in first: priors learned from a random start would chase its noise.
+        for done in (0..sweeps).step_by(10) {
+            model.run_sweeps(10.min(sweeps - done));
+            if done + 10 >= 50 {
+                model.learn_priors(5);
+            }
+        }
+    } else {
+        model.run_sweeps(sweeps);
+    }
     let seconds = start.elapsed().as_secs_f64();
     if let Some(path) = &f.out {
         model.save(path)?;
@@ -32,6 +42,8 @@ pub fn run(f: Fit) -> Result<()> {
             "contexts": contexts,
             "sweeps": sweeps,
             "log_likelihood": ll,
+            "alpha": model.alpha(),
+            "beta": model.beta(),
             "objects": model.vocabulary().labels(),
             "p_object_given_context": phi,
             "scenes": model.scenes(),

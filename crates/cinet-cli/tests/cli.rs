@@ -190,3 +190,16 @@ fn demo_grows_to_the_true_number_of_contexts_and_plots_it() {
     assert!(v["mean_tv"].as_f64().unwrap() < 0.1, "{v}");
     assert!(d.path("plots/demo.png").exists() && d.path("plots/demo.svg").exists());
 }
+
+#[test]
+fn fit_learns_the_priors_on_request_and_reports_them() {
+    let d = Dir::new("priors");
+    let synth = ["synth", "--contexts", "3", "--scenes", "200", "--alpha", "0.2", "--seed", "4"];
+    d.run(&[&synth[..], &["--out", "c.jsonl"]].concat(), "");
+    let fit = ["fit", "--scenes", "c.jsonl", "--contexts", "3", "--sweeps", "100", "--json"];
+    let fixed = one_json(&d.run(&fit, ""));
+    assert_eq!((fixed["alpha"].as_f64(), fixed["beta"].as_f64()), (Some(0.9), Some(0.01)));
+    let learned = one_json(&d.run(&[&fit[..], &["--learn-priors"]].concat(), ""));
+    let alpha = learned["alpha"].as_f64().unwrap();
+    assert!(alpha > 0.1 && alpha < 0.4, "{learned}");
+}

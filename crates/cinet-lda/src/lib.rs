@@ -18,6 +18,7 @@ pub mod metrics;
 mod model;
 pub mod model_file;
 mod params;
+pub mod priors;
 pub mod recovery;
 pub mod rng;
 pub mod scenes;

@@ -237,6 +237,11 @@ pub struct FitArgs {
     /// A truth file from `cinet synth`: report topic recovery against it.
     #[arg(long, value_name = "FILE")]
     pub truth: Option<PathBuf>,
+    /// Learn symmetric alpha and beta by Minka's fixed point every 10 sweeps
+    /// after the first 50 (`--alpha`, `--beta` are the start); the learned
+    /// values go into the model and the output.
+    #[arg(long)]
+    pub learn_priors: bool,
     /// Print one JSON object on standard output.
     #[arg(long)]
     pub json: bool,

@@ -137,6 +137,8 @@ pub struct Fit {
     pub lda: LdaValidParams,
     /// A truth file to report recovery against.
     pub truth: Option<PathBuf>,
+    /// Learn alpha and beta while sampling.
+    pub learn_priors: bool,
     /// Where the LDA model goes.
     pub out: Option<PathBuf>,
     /// `--json`.
@@ -153,7 +155,14 @@ pub fn fit(a: FitArgs) -> Result<Fit> {
         ..LdaParams::new(a.contexts)
     }
     .check()?;
-    Ok(Fit { scenes: scenes(a.input)?, lda, truth: a.truth, out: a.out, json: a.json })
+    Ok(Fit {
+        scenes: scenes(a.input)?,
+        lda,
+        truth: a.truth,
+        learn_priors: a.learn_priors,
+        out: a.out,
+        json: a.json,
+    })
 }
 
 /// `cinet demo`, resolved.
