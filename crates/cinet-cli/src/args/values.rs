@@ -84,10 +84,11 @@ pub fn split_name(split: Split) -> &'static str {
 
 /// The parser of a whole number that is at least `min`.
 pub fn at_least(min: usize) -> impl TypedValueParser<Value = usize> {
-    move |s: &str| -> Result<usize, String> {
-        let n: usize = s.trim().parse().map_err(|_| format!("want a whole number >= {min}"))?;
+    move |s: &str| -> Result<usize, BadValue> {
+        let n: usize =
+            s.trim().parse().map_err(|_| BadValue(format!("want a whole number >= {min}")))?;
         if n < min {
-            return Err(format!("must be at least {min}"));
+            return Err(BadValue(format!("must be at least {min}")));
         }
         Ok(n)
     }
@@ -108,10 +109,10 @@ impl Shard {
 }
 
 impl FromStr for Shard {
-    type Err = String;
+    type Err = BadValue;
 
-    fn from_str(s: &str) -> Result<Shard, String> {
-        let want = || "want I/N with 0 <= I < N, e.g. 0/4".to_string();
+    fn from_str(s: &str) -> Result<Shard, BadValue> {
+        let want = || BadValue("want I/N with 0 <= I < N, e.g. 0/4".to_string());
         let (i, n) = s.split_once('/').ok_or_else(want)?;
         let (index, count) = match (i.trim().parse(), n.trim().parse()) {
             (Ok(i), Ok(n)) if i < n => (i, n),
@@ -134,8 +135,22 @@ impl fmt::Display for Shard {
 pub enum NotHere {}
 
 /// The parser of `--model` where a network is meant: always an error.
-pub fn net_not_model(_: &str) -> Result<NotHere, String> {
-    Err("--model names a context or LDA model (`missing`, `outlier`); give a network file \
+pub fn net_not_model(_: &str) -> Result<NotHere, BadValue> {
+    Err(BadValue(
+        "--model names a context or LDA model (`missing`, `outlier`); give a network file \
          with --net (and a context model to continue from with `run --resume`)"
-        .into())
+            .into(),
+    ))
 }
+
+/// Why a flag's value was refused: clap prints it after the flag's name.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BadValue(pub String);
+
+impl fmt::Display for BadValue {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for BadValue {}
