@@ -24,3 +24,32 @@ pub fn add_context(
     model.run_sweeps(sweeps);
     Ok(id)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use cinet_lda::{synth, LdaParams};
+
+    #[test]
+    fn growth_applies_the_split_whose_gain_was_scored() {
+        let world =
+            synth::sample_world(&synth::WorldParams { seed: 3, ..synth::WorldParams::new(3, 200) })
+                .unwrap();
+        let p = LdaParams { sweeps: 50, seed: 1, ..LdaParams::new(2) }.check().unwrap();
+        let mut m = LdaModel::fit(&world.corpus, &p);
+        let tests = m.split_tests(7);
+        let best = tests.iter().max_by(|a, b| a.gain().total_cmp(&b.gain())).unwrap().clone();
+        let before = m.clone();
+        let id = add_context(&mut m, &tests, 0).unwrap();
+        assert_eq!(id, 2);
+        // With no sweep after it, the new context is exactly the scored split's moved half,
+        // taken from the context that scored best.
+        assert_eq!(m.context_counts()[2] as usize, best.moved_tokens());
+        let c = best.context();
+        assert_eq!(before.context_counts()[c] - m.context_counts()[c], best.moved_tokens() as u32);
+        let other = 1 - c;
+        assert_eq!(before.context_counts()[other], m.context_counts()[other]);
+        // A stale test is refused rather than applied to a state it did not score.
+        assert!(add_context(&mut m, &tests, 0).is_err());
+    }
+}
