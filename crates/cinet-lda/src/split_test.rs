@@ -39,7 +39,10 @@ pub struct SplitTest {
     /// applied only to the state it was made on.
     tokens: usize,
     context_tokens: u32,
-    /// Token positions that go to the new context, ascending.
+    /// Whether the test saw every token of the context, so that its
+    /// assignment covers the context and can be applied.
+    whole: bool,
+    /// Token positions that go to the new context, ascending (empty unless `whole`).
     moved: Vec<usize>,
 }
 
@@ -64,6 +67,19 @@ impl SplitTest {
     pub fn moved_tokens(&self) -> usize {
         self.moved.len()
     }
+
+    /// Whether the test was made on `model` as it is now (same token count,
+    /// same size of the context): a cheap guard against stale tests.
+    pub fn made_on(&self, model: &LdaModel) -> bool {
+        self.context < model.contexts()
+            && self.tokens == model.tokens()
+            && self.context_tokens == model.context_counts()[self.context]
+    }
+
+    /// Whether the test saw the whole context, so it can be applied.
+    pub fn whole(&self) -> bool {
+        self.whole
+    }
 }
 
 /// The tokens under test: a corpus over the objects they use, and each
@@ -71,8 +87,6 @@ impl SplitTest {
 struct Sample {
     corpus: Corpus,
     positions: Vec<usize>,
-    /// Model object id to sub-corpus object id (`u32::MAX`: not in the sample).
-    remap: Vec<u32>,
 }
 
 impl LdaModel {
@@ -84,23 +98,38 @@ impl LdaModel {
 
     /// The split test of context `c` (see the module docs). The two-context
     /// fit sees at most [`SPLIT_MAX_TOKENS`] of the context's tokens (whole
-    /// scenes in a seeded order); the context's other tokens, if any, go to
-    /// the half whose sub-fit gives their object the higher p(half | object).
-    /// The smaller half (by the sub-fit's count) is the one a split moves.
+    /// scenes in a seeded order). Where that is the whole context the test
+    /// can be applied ([`SplitTest::whole`]): the smaller half of the
+    /// sub-fit becomes the new context. A split of 3,000 tokens extended to
+    /// a larger context left one context of a k = 10 world half mixed
+    /// (worst total variation 0.12 against 0.056 for the whole context's
+    /// split; `examples/growth_quality.rs` in `cinet`), so a larger context
+    /// is split by its own whole test, which growth runs.
     ///
     /// # Panics
     /// If `c` is not a context of the model.
     #[track_caller]
     pub fn split_test(&self, c: usize, seed: u64) -> SplitTest {
+        self.split_test_within(c, seed, SPLIT_MAX_TOKENS)
+    }
+
+    /// [`LdaModel::split_test`] on at most `cap` tokens; `usize::MAX` tests
+    /// the whole context, which makes the test one that can be applied.
+    ///
+    /// # Panics
+    /// If `c` is not a context of the model.
+    #[track_caller]
+    pub fn split_test_within(&self, c: usize, seed: u64, cap: usize) -> SplitTest {
         assert!(c < self.k, "context {c} of {}", self.k);
         let mut test = SplitTest {
             context: c,
             gain: 0.0,
             tokens: self.tokens(),
             context_tokens: self.nk[c],
+            whole: self.nk[c] < 2,
             moved: vec![],
         };
-        let sample = self.sample_of(c, SPLIT_MAX_TOKENS, seed);
+        let sample = self.sample_of(c, cap, seed);
         let n = sample.corpus.tokens();
         if n < 2 {
             return test;
@@ -120,7 +149,10 @@ impl LdaModel {
         );
         let two = LdaModel::fit(&sample.corpus, &params);
         test.gain = (two.log_likelihood() + two.log_p_z() - one.log_likelihood()) / n as f64;
-        test.moved = self.moved_by(c, &sample, &two);
+        test.whole = sample.positions.len() == self.nk[c] as usize;
+        if test.whole {
+            test.moved = Self::moved_by(&sample, &two);
+        }
         test
     }
 
@@ -129,11 +161,19 @@ impl LdaModel {
     /// afterwards to let the new context settle.
     ///
     /// # Errors
-    /// [`Error::InvalidParam`] if the test was made on another state of the
-    /// model (tokens added or reassigned since), or if the model has
+    /// [`Error::InvalidParam`] if the test saw only a sample of the context,
+    /// was made on another state of the model (tokens added or reassigned
+    /// since), or if the model has
     /// [`crate::MAX_CONTEXTS`] contexts.
     pub fn apply_split(&mut self, test: &SplitTest) -> Result<usize> {
         let c = test.context;
+        if !test.whole {
+            return Err(Error::param(
+                "split test",
+                c,
+                "saw a sample of the context, not all of it",
+            ));
+        }
         let stale = c >= self.k
             || test.tokens != self.tokens()
             || test.context_tokens != self.nk[c]
@@ -195,58 +235,19 @@ impl LdaModel {
                 scenes.push(Scene { objects, category: None });
             }
         }
-        Sample { corpus: Corpus { vocabulary, scenes }, positions, remap }
+        Sample { corpus: Corpus { vocabulary, scenes }, positions }
     }
 
-    /// The positions of context `c`'s tokens that the fitted `two` puts in
-    /// its smaller half: its own draw for the sampled tokens; for the tokens
-    /// of the other scenes, the half of larger theta_dh phi_h(o) after a
-    /// fixed-point fold-in of the scene's tokens of `c` against the
-    /// sub-fit, so an object the sample lacks follows its scene.
-    fn moved_by(&self, c: usize, sample: &Sample, two: &LdaModel) -> Vec<usize> {
-        let smaller = (two.nk[1] < two.nk[0]) as usize;
-        let mut in_sample = vec![false; self.tokens()];
-        let mut moved = vec![];
-        for (&t, &z) in sample.positions.iter().zip(&two.z) {
-            in_sample[t] = true;
-            if z as usize == smaller {
-                moved.push(t);
-            }
-        }
-        if sample.positions.len() == self.nk[c] as usize {
-            return moved;
-        }
-        let phi = two.phi_by_object();
-        let unseen =
-            [0, 1].map(|h| two.beta / (two.nk[h] as f64 + two.vocabulary.len() as f64 * two.beta));
-        let mut rows: Vec<[f64; 2]> = vec![];
-        let mut ts: Vec<usize> = vec![];
-        for d in 0..self.scenes() {
-            rows.clear();
-            ts.clear();
-            let range = self.starts[d]..self.starts[d + 1];
-            for (t, &sampled) in range.clone().zip(&in_sample[range]) {
-                if sampled || self.z[t] as usize != c {
-                    continue;
-                }
-                let row = match sample.remap[self.objects[t] as usize] {
-                    u32::MAX => unseen,
-                    o => [phi[o as usize * 2], phi[o as usize * 2 + 1]],
-                };
-                rows.push(row);
-                ts.push(t);
-            }
-            if ts.is_empty() {
-                continue;
-            }
-            let theta = fold_in_two(&rows, two.alpha);
-            for (row, &t) in rows.iter().zip(&ts) {
-                let h = (theta[1] * row[1] > theta[0] * row[0]) as usize;
-                if h == smaller {
-                    moved.push(t);
-                }
-            }
-        }
+    /// The positions of context `c`'s tokens that `two` puts in its smaller half.
+    fn moved_by(sample: &Sample, two: &LdaModel) -> Vec<usize> {
+        let smaller = (two.nk[1] < two.nk[0]) as u32;
+        let mut moved: Vec<usize> = sample
+            .positions
+            .iter()
+            .zip(&two.z)
+            .filter(|&(_, &z)| z == smaller)
+            .map(|(&t, _)| t)
+            .collect();
         moved.sort_unstable();
         moved
     }
@@ -265,24 +266,6 @@ impl LdaModel {
         }
         s
     }
-}
-
-/// theta of a scene over two contexts by the fixed point of
-/// theta_h = (Σ_t r_th + α) / (n + 2α), r_th ∝ theta_h phi_h(o_t); 20
-/// iterations from the uniform start, enough for two contexts.
-fn fold_in_two(rows: &[[f64; 2]], alpha: f64) -> [f64; 2] {
-    let mut theta = [0.5, 0.5];
-    let n = rows.len() as f64;
-    for _ in 0..20 {
-        let mut r1 = 0.0;
-        for row in rows {
-            let (a, b) = (theta[0] * row[0], theta[1] * row[1]);
-            r1 += b / (a + b);
-        }
-        let t1 = (r1 + alpha) / (n + 2.0 * alpha);
-        theta = [1.0 - t1, t1];
-    }
-    theta
 }
 
 /// Rows of width k widened to k + 1 with a zero column at the end.
@@ -320,7 +303,8 @@ mod tests {
         let mut grown = fit(&world, 2);
         let tests = grown.split_tests(5);
         let best = tests.iter().max_by(|a, b| a.gain().total_cmp(&b.gain())).unwrap();
-        assert_eq!(grown.apply_split(best).unwrap(), 2);
+        let best = grown.split_test_within(best.context(), 5, usize::MAX);
+        assert_eq!(grown.apply_split(&best).unwrap(), 2);
         grown.run_sweeps(50);
         assert!(max_gain(&grown) < under - 0.2, "{}", max_gain(&grown));
     }
@@ -328,13 +312,16 @@ mod tests {
     #[test]
     fn the_split_applied_is_the_one_scored() {
         // 300 scenes of 100 objects at k = 2 into one context: far more than
-        // SPLIT_MAX_TOKENS, so the unsampled tokens follow the sub-fit too.
+        // SPLIT_MAX_TOKENS, so the sampled test cannot be applied; the whole one can.
         let world =
             synth::sample_world(&synth::WorldParams { seed: 4, ..synth::WorldParams::new(2, 300) })
                 .unwrap();
         let m = fit(&world, 1);
-        let test = m.split_test(0, 9);
-        assert_eq!(test, m.split_test(0, 9), "same seed, same test");
+        let sampled = m.split_test(0, 9);
+        assert!(!sampled.whole() && m.clone().apply_split(&sampled).is_err());
+        let test = m.split_test_within(0, 9, usize::MAX);
+        assert!(test.whole());
+        assert_eq!(test, m.split_test_within(0, 9, usize::MAX), "same seed, same test");
         let mut split = m.clone();
         split.apply_split(&test).unwrap();
         let moved: Vec<usize> = (0..m.tokens()).filter(|&t| split.z[t] == 1).collect();

@@ -57,7 +57,7 @@ proptest! {
         m.add_scene::<&str>(&[], &OnlineParams::default());
         assert_counts_consistent(&m);
         for c in [0, k / 2] {
-            let test = m.split_test(c, seed);
+            let test = m.split_test_within(c, seed, usize::MAX);
             m.apply_split(&test).unwrap();
             assert_counts_consistent(&m);
             m.sweep();
@@ -129,7 +129,7 @@ fn a_split_keeps_existing_ids_and_fills_the_new_one() {
     let w = small_world(4, 200, 5);
     let mut m = LdaModel::fit(&w.corpus, &params(3, 50, 2));
     let before: Vec<u32> = m.context_counts().to_vec();
-    let test = m.split_test(1, 4);
+    let test = m.split_test_within(1, 4, usize::MAX);
     assert_eq!(m.apply_split(&test).unwrap(), 3);
     assert_eq!(m.context_counts()[3] as usize, test.moved_tokens());
     assert_eq!(before[1] - m.context_counts()[1], test.moved_tokens() as u32);
@@ -205,7 +205,7 @@ fn splitting_the_merged_context_recovers_both_halves() {
     let w = synth::sample_world(&synth::WorldParams { seed: 7, ..synth::WorldParams::new(2, 500) })
         .unwrap();
     let mut m = LdaModel::fit(&w.corpus, &params(1, 50, 1));
-    let test = m.split_test(0, 3);
+    let test = m.split_test_within(0, 3, usize::MAX);
     m.apply_split(&test).unwrap();
     m.run_sweeps(20);
     let r =

@@ -202,7 +202,10 @@ impl ContextModel {
             return false;
         }
         let tests = self.retest_all();
-        crate::growth::add_context(&mut self.lda, &tests, self.params.grow_sweeps)
+        // The whole-context test, where growth needs one, has a test id of its own.
+        self.tests += 1;
+        let seed = derive_seed(self.params.seed, self.tests);
+        crate::growth::add_context(&mut self.lda, &tests, self.params.grow_sweeps, seed)
             .expect("fresh tests of the model as it is, below max_contexts");
         self.retest_all();
         self.grown_at = Some(self.lda.scenes());

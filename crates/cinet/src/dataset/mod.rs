@@ -266,7 +266,8 @@ pub fn grow<F: FnMut(&LdaModel, &[f64])>(
         if model.contexts() >= k_to {
             return;
         }
-        crate::growth::add_context(&mut model, &tests, params.grow_sweeps)
+        let whole_seed = derive_seed(seed, 1_000_000 + model.contexts() as u64);
+        crate::growth::add_context(&mut model, &tests, params.grow_sweeps, whole_seed)
             .expect("fresh tests of the model as it is");
     }
 }
