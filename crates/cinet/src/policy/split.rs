@@ -8,7 +8,7 @@ use crate::context_model::ContextModel;
 /// The default threshold, nats per token: fitted on the training pairs of the
 /// default network's training set (`cargo run --release -p cinet --example
 /// split_threshold -- DATASET`, as `bench/default_network.sh` runs it).
-pub const RULE_SPLIT_TAU: f64 = -0.2868;
+pub const RULE_SPLIT_TAU: f64 = -0.2754;
 
 /// Adds a context when some context's split gain exceeds `tau`.
 #[derive(Debug, Clone, Copy)]
