@@ -194,19 +194,22 @@ impl ContextModel {
         (0..self.contexts()).map(|c| self.retest(c)).collect()
     }
 
-    /// Adds one context (`growth::add_context` on fresh split tests: the
-    /// split applied is the one scored) unless the model is at
-    /// `max_contexts`; returns whether it grew.
+    /// Adds one context unless the model is at `max_contexts`; returns
+    /// whether it grew. The context split is the one whose split gain, as
+    /// the policy last saw it ([`ContextModel::gains`]), is largest; it is
+    /// tested afresh and that test's split is applied (`growth::add_context`),
+    /// so growth costs one split test before its sweeps, not one per context.
     pub fn grow(&mut self) -> bool {
         if self.contexts() >= self.params.max_contexts {
             return false;
         }
-        let tests = self.retest_all();
+        let target = cinet_lda::argmax(&self.gains());
+        let test = self.retest(target);
         // The whole-context test, where growth needs one, has a test id of its own.
         self.tests += 1;
         let seed = derive_seed(self.params.seed, self.tests);
-        crate::growth::add_context(&mut self.lda, &tests, self.params.grow_sweeps, seed)
-            .expect("fresh tests of the model as it is, below max_contexts");
+        crate::growth::add_context(&mut self.lda, &[test], self.params.grow_sweeps, seed)
+            .expect("a fresh test of the model as it is, below max_contexts");
         self.retest_all();
         self.grown_at = Some(self.lda.scenes());
         true
