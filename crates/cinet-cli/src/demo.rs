@@ -28,12 +28,13 @@ pub fn run(a: Demo) -> Result<()> {
             "A world with {} contexts (hidden from the robot): {} scenes of 100 objects from a vocabulary of 1000.",
             contexts, scenes
         );
-        println!("The robot starts with one context and asks its network after each scene from scene {} on.\n", a.warmup);
+        println!("The robot starts with one context and asks its network after each scene from scene {} on (after each new context, once 10% more scenes are in).\n", a.warmup);
     }
+    let schedule = crate::resolve::schedule(a.warmup, 1)?;
     let mut steps = vec![];
     for (i, s) in world.corpus.scenes().iter().enumerate() {
         let labels: Vec<&str> = s.objects.iter().map(|&o| vocab.label(o)).collect();
-        let st = online::step(&mut model, &labels, &mut policy, i + 1 >= a.warmup);
+        let st = online::scheduled_step(&mut model, &labels, &mut policy, &schedule);
         if !a.json && (st.grew || (i + 1) % 100 == 0) {
             let bar = "#".repeat(st.contexts);
             let what = if st.grew {

@@ -9,7 +9,7 @@
 use cinet::context_model::{ContextModel, ContextModelParams};
 use cinet::net::IncrementNet;
 use cinet::online::{self, Schedule, Step};
-use cinet::policy::{self, Decider};
+use cinet::policy::{Decider, PolicySpec};
 use rayon::prelude::*;
 
 use crate::plot::{Plot, Series};
@@ -117,7 +117,9 @@ fn runs(k: usize, p: &Fig5Params, progress: Progress) -> Result<Vec<(String, Vec
     let runs: Vec<Result<Vec<Step>>> = names
         .par_iter()
         .map(|name| {
-            let Decider::Policy(mut policy) = policy::parse(name, Some(p.net.clone()), 0.5)? else {
+            let Decider::Policy(mut policy) =
+                name.parse::<PolicySpec>()?.build(Some(p.net.clone()), 0.5)?
+            else {
                 unreachable!("fig5 runs policies only")
             };
             let mut m = ContextModel::new(ContextModelParams::default())?;

@@ -167,19 +167,16 @@ impl LdaModel {
     /// [`crate::MAX_CONTEXTS`] contexts.
     pub fn apply_split(&mut self, test: &SplitTest) -> Result<usize> {
         let c = test.context;
+        let stale = !test.made_on(self) || test.moved.iter().any(|&t| self.z[t] as usize != c);
+        if stale {
+            return Err(Error::param("split test", c, "made on another state of the model"));
+        }
         if !test.whole {
             return Err(Error::param(
                 "split test",
                 c,
                 "saw a sample of the context, not all of it",
             ));
-        }
-        let stale = c >= self.k
-            || test.tokens != self.tokens()
-            || test.context_tokens != self.nk[c]
-            || test.moved.iter().any(|&t| self.z[t] as usize != c);
-        if stale {
-            return Err(Error::param("split test", c, "made on another state of the model"));
         }
         if self.k >= crate::MAX_CONTEXTS {
             return Err(Error::param("contexts", self.k + 1, "above the largest supported"));

@@ -203,12 +203,11 @@ impl ContextModel {
         if self.contexts() >= self.params.max_contexts {
             return false;
         }
-        let target = cinet_lda::argmax(&self.gains());
-        let test = self.retest(target);
+        let test = self.retest(crate::growth::target(&self.gains()));
         // The whole-context test, where growth needs one, has a test id of its own.
         self.tests += 1;
         let seed = derive_seed(self.params.seed, self.tests);
-        crate::growth::add_context(&mut self.lda, &[test], self.params.grow_sweeps, seed)
+        crate::growth::add_context(&mut self.lda, &test, self.params.grow_sweeps, seed)
             .expect("a fresh test of the model as it is, below max_contexts");
         self.retest_all();
         self.grown_at = Some(self.lda.scenes());
@@ -286,13 +285,15 @@ impl ContextModel {
 /// [`Error::WrongKind`] for any other file (a network file among them).
 pub fn load_lda(path: &Path) -> Result<LdaModel> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    let found = if crate::net::IncrementNet::from_bytes(&bytes, "").is_ok() {
-        "it is a network file: those go to --net"
-    } else {
-        "it is not JSON"
-    };
-    let v: serde_json::Value = serde_json::from_slice(&bytes)
-        .map_err(|_| Error::wrong_kind("context or LDA model", found).in_file(path))?;
+    let v: serde_json::Value = serde_json::from_slice(&bytes).map_err(|_| {
+        // Only a file that is not JSON is worth checking for a network.
+        let found = if crate::net::IncrementNet::from_bytes(&bytes, "").is_ok() {
+            "it is a network file: those go to --net"
+        } else {
+            "it is not JSON"
+        };
+        Error::wrong_kind("context or LDA model", found).in_file(path)
+    })?;
     let lda = match v.get("format").and_then(|f| f.as_str()) {
         Some(CONTEXT_MODEL_FORMAT) => ContextModel::from_json_value(v).map(|m| m.lda),
         Some(cinet_lda::model_file::MODEL_FORMAT) => Ok(LdaModel::from_json_value(v)?),

@@ -6,32 +6,32 @@
 
 use cinet_lda::{LdaModel, SplitTest};
 
-/// Adds one context by splitting the context whose test in `tests` (one per
-/// context, of the model as it is now) gains most, ties to the lower id,
-/// then runs `sweeps` Gibbs sweeps. Returns the new context's id. Where that
-/// test saw the whole context, its own assignment is applied; where it saw a
-/// sample, the context's whole test (seeded with `seed`) is run and applied,
-/// since a sample's split extended to a larger context leaves it mixed.
+/// The context to split: the one of largest split gain, the first on ties.
+pub fn target(gains: &[f64]) -> usize {
+    cinet_lda::argmax(gains)
+}
+
+/// Adds one context by splitting the context `test` is of (a test of the
+/// model as it is now, usually of [`target`]), then runs `sweeps` Gibbs
+/// sweeps. Returns the new context's id. Where the test saw the whole
+/// context, its own assignment is applied; where it saw a sample, the
+/// context's whole test (seeded with `seed`) is run and applied, since a
+/// sample's split extended to a larger context leaves it mixed.
 ///
 /// # Errors
-/// If `tests` is empty, or its best test was made on another state of the
-/// model, or the model is at the largest number of contexts.
+/// If the test was made on another state of the model, or the model is at
+/// the largest number of contexts.
 pub fn add_context(
     model: &mut LdaModel,
-    tests: &[SplitTest],
+    test: &SplitTest,
     sweeps: usize,
     seed: u64,
 ) -> cinet_lda::Result<usize> {
-    let best = tests.iter().reduce(|b, t| if t.gain() > b.gain() { t } else { b });
-    let best = best.ok_or_else(|| cinet_lda::Error::param("split tests", 0, "one per context"))?;
-    if !best.made_on(model) {
-        return Err(cinet_lda::Error::param("split test", best.context(), "made on another state"));
-    }
     let whole;
-    let applied = if best.whole() {
-        best
+    let applied = if test.whole() || !test.made_on(model) {
+        test
     } else {
-        whole = model.split_test_within(best.context(), seed, usize::MAX);
+        whole = model.split_test_within(test.context(), seed, usize::MAX);
         &whole
     };
     let id = model.apply_split(applied)?;
@@ -52,13 +52,14 @@ mod tests {
         let p = LdaParams { sweeps: 50, seed: 1, ..LdaParams::new(2) }.check().unwrap();
         let mut m = LdaModel::fit(&world.corpus, &p);
         let tests = m.split_tests(7);
-        let best = tests.iter().max_by(|a, b| a.gain().total_cmp(&b.gain())).unwrap().clone();
+        let gains: Vec<f64> = tests.iter().map(|t| t.gain()).collect();
+        let best = tests[target(&gains)].clone();
         // The best test saw a sample of a larger context, so growth scores and
         // applies that context's whole test.
         assert!(!best.whole());
         let scored = m.split_test_within(best.context(), 1, usize::MAX);
         let before = m.clone();
-        let id = add_context(&mut m, &tests, 0, 1).unwrap();
+        let id = add_context(&mut m, &best, 0, 1).unwrap();
         assert_eq!(id, 2);
         // With no sweep after it, the new context is exactly the scored split's moved half,
         // taken from the context that scored best.
@@ -69,6 +70,6 @@ mod tests {
         let other = 1 - c;
         assert_eq!(before.context_counts()[other], m.context_counts()[other]);
         // A stale test is refused rather than applied to a state it did not score.
-        assert!(add_context(&mut m, &tests, 0, 1).is_err());
+        assert!(add_context(&mut m, &best, 0, 1).is_err());
     }
 }

@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use crate::context_model::{ContextModel, ContextModelParams};
 use crate::error::{Error, Result};
-use crate::policy::{best_k, first_stop, stops, Decider, Policy};
+use crate::policy::{improves, stops, Decider, Policy};
 
 /// One point of an estimate's trace.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -35,9 +35,11 @@ pub struct Estimate {
 }
 
 /// Grows a model of `corpus` from one context. A policy is asked at every
-/// k0 and the walk stops by [`first_stop`]; with `sweep = Some(kmax)` it
-/// goes on to kmax and still reports the first stop. A metric always walks
-/// to kmax (`sweep`, else `params.max_contexts`) and picks by [`best_k`].
+/// k0 and the walk stops where it first stops ([`stops`], as
+/// `policy::first_stop` reads a walk); with `sweep = Some(kmax)` it goes on
+/// to kmax and still reports the first stop. A metric always walks to kmax
+/// (`sweep`, else `params.max_contexts`) and picks its best score
+/// ([`improves`], as `policy::best_k`).
 /// Where a policy never stops, the last model is the answer.
 ///
 /// # Errors
@@ -58,7 +60,9 @@ pub fn estimate(
     }
     let kmax = sweep.unwrap_or(params.max_contexts).min(params.max_contexts);
     let mut model = ContextModel::fit(corpus, params)?;
-    let (mut trace, mut models) = (vec![], vec![]);
+    let mut trace = vec![];
+    // Only the model that the stop rule picks is kept, not one per k0.
+    let (mut chosen, mut best): (Option<ContextModel>, Option<f64>) = (None, None);
     loop {
         let (p, score) = match decider {
             Decider::Policy(policy) => (Some(policy.p_increment(&model, None)), None),
@@ -66,28 +70,25 @@ pub fn estimate(
         };
         let entropy = model.entropy();
         trace.push(TracePoint { contexts: model.contexts(), p_increment: p, score, entropy });
-        let stopped = match decider {
-            Decider::Policy(policy) => p.is_some_and(|p| stops(p, policy.threshold())),
-            Decider::Metric(_) => false,
+        let picked = match (&*decider, p, score) {
+            (Decider::Policy(policy), Some(p), _) => {
+                chosen.is_none() && stops(p, policy.threshold())
+            }
+            (_, _, Some(s)) if improves(s, best) => {
+                best = Some(s);
+                true
+            }
+            _ => false,
         };
-        models.push(model.clone());
+        if picked {
+            chosen = Some(model.clone());
+        }
+        let stopped = matches!(decider, Decider::Policy(_)) && chosen.is_some();
         if (stopped && sweep.is_none()) || model.contexts() >= kmax || !model.grow() {
             break;
         }
     }
-    let chosen = match decider {
-        Decider::Policy(policy) => first_stop(
-            trace.iter().map(|t| (t.contexts, t.p_increment.unwrap_or(0.0))),
-            policy.threshold(),
-        ),
-        Decider::Metric(_) => {
-            best_k(trace.iter().map(|t| (t.contexts, t.score.unwrap_or(f64::MIN))))
-        }
-    };
-    let model = match chosen {
-        Some(k) => models.into_iter().find(|m| m.contexts() == k).expect("a model per trace point"),
-        None => models.pop().expect("at least one model"),
-    };
+    let model = chosen.unwrap_or(model);
     Ok(Estimate { contexts: model.contexts(), trace, model })
 }
 

@@ -267,7 +267,8 @@ pub fn grow<F: FnMut(&LdaModel, &[f64])>(
             return;
         }
         let whole_seed = derive_seed(seed, 1_000_000 + model.contexts() as u64);
-        crate::growth::add_context(&mut model, &tests, params.grow_sweeps, whole_seed)
+        let best = &tests[crate::growth::target(&gains)];
+        crate::growth::add_context(&mut model, best, params.grow_sweeps, whole_seed)
             .expect("fresh tests of the model as it is");
     }
 }

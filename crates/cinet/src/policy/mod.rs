@@ -23,7 +23,7 @@ pub use metric::Metric;
 pub use rules::{
     ambiguous_shares, AmbiguityRule, EntropyRule, RULE_EPSILON, RULE_TAU_H, RULE_TAU_L,
 };
-pub use spec::{parse, PolicySpec};
+pub use spec::PolicySpec;
 pub use split::{SplitRule, RULE_SPLIT_TAU};
 
 use crate::context_model::ContextModel;
@@ -68,11 +68,17 @@ pub fn first_stop(walk: impl IntoIterator<Item = (usize, f64)>, threshold: f64) 
 pub fn best_k(walk: impl IntoIterator<Item = (usize, f64)>) -> Option<usize> {
     let mut best: Option<(usize, f64)> = None;
     for (k, s) in walk {
-        if best.is_none_or(|(_, b)| s > b) {
+        if improves(s, best.map(|b| b.1)) {
             best = Some((k, s));
         }
     }
     best.map(|(k, _)| k)
+}
+
+/// Whether a metric's `score` beats the best so far (`None`: nothing yet):
+/// strictly, so the first of equal scores wins.
+pub fn improves(score: f64, best: Option<f64>) -> bool {
+    best.is_none_or(|b| score > b)
 }
 
 #[cfg(test)]

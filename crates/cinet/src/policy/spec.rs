@@ -96,14 +96,6 @@ impl PolicySpec {
     }
 }
 
-/// The decider called `name` (see [`PolicySpec`]), built with `net` and `threshold`.
-///
-/// # Errors
-/// [`Error::UnknownPolicy`] or [`Error::InvalidParam`].
-pub fn parse(name: &str, net: Option<IncrementNet>, threshold: f64) -> Result<Decider> {
-    name.parse::<PolicySpec>()?.build(net, threshold)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
