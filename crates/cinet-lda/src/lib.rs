@@ -13,6 +13,7 @@ pub mod context_stats;
 pub mod corpus;
 pub mod error;
 mod gibbs;
+pub mod heldout;
 pub mod incremental;
 pub mod metrics;
 mod model;
@@ -28,6 +29,7 @@ pub mod vocabulary;
 
 pub use corpus::{Cleanup, CleanupReport, Corpus, Scene};
 pub use error::{Error, Result};
+pub use heldout::{leave_one_out, mean_phi, HeldOutScore};
 pub use incremental::{FoldIn, OnlineParams};
 pub use metrics::{
     cao_juan_2009, deveaud_2014, log_likelihood, perplexity, system_entropy, EntropyOptions,

@@ -77,6 +77,41 @@ impl LdaModel {
         m
     }
 
+    /// A model over `corpus` with the given assignments (one context per token,
+    /// scenes in order) and no sweep: a fit resumed or started from a known state.
+    ///
+    /// # Errors
+    /// [`crate::Error::InvalidParam`] if `z` does not hold one context below
+    /// `params.contexts` per token.
+    pub fn from_assignments(
+        corpus: &Corpus,
+        params: &LdaValidParams,
+        z: &[u32],
+    ) -> crate::Result<Self> {
+        if z.len() != corpus.tokens() {
+            let what = format!("{} for {} tokens", z.len(), corpus.tokens());
+            return Err(crate::Error::param("assignments", what, "one per token"));
+        }
+        if let Some(&c) = z.iter().find(|&&c| c as usize >= params.contexts) {
+            return Err(crate::Error::param("assignments", c, "a context below K"));
+        }
+        let mut m = Self::init(corpus, params);
+        m.nd.fill(0);
+        m.nw.fill(0);
+        m.nk.fill(0);
+        let k = m.k;
+        for d in 0..m.scenes() {
+            let (a, b) = (m.starts[d], m.starts[d + 1]);
+            for (&c, &w) in z[a..b].iter().zip(&m.objects[a..b]) {
+                m.nd[d * k + c as usize] += 1;
+                m.nw[w as usize * k + c as usize] += 1;
+                m.nk[c as usize] += 1;
+            }
+        }
+        m.z.copy_from_slice(z);
+        Ok(m)
+    }
+
     /// Fits `params.contexts` contexts to `corpus` with `params.sweeps` sweeps.
     pub fn fit(corpus: &Corpus, params: &LdaValidParams) -> Self {
         let mut m = Self::init(corpus, params);
@@ -303,6 +338,21 @@ pub fn argmax<T: PartialOrd + Copy>(xs: &[T]) -> usize {
 mod tests {
     use super::*;
     use crate::LdaParams;
+
+    #[test]
+    fn a_model_rebuilt_from_its_assignments_is_the_same_state() {
+        let w = crate::synth::sample_world(&crate::synth::WorldParams::new(3, 40)).unwrap();
+        let p = LdaParams { sweeps: 5, seed: 4, ..LdaParams::new(3) }.check().unwrap();
+        let m = LdaModel::fit(&w.corpus, &p);
+        let z: Vec<u32> = (0..m.scenes()).flat_map(|d| m.assignments(d).to_vec()).collect();
+        let back = LdaModel::from_assignments(&w.corpus, &p, &z).unwrap();
+        assert_eq!((back.nd.clone(), back.nw.clone(), back.nk.clone()), (m.nd, m.nw, m.nk));
+        assert_eq!(back.z, z);
+        assert!(LdaModel::from_assignments(&w.corpus, &p, &z[1..]).is_err());
+        let mut bad = z.clone();
+        bad[0] = 3;
+        assert!(LdaModel::from_assignments(&w.corpus, &p, &bad).is_err());
+    }
 
     #[test]
     fn log_likelihood_matches_hand_computed_cases() {

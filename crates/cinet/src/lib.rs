@@ -39,6 +39,7 @@ pub mod dataset;
 pub mod error;
 pub mod features;
 pub mod growth;
+pub mod heldout;
 pub mod net;
 pub mod online;
 pub mod policy;

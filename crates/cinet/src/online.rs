@@ -40,6 +40,8 @@ pub struct Estimate {
 /// to kmax and still reports the first stop. A metric always walks to kmax
 /// (`sweep`, else `params.max_contexts`) and picks its best score
 /// ([`improves`], as `policy::best_k`).
+/// The held-out criterion walks as `crate::heldout::walk` does (its own
+/// sweeps, up to kmax or its patience) and answers by `heldout::choose`.
 /// Where a policy never stops, the last model is the answer.
 ///
 /// # Errors
@@ -59,6 +61,9 @@ pub fn estimate(
         return Err(Error::param("scenes", corpus.len(), reason));
     }
     let kmax = sweep.unwrap_or(params.max_contexts).min(params.max_contexts);
+    if let Decider::HeldOut(ho) = decider {
+        return estimate_heldout(corpus, &params, ho, kmax);
+    }
     let mut model = ContextModel::fit(corpus, params)?;
     let mut trace = vec![];
     // Only the model that the stop rule picks is kept, not one per k0.
@@ -67,6 +72,7 @@ pub fn estimate(
         let (p, score) = match decider {
             Decider::Policy(policy) => (Some(policy.p_increment(&model, None)), None),
             Decider::Metric(metric) => (None, Some(metric.score(&model))),
+            Decider::HeldOut(_) => unreachable!("walked by estimate_heldout"),
         };
         let entropy = model.entropy();
         trace.push(TracePoint { contexts: model.contexts(), p_increment: p, score, entropy });
@@ -89,6 +95,26 @@ pub fn estimate(
         }
     }
     let model = chosen.unwrap_or(model);
+    Ok(Estimate { contexts: model.contexts(), trace, model })
+}
+
+/// [`estimate`] by the held-out criterion: the walk of `crate::heldout`,
+/// the model of the whole corpus at the best score kept.
+fn estimate_heldout(
+    corpus: &cinet_lda::Corpus,
+    params: &ContextModelParams,
+    ho: &crate::heldout::HeldOut,
+    kmax: usize,
+) -> Result<Estimate> {
+    let (mut trace, mut models) = (vec![], vec![]);
+    let points = crate::heldout::walk(corpus, params, ho, kmax, |model, point| {
+        let entropy = model.entropy();
+        let score = Some(point.score);
+        trace.push(TracePoint { contexts: model.contexts(), p_increment: None, score, entropy });
+        models.push(model.clone());
+    })?;
+    let i = crate::heldout::choose(&points).expect("the walk scores one context at least");
+    let model = models.swap_remove(i);
     Ok(Estimate { contexts: model.contexts(), trace, model })
 }
 

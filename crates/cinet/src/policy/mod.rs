@@ -47,6 +47,8 @@ pub enum Decider {
     Policy(Box<dyn Policy>),
     /// A metric over fits at every K up to the limit (batch only).
     Metric(Metric),
+    /// Cross-validated held-out likelihood at every K (batch only).
+    HeldOut(crate::heldout::HeldOut),
 }
 
 /// The stop rule of every policy: add a context only when p exceeds

@@ -25,9 +25,11 @@ pub enum PolicySpec {
     Fixed(usize),
     /// A topic-number metric (`metric:caojuan2009`, `metric:deveaud2014`); `estimate` only.
     Metric(Metric),
+    /// Cross-validated held-out likelihood (`heldout`); `estimate` only.
+    HeldOut,
 }
 
-const KNOWN: &str = "cinet, rule-split, rule-ambiguity, rule-entropy, fixed:K, \
+const KNOWN: &str = "cinet, heldout, rule-split, rule-ambiguity, rule-entropy, fixed:K, \
                      metric:caojuan2009 or metric:deveaud2014";
 
 impl FromStr for PolicySpec {
@@ -39,6 +41,7 @@ impl FromStr for PolicySpec {
             "rule-ambiguity" => PolicySpec::RuleAmbiguity,
             "rule-entropy" => PolicySpec::RuleEntropy,
             "rule-split" => PolicySpec::RuleSplit,
+            "heldout" => PolicySpec::HeldOut,
             "metric:caojuan2009" => PolicySpec::Metric(Metric::CaoJuan2009),
             "metric:deveaud2014" => PolicySpec::Metric(Metric::Deveaud2014),
             _ => match name.strip_prefix("fixed:").map(str::parse::<usize>) {
@@ -61,14 +64,16 @@ impl fmt::Display for PolicySpec {
             PolicySpec::RuleSplit => f.write_str("rule-split"),
             PolicySpec::Fixed(k) => write!(f, "fixed:{k}"),
             PolicySpec::Metric(m) => f.write_str(m.name()),
+            PolicySpec::HeldOut => f.write_str("heldout"),
         }
     }
 }
 
 impl PolicySpec {
-    /// Whether this is a metric, which only a walk over a whole corpus can use.
+    /// Whether this is a metric or the held-out criterion, which only a walk
+    /// over a whole corpus can use.
     pub fn is_metric(self) -> bool {
-        matches!(self, PolicySpec::Metric(_))
+        matches!(self, PolicySpec::Metric(_) | PolicySpec::HeldOut)
     }
 
     /// The decider: the network policy with `net` (the default network
@@ -91,6 +96,7 @@ impl PolicySpec {
             PolicySpec::RuleSplit => Box::new(SplitRule { tau: RULE_SPLIT_TAU }),
             PolicySpec::Fixed(k) => Box::new(FixedPolicy(k)),
             PolicySpec::Metric(m) => return Ok(Decider::Metric(m)),
+            PolicySpec::HeldOut => return Ok(Decider::HeldOut(Default::default())),
         };
         Ok(Decider::Policy(policy))
     }
@@ -109,6 +115,7 @@ mod tests {
             "rule-entropy",
             "fixed:7",
             "metric:deveaud2014",
+            "heldout",
         ] {
             assert_eq!(name.parse::<PolicySpec>().unwrap().to_string(), name);
         }

@@ -1,0 +1,302 @@
+//! The number of contexts by cross-validated held-out likelihood: the
+//! scenes are dealt into folds; for each fold a model of the other scenes is
+//! grown one context at a time, exactly as `estimate` grows its model, and
+//! at every K each held-out scene's objects are predicted one at a time from
+//! the rest of the scene (`cinet_lda::heldout`). The K that predicts the
+//! unseen scenes best wins.
+//!
+//! Why: on sparse scenes (about ten objects, each seen once) every score of
+//! the fitted contexts alone (split gains, Deveaud, Cao Juan, entropy) fails,
+//! because the fits are poor and the scores read poor fits; prediction of
+//! unseen scenes is the one signal that stays well founded there
+//! (`../shared/docs/sparse-k.md`), once each fit is given enough sweeps and
+//! its contexts are averaged over the chain.
+//!
+//! Not for: the online loop's per-scene decisions (a [`crate::Policy`] does
+//! those); this is a whole-corpus decider, like the metrics.
+
+use cinet_lda::rng::derive_seed;
+use cinet_lda::{leave_one_out, mean_phi, Corpus, Scene};
+use rayon::prelude::*;
+
+use crate::context_model::{ContextModel, ContextModelParams};
+use crate::error::{Error, Result};
+
+/// How the held-out criterion fits and scores.
+///
+/// | name | default | purpose |
+/// |---|---|---|
+/// | `folds` | 5 | scene d is held out in fold d mod 5 |
+/// | `sweeps` | 1000 | Gibbs sweeps of each fit at one context and after each growth, at most |
+/// | `budget` | 10,000,000 | token updates a fit is given: sweeps = budget / tokens, from 40 up to `sweeps` (sparse corpora need many sweeps, dense ones converge in few) |
+/// | `scored` | 2,500 | held-out scenes scored at each K, at most (a seeded choice, the same at every K): leave-one-out costs a fold-in per object |
+/// | `average` | 50 | states of the chain each scored phi is averaged over |
+/// | `patience` | 8 | stop the walk this many contexts past the best so far (never before `min_walk`) |
+/// | `min_walk` | 20 | walk at least this far: the score can dip below one context's before it rises |
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeldOut {
+    /// Number of folds (>= 2).
+    pub folds: usize,
+    /// Sweeps per fit and per growth, at most.
+    pub sweeps: usize,
+    /// Token updates per fit, which sets the sweeps below `sweeps`.
+    pub budget: usize,
+    /// Held-out scenes scored, at most, over all folds.
+    pub scored: usize,
+    /// States averaged into each scored phi (>= 1).
+    pub average: usize,
+    /// Contexts past the best before the walk stops.
+    pub patience: usize,
+    /// Contexts the walk reaches before patience applies.
+    pub min_walk: usize,
+}
+
+impl Default for HeldOut {
+    fn default() -> Self {
+        HeldOut {
+            folds: 5,
+            sweeps: 1000,
+            budget: 10_000_000,
+            scored: 2500,
+            average: 50,
+            patience: 8,
+            min_walk: 20,
+        }
+    }
+}
+
+impl HeldOut {
+    /// Checks the settings; the error names the first one out of range.
+    pub fn check(&self) -> Result<()> {
+        if !(2..=100).contains(&self.folds) {
+            return Err(Error::param("folds", self.folds, "must be 2 to 100"));
+        }
+        if self.average == 0 {
+            return Err(Error::param("average", 0, "must be at least 1"));
+        }
+        Ok(())
+    }
+
+    /// The sweeps of each fit of a corpus of `tokens` tokens.
+    pub fn sweeps_for(&self, tokens: usize) -> usize {
+        (self.budget / tokens.max(1)).clamp(40.min(self.sweeps), self.sweeps)
+    }
+
+    /// Whether a walk that has reached `k` contexts with its best score at
+    /// `best` should stop (below `kmax`).
+    fn done(&self, k: usize, best: usize) -> bool {
+        k >= self.min_walk && k >= best + self.patience
+    }
+}
+
+/// One K of the walk.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HeldOutPoint {
+    /// Contexts of the models.
+    pub contexts: usize,
+    /// Held-out log-likelihood per object over every fold (nats; larger is better).
+    pub score: f64,
+    /// The same sum per scored scene, in corpus order (0 for scenes of fewer
+    /// than two objects).
+    pub by_scene: Vec<f64>,
+}
+
+/// The walk's answer: from the best score down, the fewest contexts whose
+/// held-out scores all stay within one standard error of the best's (the
+/// standard error of the scene-by-scene differences, as totals over the
+/// scenes). Past the true count the score levels off rather than falls, so
+/// the best score alone overshoots by fit noise; the one-standard-error rule
+/// (Hastie, Tibshirani and Friedman, 7.10) takes the simplest model the data
+/// cannot tell from it. It walks down without gaps, since the score dips below
+/// one context's before it rises. `None` for an empty walk.
+pub fn choose(points: &[HeldOutPoint]) -> Option<usize> {
+    let best = (0..points.len()).max_by(|&a, &b| points[a].score.total_cmp(&points[b].score))?;
+    let within = |i: usize| {
+        let diff: Vec<f64> =
+            points[best].by_scene.iter().zip(&points[i].by_scene).map(|(b, x)| b - x).collect();
+        let n = diff.len() as f64;
+        let mean = diff.iter().sum::<f64>() / n;
+        let var = diff.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+        mean * n <= (var * n).sqrt()
+    };
+    let mut chosen = best;
+    while chosen > 0 && within(chosen - 1) {
+        chosen -= 1;
+    }
+    Some(chosen)
+}
+
+/// Whether every scene lists each object at most once (real detections do).
+pub fn presence_only(corpus: &Corpus) -> bool {
+    let mut seen = vec![u32::MAX; corpus.vocabulary().len()];
+    corpus.scenes().iter().enumerate().all(|(d, s)| {
+        s.objects.iter().all(|&o| std::mem::replace(&mut seen[o as usize], d as u32) != d as u32)
+    })
+}
+
+/// One fold: a model of the other scenes, and the scenes it predicts.
+struct Fold {
+    model: ContextModel,
+    held: Vec<usize>,
+}
+
+/// Walks K = 1 up to `kmax` (or until [`HeldOut`]'s patience runs out),
+/// growing one model per fold and, alongside, `full`, the model of the whole
+/// corpus (grown with the same sweeps), which `visit` sees at every K with
+/// the point just scored. Folds run in parallel; each has its own seed, so
+/// the walk is the same on any number of threads.
+///
+/// # Errors
+/// [`Error::InvalidParam`] for settings out of range or a corpus with fewer
+/// scenes than folds.
+pub fn walk(
+    corpus: &Corpus,
+    params: &ContextModelParams,
+    ho: &HeldOut,
+    kmax: usize,
+    mut visit: impl FnMut(&ContextModel, &HeldOutPoint),
+) -> Result<Vec<HeldOutPoint>> {
+    ho.check()?;
+    if corpus.len() < ho.folds {
+        let reason = format!("need at least as many scenes as folds ({})", ho.folds);
+        return Err(Error::param("scenes", corpus.len(), reason));
+    }
+    let sweeps = ho.sweeps_for(corpus.tokens());
+    let fit_params = |seed| ContextModelParams {
+        fit_sweeps: sweeps,
+        grow_sweeps: sweeps,
+        seed,
+        ..params.clone()
+    };
+    let mut folds: Vec<Fold> = (0..ho.folds)
+        .map(|f| {
+            let (mut held, train): (Vec<usize>, Vec<usize>) =
+                (0..corpus.len()).partition(|d| d % ho.folds == f);
+            // A seeded choice of the held-out scenes to score, whatever the file's order.
+            cinet_lda::rng::Rng::new(derive_seed(params.seed, 77 + f as u64)).shuffle(&mut held);
+            held.truncate(ho.scored.div_ceil(ho.folds));
+            held.sort_unstable();
+            let scenes: Vec<Scene> = train.iter().map(|&d| corpus.scenes()[d].clone()).collect();
+            let train = Corpus::from_parts(corpus.vocabulary().clone(), scenes)?;
+            let model =
+                ContextModel::fit(&train, fit_params(derive_seed(params.seed, f as u64 + 1)))?;
+            Ok(Fold { model, held })
+        })
+        .collect::<Result<_>>()?;
+    let mut full = ContextModel::fit(corpus, fit_params(params.seed))?;
+    let presence = presence_only(corpus);
+    let (mut points, mut best) = (Vec::<HeldOutPoint>::new(), 0usize);
+    loop {
+        let k = full.contexts();
+        let scored: Vec<Vec<(usize, f64)>> = folds
+            .par_iter()
+            .enumerate()
+            .map(|(f, fold)| {
+                let mut lda = fold.model.lda().clone();
+                let phi = mean_phi(&mut lda, ho.average);
+                let scenes: Vec<&[u32]> =
+                    fold.held.iter().map(|&d| corpus.scenes()[d].objects.as_slice()).collect();
+                let seed = derive_seed(params.seed ^ 0x4E1D_u64, (k * 1000 + f) as u64);
+                let (_, by) = leave_one_out(&phi, k, lda.alpha(), &scenes, presence, seed);
+                fold.held.iter().copied().zip(by).collect()
+            })
+            .collect();
+        let mut scored: Vec<(usize, f64)> = scored.into_iter().flatten().collect();
+        scored.sort_unstable_by_key(|&(d, _)| d);
+        let objects: usize =
+            scored.iter().map(|&(d, _)| corpus.scenes()[d].objects.len()).filter(|&n| n >= 2).sum();
+        let by_scene: Vec<f64> = scored.iter().map(|&(_, ll)| ll).collect();
+        let score = by_scene.iter().sum::<f64>() / objects.max(1) as f64;
+        let point = HeldOutPoint { contexts: k, score, by_scene };
+        visit(&full, &point);
+        if points.is_empty() || score > points[best].score {
+            best = points.len();
+        }
+        points.push(point);
+        if k >= kmax || ho.done(k, points[best].contexts) {
+            break;
+        }
+        // The folds and the whole corpus grow together, one context each.
+        let grown: Vec<bool> = folds.par_iter_mut().map(|f| f.model.grow()).collect();
+        if !full.grow() || grown.contains(&false) {
+            break;
+        }
+    }
+    Ok(points)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use cinet_lda::synth::{sample_world, SceneSize, WorldParams};
+
+    fn point(contexts: usize, by_scene: Vec<f64>) -> HeldOutPoint {
+        let score = by_scene.iter().sum::<f64>() / by_scene.len() as f64;
+        HeldOutPoint { contexts, score, by_scene }
+    }
+
+    #[test]
+    fn the_answer_is_the_fewest_contexts_within_one_standard_error_of_the_best() {
+        let noise = |i: usize| [0.5, -0.5][i % 2];
+        let level = |l: f64| (0..100).map(|i| l + noise(i)).collect::<Vec<_>>();
+        // One context, a dip, a rise to a plateau at 4..=6, a fall.
+        let pts = vec![
+            point(1, level(-5.0)),
+            point(2, level(-5.2)),
+            point(3, level(-4.5)),
+            point(4, level(-4.0)),
+            point(5, (0..100).map(|i| -4.0 + 0.01 + 0.5 * noise(i)).collect()),
+            point(6, level(-4.01)),
+            point(7, level(-4.3)),
+        ];
+        // The best is 5, but 4 is within its standard error; 3 is not, so the
+        // walk down stops at 4 and never reaches one context past the dip.
+        assert_eq!(choose(&pts).map(|i| pts[i].contexts), Some(4));
+        assert_eq!(choose(&pts[..1]), Some(0));
+        assert_eq!(choose(&[]), None);
+    }
+
+    #[test]
+    fn presence_only_corpora_are_told_from_counted_ones() {
+        let mut p = WorldParams { seed: 3, ..WorldParams::new(2, 30) };
+        assert!(!presence_only(&sample_world(&p).unwrap().corpus));
+        p.presence_only = true;
+        p.scene_size = SceneSize::Poisson(8.0);
+        assert!(presence_only(&sample_world(&p).unwrap().corpus));
+    }
+
+    #[test]
+    fn the_walk_finds_the_contexts_of_a_sparse_world_on_any_thread_count() {
+        let mut p = WorldParams::new(3, 400);
+        p.seed = 21;
+        p.scene_size = SceneSize::Poisson(12.0);
+        p.presence_only = true;
+        let w = sample_world(&p).unwrap();
+        let ho = HeldOut {
+            folds: 3,
+            sweeps: 150,
+            average: 10,
+            patience: 2,
+            min_walk: 4,
+            budget: usize::MAX,
+            scored: 1000,
+        };
+        let run = |threads| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let mut sizes = vec![];
+            let pts = pool.install(|| {
+                walk(&w.corpus, &ContextModelParams::default(), &ho, 8, |m, _| {
+                    sizes.push(m.contexts())
+                })
+            });
+            (pts.unwrap(), sizes)
+        };
+        let (pts, sizes) = run(2);
+        let best = pts.iter().max_by(|a, b| a.score.total_cmp(&b.score)).unwrap();
+        assert_eq!(best.contexts, 3, "{:?}", pts.iter().map(|p| p.score).collect::<Vec<_>>());
+        // Patience: two past the best, and never short of min_walk.
+        assert_eq!(pts.len(), 5);
+        assert_eq!(sizes, vec![1, 2, 3, 4, 5]);
+        assert_eq!(run(1).0, pts);
+    }
+}
