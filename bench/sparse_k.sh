@@ -5,6 +5,7 @@
 # (the corpora of ../shared/docs/sparse-k.md, drawn with our own generator).
 #
 #   bash bench/sparse_k.sh [SEED_BASE] [POLICY...]
+#   ALPHA=0.9 bash bench/sparse_k.sh ...   (fit with this alpha; heldout then tries no other)
 #
 # SEED_BASE picks the corpora (default 8000000; the held-out criterion's
 # settings were chosen on 7000000, so the default set was not looked at
@@ -25,7 +26,7 @@ for p in "${policies[@]}"; do
       f="$dir/k$k-s$s.jsonl"
       [ -f "$f" ] || "$bin" synth --contexts "$k" --scenes 1000 --scene-size 12 --poisson \
         --presence-only --seed $((base + 1000 * k + s)) --out "$f" >/dev/null
-      got=$("$bin" estimate --scenes "$f" --policy "$p" --sweep 40 --json \
+      got=$("$bin" estimate --scenes "$f" --policy "$p" --sweep 40 ${ALPHA:+--alpha "$ALPHA"} --json \
         | python3 -c 'import json,sys; print(json.load(sys.stdin)["contexts"])')
       answers+=("k=$k:$got")
       n=$((n + 1)); d=$((got - k)); d=${d#-}; abs=$((abs + d))

@@ -16,6 +16,7 @@ pub fn run(mut a: Estimate) -> Result<()> {
     if a.json {
         crate::print_json(&json!({
             "contexts": e.contexts,
+            "alpha": e.model.params().alpha,
             "trace": e.trace,
             "assignments": assignments,
             "skipped_lines": report.skipped.iter().map(|s| s.line).collect::<Vec<_>>(),
@@ -31,6 +32,12 @@ pub fn run(mut a: Estimate) -> Result<()> {
             );
         }
         println!("{} contexts in {} scenes", e.contexts, report.corpus.len());
+        if matches!(a.decider, cinet::Decider::HeldOut(_)) {
+            println!(
+                "alpha = {} (the prior that predicted held-out objects best)",
+                e.model.params().alpha
+            );
+        }
     }
     Ok(())
 }

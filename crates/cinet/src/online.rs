@@ -98,23 +98,45 @@ pub fn estimate(
     Ok(Estimate { contexts: model.contexts(), trace, model })
 }
 
-/// [`estimate`] by the held-out criterion: the walk of `crate::heldout`,
-/// the model of the whole corpus at the best score kept.
+/// [`estimate`] by the held-out criterion: one walk of `crate::heldout` per
+/// alpha tried, the alpha of the best-predicting walk kept
+/// (`heldout::choose_alpha`), and its model of the whole corpus at the K
+/// `heldout::choose` picks.
 fn estimate_heldout(
     corpus: &cinet_lda::Corpus,
     params: &ContextModelParams,
     ho: &crate::heldout::HeldOut,
     kmax: usize,
 ) -> Result<Estimate> {
-    let (mut trace, mut models) = (vec![], vec![]);
-    let points = crate::heldout::walk(corpus, params, ho, kmax, |model, point| {
-        let entropy = model.entropy();
-        let score = Some(point.score);
-        trace.push(TracePoint { contexts: model.contexts(), p_increment: None, score, entropy });
-        models.push(model.clone());
-    })?;
-    let i = crate::heldout::choose(&points).expect("the walk scores one context at least");
-    let model = models.swap_remove(i);
+    let mut walks = vec![];
+    let mut kept: Option<(Vec<TracePoint>, Vec<ContextModel>)> = None;
+    for &alpha in &ho.alphas {
+        let params = ContextModelParams { alpha, ..params.clone() };
+        let (mut trace, mut models) = (vec![], vec![]);
+        let points = crate::heldout::walk(corpus, &params, ho, kmax, |model, point| {
+            let entropy = model.entropy();
+            let score = Some(point.score);
+            trace.push(TracePoint {
+                contexts: model.contexts(),
+                p_increment: None,
+                score,
+                entropy,
+            });
+            models.push(model.clone());
+        })?;
+        walks.push(points);
+        // Only the best walk's models so far are kept.
+        if crate::heldout::choose_alpha(&walks) == Some(walks.len() - 1) {
+            kept = Some((trace, models));
+        } else {
+            walks.last_mut().expect("just pushed").truncate(0);
+            walks.last_mut().expect("just pushed").shrink_to_fit();
+        }
+    }
+    let i = crate::heldout::choose_alpha(&walks).expect("every walk scores one context");
+    let (trace, mut models) = kept.expect("the best walk's models");
+    let chosen = crate::heldout::choose(&walks[i]).expect("a walk of one point at least");
+    let model = models.swap_remove(chosen);
     Ok(Estimate { contexts: model.contexts(), trace, model })
 }
 

@@ -205,8 +205,15 @@ pub struct Estimate {
 
 /// Resolves `cinet estimate`.
 pub fn estimate(a: EstimateArgs) -> Result<Estimate> {
+    let mut decider = decider(a.policy)?;
+    // The held-out criterion tries its own alphas unless --alpha names another.
+    if let Decider::HeldOut(ho) = &mut decider {
+        if a.context_model.alpha != ContextModelParams::default().alpha {
+            ho.alphas = vec![a.context_model.alpha];
+        }
+    }
     Ok(Estimate {
-        decider: decider(a.policy)?,
+        decider,
         model: context_model(a.context_model)?,
         scenes: scenes(a.input)?,
         sweep: a.sweep,

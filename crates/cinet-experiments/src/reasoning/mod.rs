@@ -48,6 +48,7 @@ pub use data::{Dataset, LabeledScene};
 /// | `k_grid` | 2, 4, 6, 8, 10, 15, 20, 30, 45, 60 | K tried by Deveaud 2014 on train |
 /// | `knn` | 10 | neighbours of the category kNN (cosine on theta) |
 /// | `min_trials` | 1000 | test scenes are reused (fresh draws) until at least this many trials |
+/// | `heldout` | `HeldOut::default()` | how the held-out criterion's model is grown on train |
 /// | `seed` | 0 | every fit and draw follows from it |
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExperimentParams {
@@ -65,6 +66,8 @@ pub struct ExperimentParams {
     pub knn: usize,
     /// Least number of trials per task.
     pub min_trials: usize,
+    /// The held-out criterion's settings.
+    pub heldout: cinet::heldout::HeldOut,
     /// Seed.
     pub seed: u64,
 }
@@ -79,6 +82,7 @@ impl Default for ExperimentParams {
             k_grid: vec![2, 4, 6, 8, 10, 15, 20, 30, 45, 60],
             knn: 10,
             min_trials: 1000,
+            heldout: Default::default(),
             seed: 0,
         }
     }
@@ -244,10 +248,10 @@ fn baseline_rows(trials: &[Trial], pop: Popularity, train: &[Vec<u32>], v: usize
 /// A model with its name in the report.
 type Named = (String, LdaModel);
 
-/// The three models fitted on all of train, with their row names: LDA at
+/// The four models fitted on all of train, with their row names: LDA at
 /// K = the category count, LDA at the K Deveaud 2014 prefers on `k_grid`
-/// (with the score of each K tried), and the context model the default
-/// network grows.
+/// (with the score of each K tried), the context model the default
+/// network grows, and the one the held-out criterion grows.
 /// Deveaud 2014's score at each K tried, (K, score).
 type Scores = Vec<(usize, f64)>;
 
@@ -278,6 +282,20 @@ fn models(
         &mut cinet,
         None,
     )?;
+    // The model `cinet estimate --policy heldout` grows on train: its own
+    // alphas (held-out likelihood picks one) and K by the held-out criterion.
+    let mut heldout = Decider::HeldOut(p.heldout.clone());
+    let held = cinet::online::estimate(
+        train,
+        ContextModelParams { seed: p.seed, ..ContextModelParams::default() },
+        &mut heldout,
+        Some(60),
+    )?;
+    let held_name = format!(
+        "heldout-grown, K = {} (held-out criterion on train, alpha {})",
+        held.contexts,
+        held.model.params().alpha
+    );
     let models = vec![
         (format!("LDA, fixed K = {k_cat} (category count)"), fixed),
         (
@@ -288,6 +306,7 @@ fn models(
             format!("cinet-grown, K = {} (default network on train)", grown.contexts),
             grown.model.lda().clone(),
         ),
+        (held_name, held.model.lda().clone()),
     ];
     Ok((models, deveaud))
 }
@@ -359,6 +378,14 @@ mod tests {
             sweeps: 60,
             k_grid: vec![2, 3, 4],
             min_trials: 100,
+            heldout: cinet::heldout::HeldOut {
+                sweeps: 100,
+                average: 10,
+                min_walk: 5,
+                patience: 2,
+                alphas: vec![0.1],
+                ..Default::default()
+            },
             ..Default::default()
         };
         let r = run(&data, &p).unwrap();
@@ -371,6 +398,8 @@ mod tests {
         assert!(lda.category_knn.unwrap() > 0.9, "{:?}", lda);
         assert!(lda.outlier_popular.unwrap() > 0.7, "{:?}", lda);
         assert!(row("cinet-grown").missing.is_some());
+        // The held-out criterion finds the three rooms.
+        assert_eq!(row("heldout-grown").contexts, Some(3), "{:?}", r.rows);
         let md = r.markdown("cinet reproduce reasoning");
         assert!(md.contains("| popularity |") && md.contains("Deveaud"));
         assert_eq!(r.csv().lines().count(), r.rows.len() + 1);
