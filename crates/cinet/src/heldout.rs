@@ -302,6 +302,7 @@ mod tests {
             min_walk: 4,
             budget: usize::MAX,
             scored: 1000,
+            alphas: vec![0.9],
         };
         let run = |threads| {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
