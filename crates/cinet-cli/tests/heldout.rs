@@ -1,0 +1,45 @@
+//! `estimate --policy heldout` end to end on real detections: AI2-THOR's
+//! 120 rooms of four types, read from `../shared/data/` (skipped with a note
+//! where the data directory is absent).
+
+#[allow(dead_code)] // each test binary uses a part of the helpers
+mod util;
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+
+use util::{one_json, Dir};
+
+#[test]
+fn the_held_out_criterion_finds_the_room_types_of_ai2thor() {
+    let data = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/data/ai2thor/floorplans.jsonl");
+    if !data.exists() {
+        eprintln!("note: {} is absent; skipping this test", data.display());
+        return;
+    }
+    let d = Dir::new("heldout");
+    let path = data.to_str().unwrap();
+    // One alpha (the one the full criterion picks here) keeps the test short.
+    let args = ["estimate", "--scenes", path, "--policy", "heldout", "--alpha", "0.1", "--json"];
+    let v = one_json(&d.run(&args, ""));
+    let k = v["contexts"].as_u64().unwrap() as usize;
+    assert!((3..=6).contains(&k), "{k} contexts for 4 room types");
+    assert_eq!(v["alpha"], 0.1);
+    assert!(v["trace"].as_array().unwrap().iter().all(|t| t["score"].is_f64()), "{v}");
+    // Each context found is mostly one room type.
+    let rooms: Vec<String> = std::fs::read_to_string(&data)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap()["room_type"].to_string())
+        .collect();
+    let assigned = v["assignments"].as_array().unwrap();
+    assert_eq!(assigned.len(), rooms.len());
+    let mut counts: HashMap<u64, HashMap<&str, usize>> = HashMap::new();
+    for (c, r) in assigned.iter().zip(&rooms) {
+        *counts.entry(c.as_u64().unwrap()).or_default().entry(r).or_default() += 1;
+    }
+    let majority: usize = counts.values().map(|m| m.values().max().unwrap()).sum();
+    let purity = majority as f64 / rooms.len() as f64;
+    assert!(purity > 0.9, "purity {purity}: {counts:?}");
+}
