@@ -239,8 +239,11 @@ pub fn walk(
             break;
         }
         // The folds and the whole corpus grow together, one context each.
-        let grown: Vec<bool> = folds.par_iter_mut().map(|f| f.model.grow()).collect();
-        if !full.grow() || grown.contains(&false) {
+        let (grown, full_grew) = rayon::join(
+            || folds.par_iter_mut().map(|f| f.model.grow()).collect::<Vec<bool>>(),
+            || full.grow(),
+        );
+        if !full_grew || grown.contains(&false) {
             break;
         }
     }
