@@ -2,8 +2,11 @@
 //! neither may take from the other: one SplitMix64 step (seed expansion and
 //! seed derivation) and FNV-1a 64 (file checksums). Written out, not taken
 //! from a crate, so that a dependency's change can never alter a seeded
-//! result or a stored checksum. Nothing else belongs here.
+//! result or a stored checksum. Beside them, [`save`]: the one atomic file
+//! writer every save of every crate goes through. Nothing else belongs here.
 #![deny(missing_docs)]
+
+pub mod save;
 
 /// One SplitMix64 step (Steele, Lea and Flood 2014): advances `state` and
 /// returns the next 64 bits. The standard way to expand a seed, and a good

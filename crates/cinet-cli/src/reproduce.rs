@@ -34,7 +34,8 @@ fn progress(m: &str) {
 
 /// Writes `text` to `path`, naming the file on failure.
 fn write(path: &Path, text: &str) -> Result<()> {
-    std::fs::write(path, text).with_context(|| path.display().to_string())
+    cinet_bits::save::write_bytes_atomic(path, text.as_bytes())
+        .with_context(|| path.display().to_string())
 }
 
 /// Creates `dir` and its parents, naming it on failure.
@@ -121,7 +122,8 @@ fn run_reasoning(a: Reasoning) -> Result<()> {
             "markdown": md, "csv": csv, "trials": report.trials, "seconds": report.seconds,
         }));
     } else {
-        print!("{}", report.markdown(&command));
+        let md = report.markdown(&command);
+        crate::outln!("{}", md.strip_suffix('\n').unwrap_or(&md));
     }
     Ok(())
 }

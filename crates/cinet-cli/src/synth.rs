@@ -1,7 +1,5 @@
 //! `cinet synth`: sample a corpus and its truth.
 
-use std::io::Write;
-
 use anyhow::{Context, Result};
 use cinet_lda::synth::sample_world;
 use serde_json::json;
@@ -10,15 +8,15 @@ use crate::resolve::Synth;
 
 pub fn run(s: Synth) -> Result<()> {
     let world = sample_world(&s.world)?;
-    let file = std::fs::File::create(&s.out).with_context(|| s.out.display().to_string())?;
-    let mut out = std::io::BufWriter::new(file);
     let vocab = &world.corpus.vocabulary();
-    for scene in world.corpus.scenes() {
-        let labels: Vec<&str> = scene.objects.iter().map(|&o| vocab.label(o)).collect();
-        writeln!(out, "{}", json!({ "objects": labels }))
-            .with_context(|| s.out.display().to_string())?;
-    }
-    out.flush().with_context(|| s.out.display().to_string())?;
+    cinet_bits::save::write_atomic(&s.out, |out| {
+        for scene in world.corpus.scenes() {
+            let labels: Vec<&str> = scene.objects.iter().map(|&o| vocab.label(o)).collect();
+            writeln!(out, "{}", json!({ "objects": labels }))?;
+        }
+        Ok(())
+    })
+    .with_context(|| s.out.display().to_string())?;
     let truth_path = truth_path(&s.out);
     world.truth.save(&truth_path)?;
     let tokens = world.corpus.tokens();
@@ -26,7 +24,7 @@ pub fn run(s: Synth) -> Result<()> {
     if s.json {
         crate::print_json(&json!({ "contexts": contexts, "scenes": scenes, "tokens": tokens }));
     } else {
-        println!(
+        crate::outln!(
             "wrote {scenes} scenes ({tokens} objects, {contexts} contexts) to {}, truth to {}",
             s.out.display(),
             truth_path.display()

@@ -125,8 +125,10 @@ impl Truth {
 
     /// Writes the truth as JSON.
     pub fn save(&self, path: &Path) -> Result<()> {
-        let text = serde_json::to_string(self).expect("a truth always serialises");
-        std::fs::write(path, text).map_err(|e| Error::io(path, e))
+        cinet_bits::save::write_atomic(path, |w| {
+            serde_json::to_writer(&mut *w, self).map_err(std::io::Error::other)
+        })
+        .map_err(|e| Error::io(path, e))
     }
 
     /// Reads a truth file, refusing other formats and versions.

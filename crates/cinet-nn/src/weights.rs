@@ -104,14 +104,40 @@ pub fn to_bytes(net: &Network, extra: &BTreeMap<String, String>) -> Result<Vec<u
     ] {
         meta.insert(k.to_string(), v);
     }
-    safetensors::serialize(tensors.iter().map(|(n, b)| (n.as_str(), b)), Some(meta))
-        .map_err(|e| Error::Damaged { path: PathBuf::from("<memory>"), reason: e.to_string() })
+    let bytes = safetensors::serialize(tensors.iter().map(|(n, b)| (n.as_str(), b)), Some(meta))
+        .map_err(|e| Error::Damaged { path: PathBuf::from("<memory>"), reason: e.to_string() })?;
+    Ok(canonical_header(bytes))
+}
+
+/// The same safetensors file with its JSON header's keys sorted (the
+/// tensors' and the metadata's): safetensors writes the metadata from a
+/// `HashMap`, whose order changes from run to run, and one network must
+/// always give the same bytes. Data offsets are relative to the data, so
+/// only the header changes; it is padded with spaces to 8 bytes as
+/// safetensors pads it.
+fn canonical_header(bytes: Vec<u8>) -> Vec<u8> {
+    type Sorted = BTreeMap<String, serde_json::Value>;
+    let n = u64::from_le_bytes(bytes[..8].try_into().expect("8 bytes")) as usize;
+    let mut header: Sorted =
+        serde_json::from_slice(&bytes[8..8 + n]).expect("safetensors writes a JSON object");
+    if let Some(meta) = header.get_mut("__metadata__") {
+        let sorted: Sorted = serde_json::from_value(meta.take()).expect("metadata is an object");
+        *meta = serde_json::to_value(sorted).expect("strings serialise");
+    }
+    let mut text = serde_json::to_vec(&header).expect("JSON values serialise");
+    text.resize(text.len().next_multiple_of(8), b' ');
+    let mut out = Vec::with_capacity(8 + text.len() + bytes.len() - 8 - n);
+    out.extend_from_slice(&(text.len() as u64).to_le_bytes());
+    out.extend_from_slice(&text);
+    out.extend_from_slice(&bytes[8 + n..]);
+    out
 }
 
 /// Writes `net` and `extra` to `path`.
 pub fn save(net: &Network, path: &Path, extra: &BTreeMap<String, String>) -> Result<()> {
     let bytes = to_bytes(net, extra)?;
-    std::fs::write(path, bytes).map_err(|source| Error::Io { path: path.into(), error: source })
+    cinet_bits::save::write_bytes_atomic(path, &bytes)
+        .map_err(|source| Error::Io { path: path.into(), error: source })
 }
 
 /// Reads a network from `path`, refusing damaged, foreign, other-version or misshapen files.

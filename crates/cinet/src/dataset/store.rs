@@ -75,7 +75,7 @@ fn split_code(s: Split) -> u32 {
 
 /// Writes a dataset file.
 pub fn save(d: &Dataset, path: &Path) -> Result<()> {
-    std::fs::write(path, to_bytes(d)).map_err(|e| Error::io(path, e))
+    cinet_bits::save::write_bytes_atomic(path, &to_bytes(d)).map_err(|e| Error::io(path, e))
 }
 
 /// Reads a dataset file.
@@ -105,6 +105,14 @@ pub fn from_bytes(bytes: &[u8]) -> Result<Dataset> {
     let hlen = r.u32()? as usize;
     let header: Header = serde_json::from_slice(r.take(hlen)?)
         .map_err(|e| Error::damaged(WHAT, format!("header: {e}")))?;
+    let (i, n) = header.shard;
+    if n == 0 || i >= n || n > header.params.worlds().max(1) {
+        let problem = format!(
+            "header: shard {i}/{n} is not one of {} worlds' shards",
+            header.params.worlds()
+        );
+        return Err(Error::damaged(WHAT, problem));
+    }
     let mut pairs = Vec::with_capacity(header.pairs.min(1 << 20));
     for _ in 0..header.pairs {
         pairs.push(r.pair()?);
