@@ -161,3 +161,25 @@ fn refuses_reserved_metadata_keys() {
     let err = to_bytes(&net(CellKind::Rnn, 1), &bad).unwrap_err();
     assert!(matches!(err, Error::InvalidConfig { .. }), "{err}");
 }
+
+/// Issue 14, case 12: the metadata came from a `HashMap`, so identical
+/// networks gave files whose bytes differed between runs.
+#[test]
+fn issue_14_identical_networks_give_identical_bytes() {
+    let meta: BTreeMap<String, String> =
+        (0..12).map(|i| (format!("key{i}"), format!("value{i}"))).collect();
+    let n = net(CellKind::Lstm, 2);
+    let first = to_bytes(&n, &meta).unwrap();
+    for _ in 0..20 {
+        assert_eq!(to_bytes(&n, &meta).unwrap(), first);
+    }
+    // The header is sorted: keys in order, and the file still loads.
+    let len = u64::from_le_bytes(first[..8].try_into().unwrap()) as usize;
+    assert_eq!(len % 8, 0);
+    let header = std::str::from_utf8(&first[8..8 + len]).unwrap();
+    let (a, b) = (header.find("\"key0\"").unwrap(), header.find("\"key1\"").unwrap());
+    assert!(a < b, "{header}");
+    let back = from_bytes(&first, Path::new("mem")).unwrap();
+    assert_eq!(back.network, n);
+    assert_eq!(back.metadata, meta);
+}
