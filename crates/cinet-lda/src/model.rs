@@ -45,6 +45,10 @@ pub struct LdaModel {
     pub(crate) sweeps: usize,
 }
 
+/// Above this Vβ, [`LdaModel::log_likelihood`] sums logs instead of
+/// differencing lnΓ: below it the lnΓ difference keeps at least 9 digits.
+pub const LARGE_PRIOR: f64 = 1e6;
+
 impl LdaModel {
     /// A model over `corpus` with uniformly random assignments and no sweep.
     pub fn init(corpus: &Corpus, params: &LdaValidParams) -> Self {
@@ -287,6 +291,9 @@ impl LdaModel {
         if self.tokens() == 0 {
             return 0.0;
         }
+        if v * b > LARGE_PRIOR {
+            return self.log_likelihood_large_prior();
+        }
         let lg = libm::lgamma;
         // The K V lnΓ(β) of the prior cancels against the objects' zero counts,
         // so only non-zero counts are visited.
@@ -300,6 +307,18 @@ impl LdaModel {
             ll -= lg(n as f64 + v * b);
         }
         ll
+    }
+
+    /// [`LdaModel::log_likelihood`] where Vβ exceeds [`LARGE_PRIOR`]: there
+    /// lnΓ(n + β) − lnΓ(β) is a difference of two numbers near β ln β, which
+    /// loses every digit (β = 1e20 gave −16,777,216 for about −17,578), so
+    /// each ratio is summed as Σ_{i<n} ln(β + i) instead: one term per token.
+    fn log_likelihood_large_prior(&self) -> f64 {
+        let (v, b) = (self.vocabulary.len() as f64, self.beta);
+        let rising = |x: f64, n: u32| (0..n).map(|i| (x + i as f64).ln()).sum::<f64>();
+        let words: f64 = self.nw.iter().map(|&n| rising(b, n)).sum();
+        let contexts: f64 = self.nk.iter().map(|&n| rising(v * b, n)).sum();
+        words - contexts
     }
 
     /// Σ over tokens of ln Σ_c theta_dc phi_cw: the log-likelihood of the

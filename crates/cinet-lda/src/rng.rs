@@ -27,6 +27,12 @@ impl Rng {
         Rng { s: [splitmix64(&mut x), splitmix64(&mut x), splitmix64(&mut x), splitmix64(&mut x)] }
     }
 
+    /// Whether the state can generate: xoshiro's all-zero state only ever
+    /// yields zeros (a damaged model file, never a seed, gives it).
+    pub fn is_valid(&self) -> bool {
+        self.s != [0; 4]
+    }
+
     /// The next 64 random bits.
     #[inline(always)]
     pub fn next_u64(&mut self) -> u64 {

@@ -114,14 +114,56 @@ fn damaged_foreign_and_future_model_files_are_refused() {
     let cases = [
         ("{", "not JSON"),
         ("{\"format\": \"something-else\"}", "not a cinet model"),
-        (&good.replace("\"format_version\":1", "\"format_version\":99")[..], "version"),
-        (&good.replace("\"contexts\":2", "\"contexts\":1")[..], "out of range"),
+        (&good.replace("\"format_version\":2", "\"format_version\":99")[..], "version"),
+        (&good.replace("\"contexts\":2", "\"contexts\":1")[..], "digest mismatch"),
         (&good[..good.len() / 2], "not JSON"),
     ];
     for (text, want) in cases {
         let err = LdaModel::from_json(text).unwrap_err().to_string();
         assert!(err.contains(want), "{err:?} should mention {want:?}");
     }
+}
+
+/// Issue 14, case 7: a one-bit flip that changed an object id, an all-zero
+/// generator state and a negative alpha were all accepted.
+#[test]
+fn issue_14_a_flipped_bit_or_a_bad_field_is_refused() {
+    let w = small_world(2, 20, 4);
+    let good = LdaModel::fit(&w.corpus, &params(2, 2, 1)).to_json();
+    assert!(LdaModel::from_json(&good).is_ok());
+    // Flip one bit inside the scenes' object ids.
+    let at = good.find("\"scenes\":[[").unwrap() + 11;
+    let mut bytes = good.clone().into_bytes();
+    bytes[at] ^= 1;
+    let err = LdaModel::from_json_bytes(&bytes).unwrap_err().to_string();
+    assert!(err.contains("digest mismatch"), "{err}");
+    // A version 1 file (no digest) still loads, and its fields are still checked.
+    let tail = good.rfind(",\"digest\"").unwrap();
+    let v1 = format!("{}}}", &good[..tail]).replace("\"format_version\":2", "\"format_version\":1");
+    assert!(LdaModel::from_json(&v1).is_ok());
+    let rng = v1.find("\"rng\":").unwrap();
+    let zero = format!("{}\"rng\":{{\"s\":[0,0,0,0]}}}}", &v1[..rng]);
+    let err = LdaModel::from_json(&zero).unwrap_err().to_string();
+    assert!(err.contains("all zeros"), "{err}");
+    let alpha = v1.replace("\"alpha\":0.9", "\"alpha\":-1.0");
+    assert!(alpha != v1, "the fixture's alpha is 0.9");
+    assert!(LdaModel::from_json(&alpha).unwrap_err().to_string().contains("positive"));
+    // A version 2 file without its digest is damaged.
+    let cut = format!("{}}}", &good[..tail]);
+    let err = LdaModel::from_json(&cut).unwrap_err().to_string();
+    assert!(err.contains("no digest"), "{err}");
+}
+
+/// Issue 14, case 8: with beta = 1e20 the lnΓ difference lost every digit
+/// (-16,777,216). With phi uniform, log p(w|z) is -N ln V.
+#[test]
+fn issue_14_log_likelihood_keeps_its_digits_at_a_huge_beta() {
+    let w = small_world(2, 50, 4);
+    let p = LdaParams { beta: 1e20, sweeps: 5, seed: 1, ..LdaParams::new(2) }.check().unwrap();
+    let m = LdaModel::fit(&w.corpus, &p);
+    let want = -(m.tokens() as f64) * (m.vocabulary().len() as f64).ln();
+    let got = m.log_likelihood();
+    assert!((got - want).abs() < 1e-6 * want.abs(), "{got} against {want}");
 }
 
 #[test]
