@@ -4,9 +4,10 @@
 //! and resumes exactly. *When* to grow is a [`crate::policy::Policy`]'s call;
 //! the loops that ask are in [`crate::online`].
 
+use std::io::{self, Write};
 use std::path::Path;
 
-use cinet_lda::model_file::check_format;
+use cinet_lda::model_file::{check_digest, check_header, write_with_digest, ModelFile};
 use cinet_lda::rng::derive_seed;
 use cinet_lda::{Corpus, LdaModel, LdaParams, OnlineParams, SplitTest};
 use serde::{Deserialize, Serialize};
@@ -91,7 +92,9 @@ impl ContextModelParams {
 /// The `format` tag of context model files.
 pub const CONTEXT_MODEL_FORMAT: &str = "cinet-context-model";
 /// The context model file version this build reads and writes.
-pub const CONTEXT_MODEL_FORMAT_VERSION: u32 = 1;
+pub const CONTEXT_MODEL_FORMAT_VERSION: u32 = 2;
+/// The oldest context model file version this build reads (version 1 has no digest).
+pub const CONTEXT_MODEL_FORMAT_OLDEST: u32 = 1;
 
 /// An LDA model that grows, with each context's split test kept current.
 #[derive(Debug, Clone, PartialEq)]
@@ -104,6 +107,8 @@ pub struct ContextModel {
     tests: u64,
     /// Scenes in the model when it last grew.
     grown_at: Option<usize>,
+    /// The online loop's policy state, saved with the model.
+    policy: Option<PolicyState>,
 }
 
 impl ContextModel {
@@ -129,7 +134,8 @@ impl ContextModel {
             ..LdaParams::new(1)
         };
         let lda = LdaModel::fit(corpus, &lp.check()?);
-        let mut m = ContextModel { lda, params, gains: vec![], tests: 0, grown_at: None };
+        let mut m =
+            ContextModel { lda, params, gains: vec![], tests: 0, grown_at: None, policy: None };
         m.retest_all();
         Ok(m)
     }
@@ -224,56 +230,127 @@ impl ContextModel {
         self.lda.system_entropy(0.9)
     }
 
-    /// The model as the JSON text of a context model file.
-    pub fn to_json(&self) -> String {
-        let lda: serde_json::Value = serde_json::from_str(&self.lda.to_json()).expect("valid JSON");
-        serde_json::json!({
-            "format": CONTEXT_MODEL_FORMAT,
-            "format_version": CONTEXT_MODEL_FORMAT_VERSION,
-            "params": self.params,
-            "gains": self.gains,
-            "tests": self.tests,
-            "grown_at": self.grown_at,
-            "lda": lda,
-        })
-        .to_string()
+    /// The policy state saved with the model (see [`PolicyState`]), if any.
+    pub fn policy_state(&self) -> Option<&PolicyState> {
+        self.policy.as_ref()
     }
 
-    /// Writes the context model file.
+    /// Sets the policy state saved with the model: the online loop's policy
+    /// (its name and [`crate::policy::Policy::state`]) before each save.
+    pub fn set_policy_state(&mut self, state: Option<PolicyState>) {
+        self.policy = state;
+    }
+
+    /// The model as the JSON text of a context model file.
+    pub fn to_json(&self) -> String {
+        let mut out = vec![];
+        self.write_json(&mut out).expect("writing to memory cannot fail");
+        String::from_utf8(out).expect("serde_json writes UTF-8")
+    }
+
+    /// Streams the context model file (digest included) to `w`: the fields,
+    /// then the LDA state as its own model file object, never a `Value` of the whole.
+    ///
+    /// # Errors
+    /// The writer's error.
+    pub fn write_json(&self, w: &mut dyn Write) -> io::Result<()> {
+        write_with_digest(w, |w| {
+            let field = |w: &mut dyn Write, name: &str, v: &dyn erased::Json| {
+                write!(w, ",\"{name}\":")?;
+                v.write_to(w)
+            };
+            write!(w, "{{\"format\":\"{CONTEXT_MODEL_FORMAT}\"")?;
+            write!(w, ",\"format_version\":{CONTEXT_MODEL_FORMAT_VERSION}")?;
+            field(w, "params", &self.params)?;
+            field(w, "gains", &self.gains)?;
+            field(w, "tests", &self.tests)?;
+            field(w, "grown_at", &self.grown_at)?;
+            field(w, "policy", &self.policy)?;
+            w.write_all(b",\"lda\":")?;
+            self.lda.write_json(w)?;
+            w.write_all(b"}")
+        })
+    }
+
+    /// Writes the context model file atomically
+    /// ([`cinet_bits::save::write_atomic`]): a crash, `kill -9` or a full
+    /// disk during the save leaves the previous file whole.
     pub fn save(&self, path: &Path) -> Result<()> {
-        std::fs::write(path, self.to_json()).map_err(|e| Error::io(path, e))
+        cinet_bits::save::write_atomic(path, |w| self.write_json(w)).map_err(|e| Error::io(path, e))
     }
 
     /// Reads a context model file.
     pub fn load(path: &Path) -> Result<ContextModel> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        Self::from_json(&text).map_err(|e| e.in_file(path))
+        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        Self::from_json_bytes(&bytes).map_err(|e| e.in_file(path))
     }
 
     /// Parses a context model file's text.
     pub fn from_json(text: &str) -> Result<ContextModel> {
-        let v: serde_json::Value = serde_json::from_str(text)
-            .map_err(|e| cinet_lda::Error::bad_file(format!("not JSON: {e}")))?;
-        Self::from_json_value(v)
+        Self::from_json_bytes(text.as_bytes())
     }
 
-    /// Builds a context model from the parsed JSON of its file.
-    pub fn from_json_value(mut v: serde_json::Value) -> Result<ContextModel> {
+    /// Parses a context model file's bytes: format and version, the digest
+    /// (required from version 2), then every field, the parameters and the
+    /// LDA state checked as a new model's are.
+    pub fn from_json_bytes(bytes: &[u8]) -> Result<ContextModel> {
         let what = "context model";
-        check_format(&v, CONTEXT_MODEL_FORMAT, CONTEXT_MODEL_FORMAT_VERSION, what)?;
-        let damaged = |e: serde_json::Error| Error::damaged(what, e.to_string());
-        let params: ContextModelParams =
-            serde_json::from_value(v["params"].take()).map_err(damaged)?;
-        params.check().map_err(|e| Error::damaged(what, e.to_string()))?;
-        let gains: Vec<(f64, u32)> = serde_json::from_value(v["gains"].take()).map_err(damaged)?;
-        let tests = v["tests"].as_u64().ok_or_else(|| Error::damaged(what, "no test count"))?;
-        let grown_at: Option<usize> =
-            serde_json::from_value(v["grown_at"].take()).map_err(damaged)?;
-        let lda = LdaModel::from_json_value(v["lda"].take())?;
-        if gains.len() != lda.contexts() {
+        let versions = CONTEXT_MODEL_FORMAT_OLDEST..=CONTEXT_MODEL_FORMAT_VERSION;
+        let version = check_header(bytes, CONTEXT_MODEL_FORMAT, versions, what)?;
+        check_digest(bytes, version >= 2)?;
+        let f: ContextFile =
+            serde_json::from_slice(bytes).map_err(|e| Error::damaged(what, e.to_string()))?;
+        f.params.check().map_err(|e| Error::damaged(what, e.to_string()))?;
+        let lda = f.lda.build()?;
+        if f.gains.len() != lda.contexts() {
             return Err(Error::damaged(what, "one split gain per context expected"));
         }
-        Ok(ContextModel { lda, params, gains, tests, grown_at })
+        if lda.contexts() > f.params.max_contexts {
+            return Err(Error::damaged(what, "more contexts than max_contexts"));
+        }
+        let (params, gains, tests, grown_at, policy) =
+            (f.params, f.gains, f.tests, f.grown_at, f.policy);
+        Ok(ContextModel { lda, params, gains, tests, grown_at, policy })
+    }
+}
+
+/// A policy's state, saved in the context model file so that `run
+/// --resume` goes on exactly where the run stopped (rule-ambiguity's running
+/// log-likelihood statistics, for one). Only the policy of the same name reads it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PolicyState {
+    /// The policy's name ([`crate::policy::Policy::name`]).
+    pub name: String,
+    /// What [`crate::policy::Policy::state`] returned.
+    pub state: serde_json::Value,
+}
+
+/// A context model file as parsed, before it is checked.
+#[derive(Deserialize)]
+struct ContextFile {
+    params: ContextModelParams,
+    gains: Vec<(f64, u32)>,
+    tests: u64,
+    grown_at: Option<usize>,
+    #[serde(default)]
+    policy: Option<PolicyState>,
+    lda: ModelFile,
+}
+
+/// Writing one serialisable field through `&mut dyn Write`.
+mod erased {
+    use std::io::{self, Write};
+
+    /// A value serde can write as JSON.
+    pub trait Json {
+        /// Writes the value as JSON.
+        fn write_to(&self, w: &mut dyn Write) -> io::Result<()>;
+    }
+
+    impl<T: serde::Serialize> Json for T {
+        fn write_to(&self, w: &mut dyn Write) -> io::Result<()> {
+            serde_json::to_writer(w, self).map_err(io::Error::other)
+        }
     }
 }
 
@@ -285,7 +362,11 @@ impl ContextModel {
 /// [`Error::WrongKind`] for any other file (a network file among them).
 pub fn load_lda(path: &Path) -> Result<LdaModel> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    let v: serde_json::Value = serde_json::from_slice(&bytes).map_err(|_| {
+    #[derive(Deserialize)]
+    struct Tag {
+        format: Option<serde_json::Value>,
+    }
+    let tag: Tag = serde_json::from_slice(&bytes).map_err(|_| {
         // Only a file that is not JSON is worth checking for a network.
         let found = if crate::net::IncrementNet::from_bytes(&bytes, "").is_ok() {
             "it is a network file: those go to --net"
@@ -294,9 +375,9 @@ pub fn load_lda(path: &Path) -> Result<LdaModel> {
         };
         Error::wrong_kind("context or LDA model", found).in_file(path)
     })?;
-    let lda = match v.get("format").and_then(|f| f.as_str()) {
-        Some(CONTEXT_MODEL_FORMAT) => ContextModel::from_json_value(v).map(|m| m.lda),
-        Some(cinet_lda::model_file::MODEL_FORMAT) => Ok(LdaModel::from_json_value(v)?),
+    let lda = match tag.format.as_ref().and_then(|f| f.as_str()) {
+        Some(CONTEXT_MODEL_FORMAT) => ContextModel::from_json_bytes(&bytes).map(|m| m.lda),
+        Some(cinet_lda::model_file::MODEL_FORMAT) => Ok(LdaModel::from_json_bytes(&bytes)?),
         other => {
             let found = other.map_or("no format tag".into(), |f| format!("format {f:?}"));
             Err(Error::wrong_kind("context or LDA model", found))

@@ -39,6 +39,19 @@ pub trait Policy {
     fn threshold(&self) -> f64 {
         0.5
     }
+    /// The running state a resumed online loop needs to go on exactly
+    /// (saved in the context model file); `None` for a policy that keeps none.
+    fn state(&self) -> Option<serde_json::Value> {
+        None
+    }
+    /// Takes back what [`Policy::state`] returned.
+    ///
+    /// # Errors
+    /// A sentence saying what is wrong with `state`.
+    fn restore(&mut self, state: &serde_json::Value) -> std::result::Result<(), String> {
+        let _ = state;
+        Ok(())
+    }
 }
 
 /// What `estimate` and `run` can be asked to use.

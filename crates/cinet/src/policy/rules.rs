@@ -73,6 +73,18 @@ impl Policy for AmbiguityRule {
         self.stats = (n + 1.0, mean2, m2 + delta * (ll - mean2));
         (Self::ambiguous(&theta, self.tau_h) || unlikely) as u8 as f64
     }
+    fn state(&self) -> Option<serde_json::Value> {
+        Some(serde_json::json!(self.stats))
+    }
+    fn restore(&mut self, state: &serde_json::Value) -> Result<(), String> {
+        let stats: (f64, f64, f64) = serde_json::from_value(state.clone())
+            .map_err(|e| format!("rule-ambiguity's statistics: {e}"))?;
+        if !(stats.0 >= 0.0 && stats.0.is_finite() && stats.1.is_finite() && stats.2 >= 0.0) {
+            return Err("rule-ambiguity's statistics are out of range".into());
+        }
+        self.stats = stats;
+        Ok(())
+    }
 }
 
 /// For each threshold in `taus`, the share of scenes whose normalised
