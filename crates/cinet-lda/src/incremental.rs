@@ -47,6 +47,18 @@ impl LdaModel {
     /// everything so far, swept `scene_sweeps` times, and then
     /// `rejuvenate_scenes` earlier scenes are swept once. Returns the scene's index.
     pub fn add_scene<S: AsRef<str>>(&mut self, labels: &[S], params: &OnlineParams) -> usize {
+        self.add_scene_traced(labels, params).0
+    }
+
+    /// [`LdaModel::add_scene`], also returning the earlier scenes it swept
+    /// (in order, repeats kept): with the new scene, the only scenes whose
+    /// counts the update changed, so a cache of per-scene statistics can be
+    /// kept current at a cost that does not grow with the scenes seen.
+    pub fn add_scene_traced<S: AsRef<str>>(
+        &mut self,
+        labels: &[S],
+        params: &OnlineParams,
+    ) -> (usize, Vec<usize>) {
         let k = self.k;
         let d = self.scenes();
         self.nd.extend(std::iter::repeat_n(0, k));
@@ -72,11 +84,13 @@ impl LdaModel {
         for _ in 0..params.scene_sweeps {
             self.sweep_scenes(d..d + 1);
         }
+        let mut swept = Vec::with_capacity(params.rejuvenate_scenes.min(d));
         for _ in 0..params.rejuvenate_scenes.min(d) {
             let old = self.rng.below(d);
             self.sweep_scenes(old..old + 1);
+            swept.push(old);
         }
-        d
+        (d, swept)
     }
 
     /// Folds a scene in with phi fixed: its tokens are sampled against

@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::features::ContextSummary;
+use crate::scene_cache::SceneCache;
 
 /// How the context model fits and grows.
 ///
@@ -109,6 +110,8 @@ pub struct ContextModel {
     grown_at: Option<usize>,
     /// The online loop's policy state, saved with the model.
     policy: Option<PolicyState>,
+    /// Per-scene entropies and most probable contexts, kept current.
+    cache: SceneCache,
 }
 
 impl ContextModel {
@@ -134,8 +137,9 @@ impl ContextModel {
             ..LdaParams::new(1)
         };
         let lda = LdaModel::fit(corpus, &lp.check()?);
-        let mut m =
-            ContextModel { lda, params, gains: vec![], tests: 0, grown_at: None, policy: None };
+        let cache = SceneCache::build(&lda);
+        let (gains, policy) = (vec![], None);
+        let mut m = ContextModel { lda, params, gains, tests: 0, grown_at: None, policy, cache };
         m.retest_all();
         Ok(m)
     }
@@ -173,7 +177,9 @@ impl ContextModel {
             scene_sweeps: self.params.scene_sweeps,
             rejuvenate_scenes: self.params.rejuvenate_scenes,
         };
-        let d = self.lda.add_scene(labels, &online);
+        let (d, swept) = self.lda.add_scene_traced(labels, &online);
+        self.cache.update(&self.lda, d);
+        swept.iter().for_each(|&s| self.cache.update(&self.lda, s));
         let counts = self.lda.context_counts();
         let change = |c: usize| {
             let (then, now) = (self.gains[c].1 as f64, counts[c] as f64);
@@ -215,6 +221,7 @@ impl ContextModel {
         let seed = derive_seed(self.params.seed, self.tests);
         crate::growth::add_context(&mut self.lda, &test, self.params.grow_sweeps, seed)
             .expect("a fresh test of the model as it is, below max_contexts");
+        self.cache = SceneCache::build(&self.lda);
         self.retest_all();
         self.grown_at = Some(self.lda.scenes());
         true
@@ -222,12 +229,18 @@ impl ContextModel {
 
     /// What the increment network reads, over `slots` object slots.
     pub fn summary(&self, slots: usize) -> ContextSummary {
-        ContextSummary::of(&self.lda, slots, &self.gains())
+        ContextSummary::of_with_dominant(&self.lda, slots, &self.gains(), self.cache.dominant())
     }
 
-    /// The paper's system entropy of the model now (nats, rho = 0.9, contexts weighted by p(c)).
+    /// The paper's system entropy of the model now (nats, rho = 0.9,
+    /// contexts weighted by p(c)): `LdaModel::system_entropy(0.9)`, with
+    /// the mean scene entropy kept current scene by scene rather than summed
+    /// over every scene at every step (equal within 1e-12; see `scene_cache`).
     pub fn entropy(&self) -> f64 {
-        self.lda.system_entropy(0.9)
+        let rho = 0.9;
+        let pc = self.lda.p_context();
+        let hoc: f64 = self.lda.context_entropies().iter().zip(&pc).map(|(h, p)| h * p).sum();
+        rho * hoc + (1.0 - rho) * self.cache.mean_entropy()
     }
 
     /// The policy state saved with the model (see [`PolicyState`]), if any.
@@ -310,7 +323,8 @@ impl ContextModel {
         }
         let (params, gains, tests, grown_at, policy) =
             (f.params, f.gains, f.tests, f.grown_at, f.policy);
-        Ok(ContextModel { lda, params, gains, tests, grown_at, policy })
+        let cache = SceneCache::build(&lda);
+        Ok(ContextModel { lda, params, gains, tests, grown_at, policy, cache })
     }
 }
 

@@ -44,6 +44,7 @@ pub mod net;
 pub mod online;
 pub mod policy;
 pub mod reasoning;
+mod scene_cache;
 pub mod training;
 
 pub use cinet_lda as lda;

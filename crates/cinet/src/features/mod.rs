@@ -132,9 +132,21 @@ impl ContextSummary {
     /// Summarises `model`, given the split gain of each of its contexts
     /// (`LdaModel::split_tests`; run by the caller, who also grows by them).
     pub fn of(model: &LdaModel, slots: usize, gains: &[f64]) -> ContextSummary {
+        Self::of_with_dominant(model, slots, gains, &dominant_counts(model))
+    }
+
+    /// [`ContextSummary::of`] with `dominant[c]`, the number of scenes whose
+    /// most probable context is c, given (the context model keeps it
+    /// current, so a step does not recount every scene).
+    pub fn of_with_dominant(
+        model: &LdaModel,
+        slots: usize,
+        gains: &[f64],
+        dominant: &[usize],
+    ) -> ContextSummary {
         let k = model.contexts();
         let order = canonical_order(model.context_counts());
-        let stats_by_id = context_stats(model, gains);
+        let stats_by_id = context_stats(model, gains, dominant);
         let mut seen = vec![];
         let mut counts = vec![];
         for w in 0..model.vocabulary().len().min(slots) {
@@ -204,15 +216,20 @@ pub fn canonical_order(totals: &[u32]) -> Vec<usize> {
 }
 
 /// [`STATS`] for each context, by context id.
-fn context_stats(model: &LdaModel, gains: &[f64]) -> Vec<[f32; 5]> {
+/// For each context, the number of scenes whose most probable context it is.
+pub fn dominant_counts(model: &LdaModel) -> Vec<usize> {
+    let mut dominant = vec![0usize; model.contexts()];
+    for c in model.scene_contexts() {
+        dominant[c] += 1;
+    }
+    dominant
+}
+
+fn context_stats(model: &LdaModel, gains: &[f64], dominant: &[usize]) -> Vec<[f32; 5]> {
     let k = model.contexts();
     let entropy = model.context_entropies();
     let mean_h = entropy.iter().sum::<f64>() / k as f64;
     let cosines = model.context_cosines();
-    let mut dominant = vec![0usize; k];
-    for c in model.scene_contexts() {
-        dominant[c] += 1;
-    }
     let n = model.tokens().max(1) as f64;
     let d = model.scenes().max(1) as f64;
     (0..k)
