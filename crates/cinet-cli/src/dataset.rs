@@ -32,7 +32,7 @@ pub fn run(a: Dataset) -> Result<()> {
             "shard": format!("{}/{}", d.shard.0, d.shard.1), "seconds": seconds,
         }));
     } else {
-        println!(
+        crate::outln!(
             "wrote {} pairs ({tr} train, {va} validation, {te} test) to {} in {seconds:.1} s",
             d.pairs.len(),
             a.out.display()

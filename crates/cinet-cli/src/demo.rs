@@ -24,11 +24,11 @@ pub fn run(a: Demo) -> Result<()> {
     let mut model = ContextModel::new(a.model.clone())?;
     let mut policy = CinetPolicy { net: cinet::net::default_net(), threshold: 0.5 };
     if !a.json {
-        println!(
+        crate::outln!(
             "A world with {} contexts (hidden from the robot): {} scenes of 100 objects from a vocabulary of 1000.",
             contexts, scenes
         );
-        println!("The robot starts with one context and asks its network after each scene from scene {} on (after each new context, once 10% more scenes are in).\n", a.warmup);
+        crate::outln!("The robot starts with one context and asks its network after each scene from scene {} on (after each new context, once 10% more scenes are in).\n", a.warmup);
     }
     let schedule = crate::resolve::schedule(a.warmup, 1)?;
     let mut steps = vec![];
@@ -42,7 +42,7 @@ pub fn run(a: Demo) -> Result<()> {
             } else {
                 format!("p(add) = {}", crate::p_text(st.p_increment))
             };
-            println!("scene {:4}: {:2} contexts {bar:<12} {what}", i + 1, st.contexts);
+            crate::outln!("scene {:4}: {:2} contexts {bar:<12} {what}", i + 1, st.contexts);
         }
         steps.push(st);
     }
@@ -65,12 +65,12 @@ pub fn run(a: Demo) -> Result<()> {
     } else {
         format!("the truth is {contexts}")
     };
-    println!("\nThe loop settled on {found} contexts: {verdict}.");
-    println!(
+    crate::outln!("\nThe loop settled on {found} contexts: {verdict}.");
+    crate::outln!(
         "Its contexts match the true ones to a mean total variation of {:.3} (worst {:.3}; 0 is exact, 1 disjoint).",
         r.mean_tv, r.worst_tv
     );
-    println!("Plot: {}.png and .svg ({seconds:.1} s in all).", stem.display());
+    crate::outln!("Plot: {}.png and .svg ({seconds:.1} s in all).", stem.display());
     Ok(())
 }
 

@@ -8,6 +8,7 @@ use crate::resolve::Estimate;
 
 pub fn run(mut a: Estimate) -> Result<()> {
     let (report, cleanup) = crate::input::read(&a.scenes)?;
+    crate::input::require_objects(&a.scenes, &report)?;
     let e = online::estimate(&report.corpus, a.model, &mut a.decider, a.sweep)?;
     if let Some(path) = &a.out {
         e.model.save(path)?;
@@ -24,16 +25,16 @@ pub fn run(mut a: Estimate) -> Result<()> {
         }));
     } else {
         for t in &e.trace {
-            println!(
+            crate::outln!(
                 "k0 = {:3}: p(add) = {}, entropy = {:.4}",
                 t.contexts,
                 crate::p_text(t.p_increment),
                 t.entropy
             );
         }
-        println!("{} contexts in {} scenes", e.contexts, report.corpus.len());
+        crate::outln!("{} contexts in {} scenes", e.contexts, report.corpus.len());
         if matches!(a.decider, cinet::Decider::HeldOut(_)) {
-            println!(
+            crate::outln!(
                 "alpha = {} (the prior that predicted held-out objects best)",
                 e.model.params().alpha
             );

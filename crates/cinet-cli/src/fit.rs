@@ -11,6 +11,7 @@ use crate::resolve::Fit;
 pub fn run(f: Fit) -> Result<()> {
     let truth = f.truth.as_deref().map(Truth::load).transpose()?;
     let (report, cleanup) = crate::input::read(&f.scenes)?;
+    crate::input::require_objects(&f.scenes, &report)?;
     let corpus = report.corpus;
     let mut model = LdaModel::init(&corpus, &f.lda);
     let (contexts, sweeps) = (f.lda.contexts, f.lda.sweeps);
@@ -59,7 +60,7 @@ pub fn run(f: Fit) -> Result<()> {
         }
         crate::print_json(&v);
     } else {
-        println!(
+        crate::outln!(
             "fitted {} contexts to {} scenes ({} objects, {} labels) in {} sweeps, {seconds:.3} s \
              ({:.1} M tokens/s)",
             contexts,
@@ -69,11 +70,12 @@ pub fn run(f: Fit) -> Result<()> {
             sweeps,
             tokens_per_second / 1e6
         );
-        println!("log p(w|z) = {ll:.1}, perplexity = {perplexity:.2}");
+        crate::outln!("log p(w|z) = {ll:.1}, perplexity = {perplexity:.2}");
         if let Some(r) = &recovery {
-            println!(
+            crate::outln!(
                 "topic recovery: mean total variation {:.4}, worst {:.4}",
-                r.mean_tv, r.worst_tv
+                r.mean_tv,
+                r.worst_tv
             );
         }
         print_top_objects(&model, &phi);
@@ -91,6 +93,6 @@ fn print_top_objects(model: &LdaModel, phi: &[Vec<f64>]) {
             .take(8)
             .map(|&w| format!("{} {:.2}", model.vocabulary().label(w as u32), row[w]))
             .collect();
-        println!("context {c} (p = {:.3}): {}", p_c[c], top.join(", "));
+        crate::outln!("context {c} (p = {:.3}): {}", p_c[c], top.join(", "));
     }
 }

@@ -47,6 +47,20 @@ pub fn read(s: &Scenes) -> Result<(ReadReport, Option<CleanupReport>)> {
     Ok((report, Some(cleaned)))
 }
 
+/// Refuses a corpus without a single object (an empty file, blank lines,
+/// scenes with empty lists, or everything dropped): there is nothing to model.
+pub fn require_objects(s: &Scenes, report: &ReadReport) -> Result<()> {
+    if report.corpus.tokens() > 0 {
+        return Ok(());
+    }
+    let scenes = match report.corpus.len() {
+        0 => "no scenes".to_string(),
+        1 => "1 scene, empty".to_string(),
+        n => format!("{n} scenes, all empty"),
+    };
+    anyhow::bail!("{}: no objects in the input ({scenes}): nothing to model", name(s))
+}
+
 /// Drops the labels `cleanup` names from one streamed scene.
 pub fn drop_labels(labels: &mut Vec<String>, cleanup: &Cleanup) {
     if !cleanup.drop.is_empty() {

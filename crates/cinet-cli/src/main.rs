@@ -39,6 +39,8 @@ fn main() -> std::process::ExitCode {
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
+        // The reader of standard output has gone: nothing is left to say.
+        Err(e) if is_broken_pipe(&e) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("cinet: error: {e:#}");
             std::process::ExitCode::from(exit_code(&e))
@@ -46,8 +48,12 @@ fn main() -> std::process::ExitCode {
     }
 }
 
-/// 2 for a parameter out of range (as clap exits on a bad flag), else 1.
+/// 2 for a parameter out of range (as clap exits on a bad flag), 128 + the
+/// signal for a `run` stopped by one (after its model was saved), else 1.
 fn exit_code(e: &anyhow::Error) -> u8 {
+    if let Some(i) = e.downcast_ref::<run::Interrupted>() {
+        return 128 + i.signal as u8;
+    }
     let usage = e.chain().any(|c| {
         matches!(
             c.downcast_ref::<cinet::Error>(),
@@ -75,5 +81,37 @@ pub(crate) fn p_text(p: Option<f64>) -> String {
 
 /// Prints one JSON value on its own line of standard output.
 pub(crate) fn print_json(v: &serde_json::Value) {
-    println!("{v}");
+    out_line(format_args!("{v}"));
+}
+
+/// Writes one line to standard output. Where the reader has gone (`| head
+/// -1`), the command has nothing left to say: the process ends quietly
+/// with exit 0, as `head`'s other writers do; any other write error ends it
+/// with a message and exit 1. Commands that must save first (`run`) write
+/// through their own handle and check [`is_broken_pipe`].
+pub(crate) fn out_line(args: std::fmt::Arguments) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let written = out.write_fmt(args).and_then(|_| out.write_all(b"\n")).and_then(|_| out.flush());
+    if let Err(e) = written {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("cinet: error: writing standard output: {e}");
+        std::process::exit(1);
+    }
+}
+
+/// `println!` through [`out_line`]: quiet exit 0 on a closed pipe, never a panic.
+#[macro_export]
+macro_rules! outln {
+    ($($t:tt)*) => { $crate::out_line(format_args!($($t)*)) };
+}
+
+/// Whether `e` (or what caused it) is a write to a closed pipe.
+pub(crate) fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+    })
 }

@@ -1,67 +1,242 @@
 //! `cinet run`: the online loop over a stream of scenes, as a robot would
 //! run it behind a detector. Each scene is read, learned from and reported
 //! before the next line is read, so standard input works as a live stream.
+//!
+//! Nothing learned is lost: the model is saved (atomically) every
+//! `--checkpoint-every` scenes and `--checkpoint-secs` seconds, at the end
+//! of the input, when a bad line stops the run, when standard output's
+//! reader goes away (quiet exit 0), and on SIGINT, SIGTERM and SIGHUP
+//! (exit 128 + the signal). Lines are read on a thread of their own, so a
+//! signal is answered while the loop waits for a detector's next line.
 
 use std::io::Write;
+use std::sync::mpsc;
 use std::time::Instant;
 
 use anyhow::Result;
-use cinet::context_model::ContextModel;
+use cinet::context_model::{ContextModel, PolicyState};
 use cinet::online::{self, Step};
+use cinet::policy::Policy;
+use cinet_lda::scenes::RawScene;
 use serde_json::json;
 
-use crate::resolve::{Run, Start};
+use crate::resolve::{Checkpoints, Run, Scenes, Start};
+
+/// A run stopped by a signal, after its model was saved: exit 128 + `signal`.
+#[derive(Debug)]
+pub struct Interrupted {
+    /// The signal's number.
+    pub signal: i32,
+    /// Scenes learned before it.
+    pub scenes: usize,
+    /// Where the model was saved, if anywhere.
+    pub saved: Option<std::path::PathBuf>,
+}
+
+impl std::fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        write!(f, "stopped by {} after {} scenes", signal_name(self.signal), self.scenes)?;
+        match &self.saved {
+            Some(p) => write!(f, "; the model is saved in {}", p.display()),
+            None => write!(f, "; nothing saved (no --out)"),
+        }
+    }
+}
+
+impl std::error::Error for Interrupted {}
+
+/// What the loop waits for: the next line's scene, the end of the input, or a signal.
+enum Event {
+    Scene(cinet_lda::Result<RawScene>),
+    End(Vec<usize>),
+    Failed(anyhow::Error),
+    Signal(i32),
+}
 
 pub fn run(mut a: Run) -> Result<()> {
     let mut model = match &a.start {
         Start::New(params) => ContextModel::new(params.clone())?,
-        Start::Resume(path) => ContextModel::load(path)?,
+        Start::Resume { path, given } => {
+            let m = ContextModel::load(path)?;
+            given.check_against(m.params(), path)?;
+            restore_policy(&m, a.policy.as_mut(), path)?;
+            m
+        }
     };
-    let mut scenes = crate::input::scenes(&a.scenes)?;
+    let events = listen(&a.scenes)?;
     let start = Instant::now();
+    let mut saver = Saver::new(a.out.clone(), a.checkpoints);
     let (mut increments, mut seen, mut failure) = (vec![], 0usize, None);
     let mut out = std::io::stdout().lock();
-    for item in scenes.by_ref() {
-        let mut raw = match item {
-            Ok(raw) => raw,
-            Err(e) if a.scenes.options.skip_bad => {
+    let skipped = loop {
+        let raw = match events.recv().expect("the reader thread sends End before it stops") {
+            Event::Scene(Ok(raw)) => raw,
+            Event::Scene(Err(e)) if a.scenes.options.skip_bad => {
                 eprintln!("cinet: skipped {e}");
                 continue;
             }
-            Err(e) => {
+            Event::Scene(Err(e)) => {
                 failure = Some(e);
-                break;
+                break vec![];
+            }
+            Event::End(skipped) => break skipped,
+            Event::Failed(e) => return Err(e),
+            Event::Signal(signal) => {
+                let saved = saver.save(&mut model, a.policy.as_ref())?;
+                let stop = Interrupted { signal, scenes: seen, saved };
+                let summary = summary(&model, seen, &increments, &[], start, a.policy.as_ref());
+                if a.json {
+                    // The summary goes out if anyone still reads; a closed pipe changes nothing now.
+                    let _ = writeln!(out, "{summary}");
+                }
+                return Err(stop.into());
             }
         };
-        crate::input::drop_labels(&mut raw.labels, &a.scenes.cleanup);
-        let s = online::scheduled_step(&mut model, &raw.labels, a.policy.as_mut(), &a.schedule);
+        let mut labels = raw.labels;
+        crate::input::drop_labels(&mut labels, &a.scenes.cleanup);
+        let s = online::scheduled_step(&mut model, &labels, a.policy.as_mut(), &a.schedule);
         seen += 1;
         if s.grew {
             increments.push(s.scene);
         }
-        writeln!(out, "{}", line(&s, a.json))?;
-        out.flush()?;
+        let written = writeln!(out, "{}", line(&s, a.json)).and_then(|_| out.flush());
+        if let Err(e) = written {
+            // Saved first, whatever the error: then a closed pipe is a quiet end.
+            saver.save(&mut model, a.policy.as_ref())?;
+            return Err(e.into());
+        }
+        saver.after_scene(&mut model, a.policy.as_ref())?;
+    };
+    if seen == 0 && failure.is_none() && a.start.is_new() {
+        let source = crate::input::name(&a.scenes);
+        anyhow::bail!("{source}: no scenes in the input: nothing to learn from");
     }
     // What was learned is kept even when a bad line stops the run.
-    if let Some(path) = &a.out {
-        model.save(path)?;
-    }
+    saver.save(&mut model, a.policy.as_ref())?;
     if let Some(e) = failure {
         return Err(anyhow::Error::new(e).context(format!("stopped after {seen} scenes")));
     }
-    let skipped: Vec<usize> = scenes.skipped().iter().map(|s| s.line).collect();
     if a.json {
-        let summary = json!({"summary": {
-            "scenes": seen, "contexts": model.contexts(), "increments": increments,
-            "skipped_lines": skipped, "seconds": start.elapsed().as_secs_f64(),
-            "policy": a.policy.name(),
-        }});
-        writeln!(out, "{summary}")?;
+        let s = summary(&model, seen, &increments, &skipped, start, a.policy.as_ref());
+        writeln!(out, "{s}")?;
     } else {
         let contexts = model.contexts();
         writeln!(out, "{seen} scenes, {contexts} contexts (added at scenes {increments:?})")?;
     }
     Ok(())
+}
+
+/// The `{"summary": ...}` line.
+fn summary(
+    model: &ContextModel,
+    seen: usize,
+    increments: &[usize],
+    skipped: &[usize],
+    start: Instant,
+    policy: &dyn Policy,
+) -> String {
+    json!({"summary": {
+        "scenes": seen, "contexts": model.contexts(), "increments": increments,
+        "skipped_lines": skipped, "seconds": start.elapsed().as_secs_f64(),
+        "policy": policy.name(),
+    }})
+    .to_string()
+}
+
+/// Hands the resumed model's saved policy state to the policy of the same name.
+fn restore_policy(m: &ContextModel, policy: &mut dyn Policy, path: &std::path::Path) -> Result<()> {
+    let Some(saved) = m.policy_state() else { return Ok(()) };
+    if saved.name != policy.name() {
+        eprintln!(
+            "cinet: {} holds the state of policy {}; {} starts afresh",
+            path.display(),
+            saved.name,
+            policy.name()
+        );
+        return Ok(());
+    }
+    policy.restore(&saved.state).map_err(|problem| {
+        anyhow::Error::new(cinet::Error::damaged("context model", problem).in_file(path))
+    })
+}
+
+/// Starts the thread that reads scenes and the one that waits for signals;
+/// both send to the channel returned.
+fn listen(scenes: &Scenes) -> Result<mpsc::Receiver<Event>> {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let (tx, rx) = mpsc::sync_channel(64);
+    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP])?;
+    let to_main = tx.clone();
+    std::thread::spawn(move || {
+        if let Some(signal) = signals.forever().next() {
+            let _ = to_main.send(Event::Signal(signal));
+        }
+    });
+    let scenes = scenes.clone();
+    std::thread::spawn(move || {
+        let mut reader = match crate::input::scenes(&scenes) {
+            Ok(r) => r,
+            Err(e) => return drop(tx.send(Event::Failed(e))),
+        };
+        for item in reader.by_ref() {
+            let stop = item.is_err() && !scenes.options.skip_bad;
+            if tx.send(Event::Scene(item)).is_err() || stop {
+                return;
+            }
+        }
+        let skipped = reader.skipped().iter().map(|s| s.line).collect();
+        let _ = tx.send(Event::End(skipped));
+    });
+    Ok(rx)
+}
+
+/// Saves the model to `--out` when a checkpoint is due and when asked.
+struct Saver {
+    out: Option<std::path::PathBuf>,
+    every: Checkpoints,
+    since: usize,
+    last: Instant,
+}
+
+impl Saver {
+    fn new(out: Option<std::path::PathBuf>, every: Checkpoints) -> Self {
+        Saver { out, every, since: 0, last: Instant::now() }
+    }
+
+    /// Counts a scene and saves if a checkpoint is due.
+    fn after_scene(&mut self, model: &mut ContextModel, policy: &dyn Policy) -> Result<()> {
+        self.since += 1;
+        let by_count = self.every.scenes.is_some_and(|n| self.since >= n);
+        let by_time = self.every.seconds.is_some_and(|t| self.last.elapsed().as_secs_f64() >= t);
+        if by_count || by_time {
+            self.save(model, policy)?;
+        }
+        Ok(())
+    }
+
+    /// Saves the model with the policy's state; returns where, if anywhere.
+    fn save(
+        &mut self,
+        model: &mut ContextModel,
+        policy: &dyn Policy,
+    ) -> Result<Option<std::path::PathBuf>> {
+        let Some(path) = &self.out else { return Ok(None) };
+        let state = policy.state().map(|state| PolicyState { name: policy.name(), state });
+        model.set_policy_state(state);
+        model.save(path)?;
+        (self.since, self.last) = (0, Instant::now());
+        Ok(Some(path.clone()))
+    }
+}
+
+/// SIGINT, SIGTERM or SIGHUP by name.
+fn signal_name(signal: i32) -> String {
+    match signal {
+        signal_hook::consts::SIGINT => "SIGINT".into(),
+        signal_hook::consts::SIGTERM => "SIGTERM".into(),
+        signal_hook::consts::SIGHUP => "SIGHUP".into(),
+        s => format!("signal {s}"),
+    }
 }
 
 /// The line printed for one scene: its JSON object, or a sentence.

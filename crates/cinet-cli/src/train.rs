@@ -26,7 +26,7 @@ pub fn run(a: Train) -> Result<()> {
             "validation": val, "test": test,
         }));
     } else {
-        println!(
+        crate::outln!(
             "trained {} epochs (best {}) in {seconds:.1} s; wrote {}",
             report.epochs.len(),
             report.best_epoch,
@@ -50,7 +50,7 @@ pub fn evaluate(a: Evaluate) -> Result<()> {
 }
 
 fn print_scores(name: &str, s: &Scores) {
-    println!(
+    crate::outln!(
         "{name}: {} pairs, accuracy {:.3}, balanced {:.3}, stop cells {:.3}; k estimated exactly on {:.3} of {} worlds (MAE {:.2})",
         s.pairs, s.accuracy, s.balanced_accuracy, s.stop_accuracy, s.estimate.exact, s.estimate.worlds, s.estimate.mean_abs_error
     );

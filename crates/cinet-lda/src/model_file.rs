@@ -242,8 +242,8 @@ pub fn check_header(
     versions: std::ops::RangeInclusive<u32>,
     what: &str,
 ) -> Result<u32> {
-    let h: Header =
-        serde_json::from_slice(bytes).map_err(|e| Error::bad_file(format!("not JSON: {e}")))?;
+    let h: Header = serde_json::from_slice(bytes)
+        .map_err(|e| Error::bad_file(format!("not a cinet {what} file (not JSON: {e})")))?;
     let v = serde_json::json!({"format": h.format, "format_version": h.format_version});
     check_format_in(&v, format, versions, what)
 }

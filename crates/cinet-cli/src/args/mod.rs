@@ -103,18 +103,20 @@ pub struct PolicyArgs {
 /// The settings of a new context model.
 #[derive(Args, Debug, Clone)]
 pub struct ModelArgs {
-    /// Never grow past this many contexts.
-    #[arg(long, value_name = "K", default_value_t = 60, value_parser = values::at_least(1))]
-    pub max_contexts: usize,
-    /// Dirichlet prior of each scene's context mixture (> 0).
-    #[arg(long, default_value_t = 0.9)]
-    pub alpha: f64,
-    /// Dirichlet prior of each context's objects (> 0).
-    #[arg(long, default_value_t = 0.01)]
-    pub beta: f64,
-    /// Seed of the sampler and of every split test; same seed, same model.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    // Options, not defaults, so `run --resume` can tell a flag given from
+    // one left out; the defaults are ContextModelParams's.
+    /// Never grow past this many contexts [default: 60]
+    #[arg(long, value_name = "K", value_parser = values::at_least(1))]
+    pub max_contexts: Option<usize>,
+    /// Dirichlet prior of each scene's context mixture (> 0) [default: 0.9]
+    #[arg(long)]
+    pub alpha: Option<f64>,
+    /// Dirichlet prior of each context's objects (> 0) [default: 0.01]
+    #[arg(long)]
+    pub beta: Option<f64>,
+    /// Seed of the sampler and of every split test; same seed, same model [default: 0]
+    #[arg(long)]
+    pub seed: Option<u64>,
 }
 
 /// `cinet estimate`.
@@ -163,9 +165,17 @@ pub struct RunArgs {
     /// decision has evidence behind it.
     #[arg(long, value_name = "N", default_value_t = 100)]
     pub warmup: usize,
-    /// Write the context model here at the end (also when a bad line stops the run).
+    /// Write the context model here at the end (also when a bad line stops
+    /// the run, on SIGINT, SIGTERM and SIGHUP, and when standard output's
+    /// reader goes away); every save is atomic.
     #[arg(long, value_name = "MODEL")]
     pub out: Option<PathBuf>,
+    /// Also save the model after every N scenes.
+    #[arg(long, value_name = "N", value_parser = values::at_least(1))]
+    pub checkpoint_every: Option<usize>,
+    /// Also save the model when T seconds have passed since the last save.
+    #[arg(long, value_name = "T")]
+    pub checkpoint_secs: Option<f64>,
     /// Print one JSON object per scene, then a summary line.
     #[arg(long)]
     pub json: bool,

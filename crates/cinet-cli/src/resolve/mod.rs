@@ -84,16 +84,66 @@ fn decider(p: PolicyArgs) -> Result<Decider> {
 }
 
 /// The settings of a new context model.
-fn context_model(m: ModelArgs) -> Result<ContextModelParams> {
+fn context_model(m: &ModelArgs) -> Result<ContextModelParams> {
+    let d = ContextModelParams::default();
     let p = ContextModelParams {
-        alpha: m.alpha,
-        beta: m.beta,
-        max_contexts: m.max_contexts,
-        seed: m.seed,
-        ..ContextModelParams::default()
+        alpha: m.alpha.unwrap_or(d.alpha),
+        beta: m.beta.unwrap_or(d.beta),
+        max_contexts: m.max_contexts.unwrap_or(d.max_contexts),
+        seed: m.seed.unwrap_or(d.seed),
+        ..d
     };
     p.check()?;
     Ok(p)
+}
+
+/// The model flags given with `--resume`: a resumed model keeps its own
+/// settings, so each flag given must agree with the file's (else exit 2).
+#[derive(Debug, Clone, Default)]
+pub struct GivenParams {
+    alpha: Option<f64>,
+    beta: Option<f64>,
+    max_contexts: Option<usize>,
+    seed: Option<u64>,
+}
+
+impl GivenParams {
+    /// Refuses a flag that disagrees with the resumed model's setting.
+    ///
+    /// # Errors
+    /// [`cinet::Error::InvalidParam`] naming the flag, its value, the file's.
+    pub fn check_against(&self, p: &ContextModelParams, path: &Path) -> Result<()> {
+        let clash = |name: &'static str, given: String, saved: String| -> Result<()> {
+            let reason = format!(
+                "{} was saved with {name} = {saved}; a resumed model keeps its own settings \
+                 (leave the flag out, or start a new model without --resume)",
+                path.display()
+            );
+            Err(cinet::Error::param(name, given, reason).into())
+        };
+        if let Some(a) = self.alpha.filter(|&a| a != p.alpha) {
+            clash("alpha", a.to_string(), p.alpha.to_string())?;
+        }
+        if let Some(b) = self.beta.filter(|&b| b != p.beta) {
+            clash("beta", b.to_string(), p.beta.to_string())?;
+        }
+        if let Some(k) = self.max_contexts.filter(|&k| k != p.max_contexts) {
+            clash("max-contexts", k.to_string(), p.max_contexts.to_string())?;
+        }
+        if let Some(s) = self.seed.filter(|&s| s != p.seed) {
+            clash("seed", s.to_string(), p.seed.to_string())?;
+        }
+        Ok(())
+    }
+}
+
+/// When `run` saves its model besides the end of the input and a signal.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Checkpoints {
+    /// Every this many scenes.
+    pub scenes: Option<usize>,
+    /// Every this many seconds.
+    pub seconds: Option<f64>,
 }
 
 /// `cinet synth`, resolved.
@@ -126,6 +176,8 @@ pub fn synth(a: SynthArgs) -> Result<Synth> {
         presence_only: a.presence_only,
         seed: a.seed,
     };
+    check_out(&a.out)?;
+    check_out(&crate::synth::truth_path(&a.out))?;
     Ok(Synth { world, out: a.out, json: a.json })
 }
 
@@ -155,6 +207,9 @@ pub fn fit(a: FitArgs) -> Result<Fit> {
         ..LdaParams::new(a.contexts)
     }
     .check()?;
+    if let Some(out) = &a.out {
+        check_out(out)?;
+    }
     Ok(Fit {
         scenes: scenes(a.input)?,
         lda,
@@ -205,16 +260,20 @@ pub struct Estimate {
 
 /// Resolves `cinet estimate`.
 pub fn estimate(a: EstimateArgs) -> Result<Estimate> {
+    if let Some(out) = &a.out {
+        check_out(out)?;
+    }
     let mut decider = decider(a.policy)?;
     // The held-out criterion tries its own alphas unless --alpha names another.
     if let Decider::HeldOut(ho) = &mut decider {
-        if a.context_model.alpha != ContextModelParams::default().alpha {
-            ho.alphas = vec![a.context_model.alpha];
+        let given = a.context_model.alpha.filter(|&x| x != ContextModelParams::default().alpha);
+        if let Some(alpha) = given {
+            ho.alphas = vec![alpha];
         }
     }
     Ok(Estimate {
         decider,
-        model: context_model(a.context_model)?,
+        model: context_model(&a.context_model)?,
         scenes: scenes(a.input)?,
         sweep: a.sweep,
         out: a.out,
@@ -226,8 +285,20 @@ pub fn estimate(a: EstimateArgs) -> Result<Estimate> {
 pub enum Start {
     /// An empty model with these settings.
     New(ContextModelParams),
-    /// The context model saved in this file.
-    Resume(PathBuf),
+    /// The context model saved in `path`; `given` are the model flags given beside it.
+    Resume {
+        /// The context model file.
+        path: PathBuf,
+        /// The model flags given on the command line.
+        given: GivenParams,
+    },
+}
+
+impl Start {
+    /// Whether the loop starts from an empty model.
+    pub fn is_new(&self) -> bool {
+        matches!(self, Start::New(_))
+    }
 }
 
 /// `cinet run`, resolved.
@@ -242,6 +313,8 @@ pub struct Run {
     pub schedule: cinet::Schedule,
     /// Where the context model goes at the end.
     pub out: Option<PathBuf>,
+    /// When it is saved on the way.
+    pub checkpoints: Checkpoints,
     /// `--json`.
     pub json: bool,
 }
@@ -264,16 +337,57 @@ pub fn run(a: RunArgs) -> Result<Run> {
     let Decider::Policy(policy) = decider(a.policy)? else {
         unreachable!("only a metric builds a metric decider")
     };
-    let model = context_model(a.context_model)?;
-    let start = a.resume.map_or(Start::New(model), Start::Resume);
+    let model = context_model(&a.context_model)?;
+    let m = &a.context_model;
+    let start = match a.resume {
+        None => Start::New(model),
+        Some(path) => {
+            let given = GivenParams {
+                alpha: m.alpha,
+                beta: m.beta,
+                max_contexts: m.max_contexts,
+                seed: m.seed,
+            };
+            Start::Resume { path, given }
+        }
+    };
+    let checkpoints = checkpoints(a.checkpoint_every, a.checkpoint_secs, a.out.as_deref())?;
+    if let Some(out) = &a.out {
+        check_out(out)?;
+    }
     Ok(Run {
         scenes: stream(a.input)?,
         policy,
         start,
         schedule: schedule(a.warmup, a.decide_every)?,
         out: a.out,
+        checkpoints,
         json: a.json,
     })
+}
+
+/// `--checkpoint-every` and `--checkpoint-secs`, which need `--out`.
+fn checkpoints(every: Option<usize>, secs: Option<f64>, out: Option<&Path>) -> Result<Checkpoints> {
+    if let Some(t) = secs {
+        if !(t > 0.0 && t.is_finite()) {
+            let reason = "must be a positive number of seconds";
+            return Err(cinet::Error::param("checkpoint-secs", t, reason).into());
+        }
+    }
+    if out.is_none() && (every.is_some() || secs.is_some()) {
+        let reason = "a checkpoint is a save of the model: give --out";
+        let flag = if every.is_some() { "checkpoint-every" } else { "checkpoint-secs" };
+        return Err(cinet::Error::param(flag, "given", reason).into());
+    }
+    Ok(Checkpoints { scenes: every, seconds: secs })
+}
+
+/// Checks, before any work starts, that an output file can be written:
+/// its directory exists and takes a new file. The error names the file.
+pub fn check_out(path: &Path) -> Result<()> {
+    cinet_bits::save::check_writable(path)
+        .map_err(|e| cinet_lda::Error::io(path, e))
+        .map_err(|e| anyhow::Error::new(e).context("the output file cannot be written"))
 }
 
 /// `cinet missing` and `cinet outlier`, resolved.

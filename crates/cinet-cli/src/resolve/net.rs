@@ -35,8 +35,22 @@ pub struct Dataset {
     pub json: bool,
 }
 
+/// The most worker threads `--threads` takes: more than any machine here
+/// has cores, fewer than would exhaust the process's thread limit.
+pub const MAX_THREADS: usize = 1024;
+/// The most hidden units per layer `train --hidden` takes (the paper's
+/// networks have 50; 4,096 at 3 layers is already about 400 MB of weights and moments).
+pub const MAX_HIDDEN: usize = 4096;
+/// The most stacked layers `train --layers` takes.
+pub const MAX_LAYERS: usize = 16;
+
 /// Resolves `cinet dataset`.
 pub fn dataset(a: DatasetArgs) -> Result<Dataset> {
+    if let Some(t) = a.threads.filter(|&t| t > MAX_THREADS) {
+        let reason = format!("at most {MAX_THREADS} (0 or none: all cores)");
+        return Err(cinet::Error::param("threads", t, reason).into());
+    }
+    super::check_out(&a.out)?;
     let job = if a.merge.is_empty() {
         let params = build(&a.build);
         params.check()?;
@@ -79,6 +93,7 @@ pub struct Train {
 
 /// Resolves `cinet train`.
 pub fn train(a: TrainArgs) -> Result<Train> {
+    super::check_out(&a.out)?;
     Ok(Train { dataset: a.dataset, spec: spec(a.net)?, out: a.out, json: a.json })
 }
 
@@ -91,6 +106,14 @@ fn spec(n: NetSpecArgs) -> Result<NetSpec> {
     }
     if !(n.l2 >= 0.0 && n.l2.is_finite()) {
         return Err(cinet::Error::param("l2", n.l2, "must be non-negative and finite").into());
+    }
+    if !(1..=MAX_HIDDEN).contains(&n.hidden) {
+        let reason = format!("must be 1 to {MAX_HIDDEN}");
+        return Err(cinet::Error::param("hidden", n.hidden, reason).into());
+    }
+    if !(1..=MAX_LAYERS).contains(&n.layers) {
+        let reason = format!("must be 1 to {MAX_LAYERS}");
+        return Err(cinet::Error::param("layers", n.layers, reason).into());
     }
     Ok(NetSpec {
         cell: n.cell,

@@ -46,6 +46,9 @@ impl FromStr for PolicySpec {
             "metric:deveaud2014" => PolicySpec::Metric(Metric::Deveaud2014),
             _ => match name.strip_prefix("fixed:").map(str::parse::<usize>) {
                 Some(Ok(k)) if k >= 1 => PolicySpec::Fixed(k),
+                Some(Ok(0)) => {
+                    return Err(Error::param("policy", name, "fixed:K needs K from 1 up"));
+                }
                 _ => {
                     let known = KNOWN.into();
                     return Err(Error::UnknownPolicy { name: name.into(), known });
@@ -119,7 +122,9 @@ mod tests {
         ] {
             assert_eq!(name.parse::<PolicySpec>().unwrap().to_string(), name);
         }
-        for bad in ["fixed:0", "fixed:x", "", "hdp?"] {
+        let e = "fixed:0".parse::<PolicySpec>().unwrap_err().to_string();
+        assert!(e.contains("K from 1"), "{e}");
+        for bad in ["fixed:x", "", "hdp?"] {
             let e = bad.parse::<PolicySpec>().unwrap_err().to_string();
             assert!(e.contains("unknown policy") && e.contains("fixed:K"), "{e}");
         }
