@@ -31,6 +31,7 @@ pub fn write_atomic(
         }
     }
     let tmp = temp_path(&path)?;
+    remove_stale_temps(&path);
     let result = (|| {
         let file = OpenOptions::new().write(true).create(true).truncate(true).open(&tmp)?;
         let mut w = BufWriter::with_capacity(1 << 16, file);
@@ -89,6 +90,29 @@ fn temp_path(path: &Path) -> io::Result<PathBuf> {
     tmp.push(name);
     tmp.push(format!(".tmp-{}", std::process::id()));
     Ok(path.with_file_name(tmp))
+}
+
+/// Removes the temporary files that saves of `path` killed mid-way (by
+/// `kill -9` or a crash) left: those whose process no longer exists.
+/// Linux only (it asks `/proc`); elsewhere they stay, harmless.
+fn remove_stale_temps(path: &Path) {
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let (Some(dir), Some(name)) = (path.parent(), path.file_name()) else { return };
+    let dir = if dir.as_os_str().is_empty() { Path::new(".") } else { dir };
+    let prefix = format!(".{}.tmp-", name.to_string_lossy());
+    let Ok(entries) = fs::read_dir(dir) else { return };
+    for e in entries.flatten() {
+        let file = e.file_name();
+        let pid =
+            file.to_str().and_then(|f| f.strip_prefix(&prefix)).and_then(|p| p.parse::<u32>().ok());
+        if let Some(pid) = pid {
+            if pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists() {
+                let _ = fs::remove_file(e.path());
+            }
+        }
+    }
 }
 
 /// `path`, or the file a symbolic link at `path` points to.
@@ -151,6 +175,22 @@ mod tests {
         assert!(e.is_err());
         assert_eq!(fs::read(&p).unwrap(), b"old");
         assert_eq!(fs::read_dir(&d).unwrap().count(), 1, "the temporary file is removed");
+    }
+
+    #[test]
+    fn a_killed_save_leaves_no_temporary_file_behind_the_next() {
+        let d = dir("stale");
+        let p = d.join("m.json");
+        // A pid above the kernel's limit (2^22) belongs to no process.
+        fs::write(d.join(".m.json.tmp-4194305"), b"half").unwrap();
+        fs::write(d.join(".other.json.tmp-4194305"), b"not ours").unwrap();
+        write_bytes_atomic(&p, b"new").unwrap();
+        let mut left: Vec<String> = fs::read_dir(&d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        left.sort();
+        assert_eq!(left, [".other.json.tmp-4194305", "m.json"]);
     }
 
     #[test]
