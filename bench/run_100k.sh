@@ -18,21 +18,32 @@ trap 'rm -rf "$dir"' EXIT
 "$cinet" synth --contexts 5 --scenes "$n" --objects 200 --scene-size 20 --seed 7 \
     --out "$dir/scenes.jsonl" >/dev/null
 echo "$(date -u +%FT%TZ), $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
-"$cinet" run --scenes "$dir/scenes.jsonl" --json --out "$dir/model.json" | python3 -c '
-import sys, time, json
+python3 - "$cinet" "$dir" <<'PY'
+# Wall time per block, and CPU time (user + system, from /proc) of the cinet
+# process: on a machine shared with other jobs the CPU time is the steadier measure.
+import json, subprocess, sys, time
+cinet, d = sys.argv[1], sys.argv[2]
+p = subprocess.Popen([cinet, "run", "--scenes", d + "/scenes.jsonl", "--json", "--out", d + "/model.json"],
+                     stdout=subprocess.PIPE, text=True)
+tick = 100.0  # USER_HZ
+def cpu():
+    f = open("/proc/%d/stat" % p.pid).read().rsplit(")", 1)[1].split()
+    return (int(f[11]) + int(f[12])) / tick
 block, t0 = 10000, time.monotonic()
-last, times = t0, []
-for i, line in enumerate(sys.stdin, 1):
-    v = json.loads(line)
-    if "summary" in v:
-        s = v["summary"]
-        total = time.monotonic() - t0
-        print("total %.1f s, %d scenes, %d contexts, increments at %s" % (total, s["scenes"], s["contexts"], s["increments"]))
-    elif i % block == 0:
-        now = time.monotonic()
-        times.append(now - last)
-        print("scenes %6d-%6d: %6.2f s (%.3f ms/scene), %d contexts" % (i - block, i, now - last, (now - last) / block * 1e3, v["contexts"]), flush=True)
-        last = now
-if len(times) >= 2:
-    print("last block / first block: %.2f" % (times[-1] / times[0]))
-'
+last, last_cpu, walls, cpus = t0, 0.0, [], []
+for i, line in enumerate(p.stdout, 1):
+    if i % block == 0:
+        now, c = time.monotonic(), cpu()
+        walls.append(now - last); cpus.append(c - last_cpu)
+        v = json.loads(line)
+        print("scenes %6d-%6d: wall %5.2f s, cpu %5.2f s (%.3f ms/scene), %d contexts"
+              % (i - block, i, now - last, c - last_cpu, (c - last_cpu) / block * 1e3, v["contexts"]), flush=True)
+        last, last_cpu = now, c
+    elif line.startswith('{"summary"'):
+        s = json.loads(line)["summary"]
+        print("total wall %.1f s, %d scenes, %d contexts, increments at %s"
+              % (time.monotonic() - t0, s["scenes"], s["contexts"], s["increments"]))
+p.wait()
+if len(cpus) >= 2:
+    print("last block / first block: wall %.2f, cpu %.2f" % (walls[-1] / walls[0], cpus[-1] / cpus[0]))
+PY
