@@ -59,8 +59,16 @@ pub enum Error {
         /// What the safetensors parser said.
         reason: String,
     },
+    /// The file is not a safetensors file at all (text, JSON, a dataset).
+    #[error("{}: not a network file ({found})", path.display())]
+    NotSafetensors {
+        /// The file.
+        path: PathBuf,
+        /// What it looks like instead.
+        found: String,
+    },
     /// The file is a safetensors file but not a `cinet-nn` one (missing or other `format`).
-    #[error("{}: not a cinet-nn weight file (format = {found:?})", path.display())]
+    #[error("{}: not a cinet-nn weight file ({})", path.display(), shown("format", found))]
     ForeignFormat {
         /// The file.
         path: PathBuf,
@@ -68,7 +76,7 @@ pub enum Error {
         found: Option<String>,
     },
     /// The file is a `cinet-nn` file of another format version.
-    #[error("{}: format_version {found:?}, this build reads {expected}", path.display())]
+    #[error("{}: {}, this build reads version {expected}", path.display(), shown("format_version", found))]
     FormatVersion {
         /// The file.
         path: PathBuf,
@@ -119,3 +127,8 @@ pub enum Error {
 
 /// Result alias with [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// `key "value"`, or `no key` for a missing metadata entry.
+fn shown(key: &str, found: &Option<String>) -> String {
+    found.as_ref().map_or(format!("no {key}"), |f| format!("{key} {f:?}"))
+}

@@ -152,6 +152,9 @@ pub fn from_bytes(bytes: &[u8], origin: &Path) -> Result<Checkpoint> {
     let path = || origin.to_path_buf();
     let damaged =
         |e: safetensors::SafeTensorError| Error::Damaged { path: path(), reason: e.to_string() };
+    if let Some(found) = not_safetensors(bytes) {
+        return Err(Error::NotSafetensors { path: path(), found });
+    }
     let (_, header) = SafeTensors::read_metadata(bytes).map_err(damaged)?;
     let st = SafeTensors::deserialize(bytes).map_err(damaged)?;
     let meta = header.metadata().clone().unwrap_or_default();
@@ -188,6 +191,22 @@ pub fn from_bytes(bytes: &[u8], origin: &Path) -> Result<Checkpoint> {
     })?;
     let metadata = meta.into_iter().filter(|(k, _)| !RESERVED_KEYS.contains(&k.as_str())).collect();
     Ok(Checkpoint { network, metadata })
+}
+
+/// What a file that cannot be safetensors looks like (`None` if it may be
+/// one): a safetensors file starts with its header's length, then the JSON header.
+fn not_safetensors(bytes: &[u8]) -> Option<String> {
+    if bytes.first() == Some(&b'{') {
+        return Some("it is JSON text: a model file? those go to --model or --resume".into());
+    }
+    if bytes.starts_with(b"CINETDS") {
+        return Some("it is a dataset file: those go to --dataset".into());
+    }
+    // Too short or cut inside the header: a damaged file, which safetensors reports.
+    if bytes.len() <= 8 || bytes[8] == b'{' {
+        return None;
+    }
+    Some("it does not start as safetensors does (a header length, then a JSON header)".into())
 }
 
 /// Checks `format` and `format_version`, then reads the network's shape from the metadata.

@@ -183,3 +183,21 @@ fn issue_14_identical_networks_give_identical_bytes() {
     assert_eq!(back.network, n);
     assert_eq!(back.metadata, meta);
 }
+
+/// Issue 14, case 13: a file of the wrong kind said "header too large";
+/// a version or format error printed `Some("2")` or `None`.
+#[test]
+fn issue_14_a_file_of_the_wrong_kind_says_what_it_is() {
+    let say = |bytes: &[u8]| refuse(bytes).to_string();
+    assert!(say(b"{\"objects\": [\"cup\"]}\n").contains("it is JSON text"), "{}", say(b"{}"));
+    assert!(say(b"CINETDS\0\x01\0\0\0rest").contains("dataset file"));
+    assert!(say(b"hello world, not a network\n").contains("does not start as safetensors"));
+    let foreign = raw_file(&rnn_tensors(), &[("format", "other")]);
+    let e = say(&foreign);
+    assert!(e.contains("format \"other\"") && !e.contains("Some("), "{e}");
+    let v2 = raw_file(&rnn_tensors(), &[("format", "cinet-nn"), ("format_version", "2")]);
+    let e = say(&v2);
+    assert!(e.contains("format_version \"2\"") && !e.contains("Some("), "{e}");
+    let none = raw_file(&rnn_tensors(), &[("format", "cinet-nn")]);
+    assert!(say(&none).contains("no format_version"), "{}", say(&none));
+}
