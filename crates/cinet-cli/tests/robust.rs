@@ -279,3 +279,30 @@ fn issue_14_sizes_are_bounded_and_a_bad_shard_header_is_refused() {
         stderr(&out)
     );
 }
+
+/// Cases 1 and 2: `kill -9` gives no chance to save, so `--checkpoint-every`
+/// is what survives it: the model holds every scene up to the last checkpoint.
+#[test]
+fn issue_14_kill_9_keeps_the_last_checkpoint() {
+    let d = Dir::new("robust-kill9");
+    let text = world(&d, "w.jsonl", 25, 6);
+    let model = d.path("m.json");
+    let mut child = cinet()
+        .args(["run", "--scenes", "-", "--json", "--checkpoint-every", "10", "--out"])
+        .arg(&model)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdin = child.stdin.take().unwrap();
+    stdin.write_all(text.as_bytes()).unwrap();
+    let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
+    for _ in 0..25 {
+        lines.next().unwrap().unwrap();
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    drop(stdin);
+    assert_eq!(scenes_in(&model), 20);
+}

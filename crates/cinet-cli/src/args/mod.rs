@@ -173,7 +173,8 @@ pub struct RunArgs {
     /// Also save the model after every N scenes.
     #[arg(long, value_name = "N", value_parser = values::at_least(1))]
     pub checkpoint_every: Option<usize>,
-    /// Also save the model when T seconds have passed since the last save.
+    /// Also save the model when T seconds have passed since the last save
+    /// [default with --out: 300]
     #[arg(long, value_name = "T")]
     pub checkpoint_secs: Option<f64>,
     /// Print one JSON object per scene, then a summary line.

@@ -366,6 +366,9 @@ pub fn run(a: RunArgs) -> Result<Run> {
     })
 }
 
+/// `run --out` saves at least this often (seconds) unless `--checkpoint-secs` says otherwise.
+pub const DEFAULT_CHECKPOINT_SECS: f64 = 300.0;
+
 /// `--checkpoint-every` and `--checkpoint-secs`, which need `--out`.
 fn checkpoints(every: Option<usize>, secs: Option<f64>, out: Option<&Path>) -> Result<Checkpoints> {
     if let Some(t) = secs {
@@ -379,6 +382,9 @@ fn checkpoints(every: Option<usize>, secs: Option<f64>, out: Option<&Path>) -> R
         let flag = if every.is_some() { "checkpoint-every" } else { "checkpoint-secs" };
         return Err(cinet::Error::param(flag, "given", reason).into());
     }
+    // With --out, a save at least every five minutes unless told otherwise:
+    // a kill -9 or a power cut then costs minutes of learning, not the run.
+    let secs = secs.or(out.map(|_| DEFAULT_CHECKPOINT_SECS));
     Ok(Checkpoints { scenes: every, seconds: secs })
 }
 
