@@ -252,6 +252,14 @@ fn issue_14_sizes_are_bounded_and_a_bad_shard_header_is_refused() {
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     let out = d.run(&["dataset", "--threads", "100000", "--out", "d.bin"], "");
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    for (flag, value) in
+        [("--contexts", "100000"), ("--objects", "1000000000"), ("--scene-size", "1e12")]
+    {
+        let mut args = vec!["synth", "--contexts", "2", "--scenes", "5", "--out", "x.jsonl"];
+        args.extend([flag, value]);
+        let out = d.run(&args, "");
+        assert_eq!(out.status.code(), Some(2), "{flag}: {}", stderr(&out));
+    }
     let tiny =
         ["--train-worlds", "2", "--test-worlds", "1", "--scenes", "30", "--scene-size", "10"];
     let small = [&tiny[..], &["--k-max", "2", "--sweeps", "5", "--grow-sweeps", "5"]].concat();
