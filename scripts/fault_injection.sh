@@ -7,6 +7,7 @@
 # line; the last line is "nothing lost" or the first failure.
 #
 #   bash scripts/fault_injection.sh [CINET]      # CINET: target/release/cinet
+#   FAULT_NO_MOUNT=1 bash scripts/fault_injection.sh   # the ulimit -f case even where mount works
 set -uo pipefail
 cd "$(dirname "$0")/.."
 cinet=$(realpath "${1:-target/release/cinet}")
@@ -69,7 +70,7 @@ echo "kill -9 x$kills during run --resume big.json --out big.json (saving every 
 # 3. A full disk during the save: the previous model stays whole.
 full=$dir/full
 mkdir "$full"
-if mount -t tmpfs -o size=2m tmpfs "$full" 2>/dev/null; then
+if [ -z "${FAULT_NO_MOUNT:-}" ] && mount -t tmpfs -o size=2m tmpfs "$full" 2>/dev/null; then
     mounted=$full
     cp big.json "$full/m.json" 2>/dev/null || { head -1000 w.jsonl > s.jsonl; "$cinet" run --scenes s.jsonl --out "$full/m.json" >/dev/null; }
     before=$(sha256sum < "$full/m.json")
@@ -88,7 +89,7 @@ else
     ( ulimit -f $(( size / 1024 / 2 )); exec "$cinet" run --scenes rest.jsonl --resume m.json --out m.json ) \
         > /dev/null 2> full-err.txt
     code=$?
-    how="a file-size limit (ulimit -f; no tmpfs mount here)"
+    how="a file-size limit, ulimit -f: the kernel stops the write with SIGXFSZ"
     full=$dir
 fi
 [ "$code" != 0 ] || fail "the save onto a full disk reported success"
