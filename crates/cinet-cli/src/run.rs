@@ -68,8 +68,18 @@ pub fn run(mut a: Run) -> Result<()> {
     let mut saver = Saver::new(a.out.clone(), a.checkpoints);
     let (mut increments, mut seen, mut failure) = (vec![], 0usize, None);
     let mut out = std::io::stdout().lock();
+    // After a signal, the scenes already read from the input are learned
+    // (they are gone from the pipe), then the model is saved.
+    let mut signal = None;
     let skipped = loop {
-        let raw = match events.recv().expect("the reader thread sends End before it stops") {
+        let event = match signal {
+            Some(_) => match events.try_recv() {
+                Ok(event) => event,
+                Err(_) => break vec![],
+            },
+            None => events.recv().expect("the reader thread sends End before it stops"),
+        };
+        let raw = match event {
             Event::Scene(Ok(raw)) => raw,
             Event::Scene(Err(e)) if a.scenes.options.skip_bad => {
                 eprintln!("cinet: skipped {e}");
@@ -81,15 +91,9 @@ pub fn run(mut a: Run) -> Result<()> {
             }
             Event::End(skipped) => break skipped,
             Event::Failed(e) => return Err(e),
-            Event::Signal(signal) => {
-                let saved = saver.save(&mut model, a.policy.as_ref())?;
-                let stop = Interrupted { signal, scenes: seen, saved };
-                let summary = summary(&model, seen, &increments, &[], start, a.policy.as_ref());
-                if a.json {
-                    // The summary goes out if anyone still reads; a closed pipe changes nothing now.
-                    let _ = writeln!(out, "{summary}");
-                }
-                return Err(stop.into());
+            Event::Signal(s) => {
+                signal = Some(s);
+                continue;
             }
         };
         let mut labels = raw.labels;
@@ -107,6 +111,18 @@ pub fn run(mut a: Run) -> Result<()> {
         }
         saver.after_scene(&mut model, a.policy.as_ref())?;
     };
+    if let Some(signal) = signal {
+        let saved = saver.save(&mut model, a.policy.as_ref())?;
+        if a.json {
+            // The summary goes out if anyone still reads; a closed pipe changes nothing now.
+            let s = summary(&model, seen, &increments, &skipped, start, a.policy.as_ref());
+            let _ = writeln!(out, "{s}");
+        }
+        if let Some(e) = failure {
+            eprintln!("cinet: {e}");
+        }
+        return Err(Interrupted { signal, scenes: seen, saved }.into());
+    }
     if seen == 0 && failure.is_none() && a.start.is_new() {
         let source = crate::input::name(&a.scenes);
         anyhow::bail!("{source}: no scenes in the input: nothing to learn from");
@@ -164,7 +180,8 @@ fn restore_policy(m: &ContextModel, policy: &mut dyn Policy, path: &std::path::P
 /// both send to the channel returned.
 fn listen(scenes: &Scenes) -> Result<mpsc::Receiver<Event>> {
     use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
-    let (tx, rx) = mpsc::sync_channel(64);
+    // A short queue: after a signal the queued scenes are learned before the save.
+    let (tx, rx) = mpsc::sync_channel(16);
     let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP])?;
     let to_main = tx.clone();
     std::thread::spawn(move || {
