@@ -104,14 +104,40 @@ pub fn to_bytes(net: &Network, extra: &BTreeMap<String, String>) -> Result<Vec<u
     ] {
         meta.insert(k.to_string(), v);
     }
-    safetensors::serialize(tensors.iter().map(|(n, b)| (n.as_str(), b)), Some(meta))
-        .map_err(|e| Error::Damaged { path: PathBuf::from("<memory>"), reason: e.to_string() })
+    let bytes = safetensors::serialize(tensors.iter().map(|(n, b)| (n.as_str(), b)), Some(meta))
+        .map_err(|e| Error::Damaged { path: PathBuf::from("<memory>"), reason: e.to_string() })?;
+    Ok(canonical_header(bytes))
+}
+
+/// The same safetensors file with its JSON header's keys sorted (the
+/// tensors' and the metadata's): safetensors writes the metadata from a
+/// `HashMap`, whose order changes from run to run, and one network must
+/// always give the same bytes. Data offsets are relative to the data, so
+/// only the header changes; it is padded with spaces to 8 bytes as
+/// safetensors pads it.
+fn canonical_header(bytes: Vec<u8>) -> Vec<u8> {
+    type Sorted = BTreeMap<String, serde_json::Value>;
+    let n = u64::from_le_bytes(bytes[..8].try_into().expect("8 bytes")) as usize;
+    let mut header: Sorted =
+        serde_json::from_slice(&bytes[8..8 + n]).expect("safetensors writes a JSON object");
+    if let Some(meta) = header.get_mut("__metadata__") {
+        let sorted: Sorted = serde_json::from_value(meta.take()).expect("metadata is an object");
+        *meta = serde_json::to_value(sorted).expect("strings serialise");
+    }
+    let mut text = serde_json::to_vec(&header).expect("JSON values serialise");
+    text.resize(text.len().next_multiple_of(8), b' ');
+    let mut out = Vec::with_capacity(8 + text.len() + bytes.len() - 8 - n);
+    out.extend_from_slice(&(text.len() as u64).to_le_bytes());
+    out.extend_from_slice(&text);
+    out.extend_from_slice(&bytes[8 + n..]);
+    out
 }
 
 /// Writes `net` and `extra` to `path`.
 pub fn save(net: &Network, path: &Path, extra: &BTreeMap<String, String>) -> Result<()> {
     let bytes = to_bytes(net, extra)?;
-    std::fs::write(path, bytes).map_err(|source| Error::Io { path: path.into(), error: source })
+    cinet_bits::save::write_bytes_atomic(path, &bytes)
+        .map_err(|source| Error::Io { path: path.into(), error: source })
 }
 
 /// Reads a network from `path`, refusing damaged, foreign, other-version or misshapen files.
@@ -126,6 +152,9 @@ pub fn from_bytes(bytes: &[u8], origin: &Path) -> Result<Checkpoint> {
     let path = || origin.to_path_buf();
     let damaged =
         |e: safetensors::SafeTensorError| Error::Damaged { path: path(), reason: e.to_string() };
+    if let Some(found) = not_safetensors(bytes) {
+        return Err(Error::NotSafetensors { path: path(), found });
+    }
     let (_, header) = SafeTensors::read_metadata(bytes).map_err(damaged)?;
     let st = SafeTensors::deserialize(bytes).map_err(damaged)?;
     let meta = header.metadata().clone().unwrap_or_default();
@@ -162,6 +191,22 @@ pub fn from_bytes(bytes: &[u8], origin: &Path) -> Result<Checkpoint> {
     })?;
     let metadata = meta.into_iter().filter(|(k, _)| !RESERVED_KEYS.contains(&k.as_str())).collect();
     Ok(Checkpoint { network, metadata })
+}
+
+/// What a file that cannot be safetensors looks like (`None` if it may be
+/// one): a safetensors file starts with its header's length, then the JSON header.
+fn not_safetensors(bytes: &[u8]) -> Option<String> {
+    if bytes.first() == Some(&b'{') {
+        return Some("it is JSON text: a model file? those go to --model or --resume".into());
+    }
+    if bytes.starts_with(b"CINETDS") {
+        return Some("it is a dataset file: those go to --dataset".into());
+    }
+    // Too short or cut inside the header: a damaged file, which safetensors reports.
+    if bytes.len() <= 8 || bytes[8] == b'{' {
+        return None;
+    }
+    Some("it does not start as safetensors does (a header length, then a JSON header)".into())
 }
 
 /// Checks `format` and `format_version`, then reads the network's shape from the metadata.

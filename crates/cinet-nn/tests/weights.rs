@@ -161,3 +161,43 @@ fn refuses_reserved_metadata_keys() {
     let err = to_bytes(&net(CellKind::Rnn, 1), &bad).unwrap_err();
     assert!(matches!(err, Error::InvalidConfig { .. }), "{err}");
 }
+
+/// Issue 14, case 12: the metadata came from a `HashMap`, so identical
+/// networks gave files whose bytes differed between runs.
+#[test]
+fn issue_14_identical_networks_give_identical_bytes() {
+    let meta: BTreeMap<String, String> =
+        (0..12).map(|i| (format!("key{i}"), format!("value{i}"))).collect();
+    let n = net(CellKind::Lstm, 2);
+    let first = to_bytes(&n, &meta).unwrap();
+    for _ in 0..20 {
+        assert_eq!(to_bytes(&n, &meta).unwrap(), first);
+    }
+    // The header is sorted: keys in order, and the file still loads.
+    let len = u64::from_le_bytes(first[..8].try_into().unwrap()) as usize;
+    assert_eq!(len % 8, 0);
+    let header = std::str::from_utf8(&first[8..8 + len]).unwrap();
+    let (a, b) = (header.find("\"key0\"").unwrap(), header.find("\"key1\"").unwrap());
+    assert!(a < b, "{header}");
+    let back = from_bytes(&first, Path::new("mem")).unwrap();
+    assert_eq!(back.network, n);
+    assert_eq!(back.metadata, meta);
+}
+
+/// Issue 14, case 13: a file of the wrong kind said "header too large";
+/// a version or format error printed `Some("2")` or `None`.
+#[test]
+fn issue_14_a_file_of_the_wrong_kind_says_what_it_is() {
+    let say = |bytes: &[u8]| refuse(bytes).to_string();
+    assert!(say(b"{\"objects\": [\"cup\"]}\n").contains("it is JSON text"), "{}", say(b"{}"));
+    assert!(say(b"CINETDS\0\x01\0\0\0rest").contains("dataset file"));
+    assert!(say(b"hello world, not a network\n").contains("does not start as safetensors"));
+    let foreign = raw_file(&rnn_tensors(), &[("format", "other")]);
+    let e = say(&foreign);
+    assert!(e.contains("format \"other\"") && !e.contains("Some("), "{e}");
+    let v2 = raw_file(&rnn_tensors(), &[("format", "cinet-nn"), ("format_version", "2")]);
+    let e = say(&v2);
+    assert!(e.contains("format_version \"2\"") && !e.contains("Some("), "{e}");
+    let none = raw_file(&rnn_tensors(), &[("format", "cinet-nn")]);
+    assert!(say(&none).contains("no format_version"), "{}", say(&none));
+}
