@@ -5,7 +5,9 @@
 # (the corpora of ../shared/docs/sparse-k.md, drawn with our own generator).
 #
 #   bash bench/sparse_k.sh [SEED_BASE] [POLICY...]
-#   ALPHA=0.9 bash bench/sparse_k.sh ...   (fit with this alpha; heldout then tries no other)
+#   ALPHA=0.9 bash bench/sparse_k.sh ...   (--alpha 0.9: heldout then tries no other alpha)
+#   KS="5 10" SEEDS=0 bash bench/sparse_k.sh ...   (a subset of the corpora)
+#   DENSE=1 bash bench/sparse_k.sh ...      (the paper's worlds instead: 100 objects a scene, counted)
 #
 # SEED_BASE picks the corpora (default 8000000; the held-out criterion's
 # settings were chosen on 7000000, so the default set was not looked at
@@ -21,11 +23,12 @@ dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 for p in "${policies[@]}"; do
   exact=0; abs=0; n=0; answers=()
-  for k in 3 5 7 10 15 20; do
-    for s in 0 1; do
+  for k in ${KS:-3 5 7 10 15 20}; do
+    for s in ${SEEDS:-0 1}; do
       f="$dir/k$k-s$s.jsonl"
-      [ -f "$f" ] || "$bin" synth --contexts "$k" --scenes 1000 --scene-size 12 --poisson \
-        --presence-only --seed $((base + 1000 * k + s)) --out "$f" >/dev/null
+      if [ -n "${DENSE:-}" ]; then shape=(--scene-size 100); else shape=(--scene-size 12 --poisson --presence-only); fi
+      [ -f "$f" ] || "$bin" synth --contexts "$k" --scenes 1000 "${shape[@]}" \
+        --seed $((base + 1000 * k + s)) --out "$f" >/dev/null
       got=$("$bin" estimate --scenes "$f" --policy "$p" --sweep 40 ${ALPHA:+--alpha "$ALPHA"} --json \
         | python3 -c 'import json,sys; print(json.load(sys.stdin)["contexts"])')
       answers+=("k=$k:$got")

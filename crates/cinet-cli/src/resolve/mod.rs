@@ -290,12 +290,9 @@ pub fn estimate(a: EstimateArgs) -> Result<Estimate> {
         check_out(out)?;
     }
     let mut decider = decider(a.policy)?;
-    // The held-out criterion tries its own alphas unless --alpha names another.
-    if let Decider::HeldOut(ho) = &mut decider {
-        let given = a.context_model.alpha.filter(|&x| x != ContextModelParams::default().alpha);
-        if let Some(alpha) = given {
-            ho.alphas = vec![alpha];
-        }
+    // The held-out criterion tries its own alphas unless --alpha names one.
+    if let (Decider::HeldOut(ho), Some(alpha)) = (&mut decider, a.context_model.alpha) {
+        ho.alphas = vec![alpha];
     }
     Ok(Estimate {
         decider,
