@@ -9,6 +9,8 @@
 # drawn with Python's random.Random(2026). Prints, per set and method, the
 # count, the alpha, NMI and purity of each scene's most probable context
 # against the categories; `fixed:C` is a model of C contexts, C the category count.
+# With RUN=1, `run` over the same scenes (file order) follows each of heldout
+# (with the alpha its estimate chose) and cinet, and prints where it settled.
 #
 #   bash bench/real_k.sh [SET...] [-- POLICY...]
 set -euo pipefail
@@ -74,5 +76,20 @@ for s in "${sets[@]}"; do
     start=$(date +%s)
     "$bin" estimate --scenes "$f" --min-scenes 3 --policy $p --json 2>/dev/null > "$dir/out.json"
     printf '%-28s %s  (%ss)\n' "$p" "$(score "$f" "$dir/out.json")" $(( $(date +%s) - start ))
+    if [ -n "${RUN:-}" ] && { [ "$p" = heldout ] || [ "$p" = cinet ]; }; then
+      alpha=$(python3 -c "import json; print(json.load(open('$dir/out.json'))['alpha'])")
+      start=$(date +%s)
+      # run has no --min-scenes (a stream cannot know the counts): the rare objects go first.
+      python3 - "$f" > "$dir/kept.jsonl" <<'PY'
+import json, sys, collections
+rows = [json.loads(l) for l in open(sys.argv[1])]
+n = collections.Counter(o for r in rows for o in set(r['objects']))
+for r in rows:
+    print(json.dumps({'objects': [o for o in r['objects'] if n[o] >= 3]}))
+PY
+      got=$("$bin" run --scenes "$dir/kept.jsonl" --policy "$p" --alpha "$alpha" --json 2>/dev/null \
+        | tail -1 | python3 -c 'import json,sys; s=json.load(sys.stdin)["summary"]; print(s["contexts"], "grew at", s["increments"])')
+      printf '%-28s %s  (%ss)\n' "  run, alpha $alpha" "$got" $(( $(date +%s) - start ))
+    fi
   done
 done

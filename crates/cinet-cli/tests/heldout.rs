@@ -43,3 +43,26 @@ fn the_held_out_criterion_finds_the_room_types_of_ai2thor() {
     let purity = majority as f64 / rooms.len() as f64;
     assert!(purity > 0.9, "purity {purity}: {counts:?}");
 }
+
+#[test]
+fn run_with_the_held_out_criterion_settles_near_estimate_on_ai2thor() {
+    let data = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/data/ai2thor/floorplans.jsonl");
+    if !data.exists() {
+        eprintln!("note: {} is absent; skipping this test", data.display());
+        return;
+    }
+    let d = Dir::new("heldout-run");
+    let path = data.to_str().unwrap();
+    let args = ["run", "--scenes", path, "--policy", "heldout", "--alpha", "0.1", "--json"];
+    let out = d.run(&args, "");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let last: serde_json::Value = serde_json::from_str(text.lines().last().unwrap()).unwrap();
+    let s = &last["summary"];
+    assert_eq!(s["policy"], "heldout");
+    // estimate finds 4 (the test above); run counts at 100 scenes and grows
+    // one context per settled decision, so it ends within one of that.
+    let k = s["contexts"].as_u64().unwrap();
+    assert!((3..=5).contains(&k), "{s}");
+}

@@ -178,6 +178,35 @@ pub fn walk(
     kmax: usize,
     mut visit: impl FnMut(&ContextModel, &HeldOutPoint),
 ) -> Result<Vec<HeldOutPoint>> {
+    walk_folds(corpus, params, ho, kmax, true, |full, point| {
+        visit(full.expect("the whole corpus's model is grown"), point)
+    })
+}
+
+/// The number of contexts the held-out criterion picks for `corpus` with
+/// `params`'s alpha alone (the folds only: no model of the whole corpus).
+///
+/// # Errors
+/// As [`walk`].
+pub fn count(
+    corpus: &Corpus,
+    params: &ContextModelParams,
+    ho: &HeldOut,
+    kmax: usize,
+) -> Result<usize> {
+    let points = walk_folds(corpus, params, ho, kmax, false, |_, _| {})?;
+    Ok(points[choose(&points).expect("a walk scores one context at least")].contexts)
+}
+
+/// [`walk`], with the model of the whole corpus grown only if `with_full`.
+fn walk_folds(
+    corpus: &Corpus,
+    params: &ContextModelParams,
+    ho: &HeldOut,
+    kmax: usize,
+    with_full: bool,
+    mut visit: impl FnMut(Option<&ContextModel>, &HeldOutPoint),
+) -> Result<Vec<HeldOutPoint>> {
     ho.check()?;
     if corpus.len() < ho.folds {
         let reason = format!("need at least as many scenes as folds ({})", ho.folds);
@@ -205,11 +234,12 @@ pub fn walk(
             Ok(Fold { model, held })
         })
         .collect::<Result<_>>()?;
-    let mut full = ContextModel::fit(corpus, fit_params(params.seed))?;
+    let mut full =
+        if with_full { Some(ContextModel::fit(corpus, fit_params(params.seed))?) } else { None };
     let presence = presence_only(corpus);
     let (mut points, mut best) = (Vec::<HeldOutPoint>::new(), 0usize);
     loop {
-        let k = full.contexts();
+        let k = folds[0].model.contexts();
         let scored: Vec<Vec<(usize, f64)>> = folds
             .par_iter()
             .enumerate()
@@ -230,7 +260,7 @@ pub fn walk(
         let by_scene: Vec<f64> = scored.iter().map(|&(_, ll)| ll).collect();
         let score = by_scene.iter().sum::<f64>() / objects.max(1) as f64;
         let point = HeldOutPoint { contexts: k, score, by_scene };
-        visit(&full, &point);
+        visit(full.as_ref(), &point);
         if points.is_empty() || score > points[best].score {
             best = points.len();
         }
@@ -241,7 +271,7 @@ pub fn walk(
         // The folds and the whole corpus grow together, one context each.
         let (grown, full_grew) = rayon::join(
             || folds.par_iter_mut().map(|f| f.model.grow()).collect::<Vec<bool>>(),
-            || full.grow(),
+            || full.as_mut().is_none_or(|m| m.grow()),
         );
         if !full_grew || grown.contains(&false) {
             break;

@@ -352,14 +352,9 @@ pub fn schedule(warmup: usize, every: usize) -> Result<cinet::Schedule> {
 
 /// Resolves `cinet run`.
 pub fn run(a: RunArgs) -> Result<Run> {
-    let spec = a.policy.policy;
-    if spec.is_metric() {
-        let reason = "a metric needs fits at every K of the whole corpus; use `cinet estimate`";
-        return Err(cinet::Error::param("policy", spec, reason).into());
-    }
-    let Decider::Policy(policy) = decider(a.policy)? else {
-        unreachable!("only a metric builds a metric decider")
-    };
+    let p = &a.policy;
+    let net = p.net.as_deref().map(load_net).transpose()?;
+    let policy = p.policy.build_online(net, p.threshold)?;
     let model = context_model(&a.context_model)?;
     let m = &a.context_model;
     let start = match a.resume {

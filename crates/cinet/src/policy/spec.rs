@@ -25,7 +25,7 @@ pub enum PolicySpec {
     Fixed(usize),
     /// A topic-number metric (`metric:caojuan2009`, `metric:deveaud2014`); `estimate` only.
     Metric(Metric),
-    /// Cross-validated held-out likelihood (`heldout`); `estimate` only.
+    /// Cross-validated held-out likelihood (`heldout`).
     HeldOut,
 }
 
@@ -73,10 +73,31 @@ impl fmt::Display for PolicySpec {
 }
 
 impl PolicySpec {
-    /// Whether this is a metric or the held-out criterion, which only a walk
-    /// over a whole corpus can use.
+    /// Whether this is a metric, which only a walk over a whole corpus can use.
     pub fn is_metric(self) -> bool {
-        matches!(self, PolicySpec::Metric(_) | PolicySpec::HeldOut)
+        matches!(self, PolicySpec::Metric(_))
+    }
+
+    /// The policy the online loop asks: [`PolicySpec::build`]'s, but for the
+    /// held-out criterion, which online re-counts the scenes seen as their
+    /// number doubles ([`super::HeldOutPolicy`]).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParam`] for a metric or a threshold outside [0, 1].
+    pub fn build_online(
+        self,
+        net: Option<IncrementNet>,
+        threshold: f64,
+    ) -> Result<Box<dyn Policy>> {
+        match self.build(net, threshold)? {
+            Decider::Policy(p) => Ok(p),
+            Decider::HeldOut(ho) => Ok(Box::new(super::HeldOutPolicy::new(ho))),
+            Decider::Metric(_) => {
+                let reason =
+                    "a metric needs fits at every K of the whole corpus; use `cinet estimate`";
+                Err(Error::param("policy", self, reason))
+            }
+        }
     }
 
     /// The decider: the network policy with `net` (the default network
