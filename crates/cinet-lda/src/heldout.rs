@@ -9,7 +9,7 @@
 
 use crate::incremental::fold_in_ids;
 use crate::model::p_object;
-use crate::rng::derive_seed;
+use crate::rng::{derive_seed, Rng};
 use crate::LdaModel;
 
 /// The sum of held-out log-predictive values and how many objects it holds.
@@ -56,11 +56,19 @@ pub fn mean_phi(model: &mut LdaModel, sweeps: usize) -> Vec<f64> {
     acc
 }
 
-/// Leave-one-out within each scene: every object of every scene with at
-/// least two is scored by p(o | s minus o) = Σ_c theta_c phi_co, theta folded
-/// in from the scene's other objects with phi held fixed. Object ids must be
-/// below phi's vocabulary. The score of each scene is also returned, so two
-/// models can be compared scene by scene.
+/// Scenes above this many objects are scored by document completion, not
+/// leave-one-out: leave-one-out costs a fold-in per object, quadratic in the
+/// scene's size, and a scene of 100 objects has evidence enough in half.
+pub const LEAVE_ONE_OUT_MAX: usize = 64;
+
+/// Each held-out scene's objects predicted from the rest of the scene.
+/// Every object of every scene of 2 to [`LEAVE_ONE_OUT_MAX`] objects is
+/// scored by p(o | s minus o) = Σ_c theta_c phi_co, theta folded in from
+/// the scene's other objects with phi held fixed (leave-one-out); a larger
+/// scene's objects are dealt in a seeded order, the first half folded in and
+/// the second half scored (document completion). Object ids must be below
+/// phi's vocabulary. The score of each scene is also returned, so two models
+/// can be compared scene by scene.
 ///
 /// With `presence_only` (scenes list each object at most once, as real
 /// detections do) the prediction is renormalised over the objects not
@@ -78,20 +86,32 @@ pub fn leave_one_out(
     let mut total = HeldOutScore::default();
     let mut by_scene = Vec::with_capacity(scenes.len());
     let mut rest = Vec::new();
+    // ln p(o | theta), renormalised over the objects not in `given` if presence-only.
+    let score = |theta: &[f64], o: u32, given: &[u32]| {
+        let p = |o: u32| p_object(&phi[o as usize * k..][..k], theta);
+        let mut ll = p(o).ln();
+        if presence_only {
+            let taken: f64 = given.iter().map(|&o| p(o)).sum();
+            ll -= (1.0 - taken).max(f64::MIN_POSITIVE).ln();
+        }
+        ll
+    };
     for (i, s) in scenes.iter().enumerate() {
         let mut ll = 0.0;
-        if s.len() >= 2 {
+        if s.len() > LEAVE_ONE_OUT_MAX {
+            let mut order = s.to_vec();
+            Rng::new(derive_seed(seed, i as u64)).shuffle(&mut order);
+            let (given, scored) = order.split_at(order.len() / 2);
+            let theta = fold_in_ids(phi, k, alpha, given, derive_seed(seed, (i * 4096) as u64));
+            ll = scored.iter().map(|&o| score(&theta, o, given)).sum();
+            total.objects += scored.len();
+        } else if s.len() >= 2 {
             for j in 0..s.len() {
                 rest.clear();
                 rest.extend(s.iter().enumerate().filter(|&(x, _)| x != j).map(|(_, &o)| o));
                 let seed = derive_seed(seed, (i * 4096 + j) as u64);
                 let theta = fold_in_ids(phi, k, alpha, &rest, seed);
-                let p = |o: u32| p_object(&phi[o as usize * k..][..k], &theta);
-                ll += p(s[j]).ln();
-                if presence_only {
-                    let taken: f64 = rest.iter().map(|&o| p(o)).sum();
-                    ll -= (1.0 - taken).max(f64::MIN_POSITIVE).ln();
-                }
+                ll += score(&theta, s[j], &rest);
             }
             total.objects += s.len();
         }
@@ -155,6 +175,11 @@ mod tests {
         let (s, by) = leave_one_out(&phi, 2, 0.9, &[&[3], &[1, 2]], false, 0);
         assert_eq!((s.objects, by.len(), by[0]), (2, 2, 0.0));
         assert!(by[1] < 0.0 && (s.log_likelihood - by[1]).abs() < 1e-12);
+        // A scene above the leave-one-out limit is scored by completion: half its objects.
+        let big: Vec<u32> = (0..70).map(|i| i % w.corpus.vocabulary().len() as u32).collect();
+        let (s, by) = leave_one_out(&phi, 2, 0.9, &[&big], false, 0);
+        assert_eq!(s.objects, 35);
+        assert!(by[0] < 0.0 && by[0].is_finite());
         let _ = mean_phi(&mut m, 3);
         assert_eq!(m.sweeps_done(), 7);
     }

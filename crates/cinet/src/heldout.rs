@@ -240,7 +240,7 @@ fn walk_folds(
     let (mut points, mut best) = (Vec::<HeldOutPoint>::new(), 0usize);
     loop {
         let k = folds[0].model.contexts();
-        let scored: Vec<Vec<(usize, f64)>> = folds
+        let scored: Vec<(usize, Vec<(usize, f64)>)> = folds
             .par_iter()
             .enumerate()
             .map(|(f, fold)| {
@@ -249,14 +249,13 @@ fn walk_folds(
                 let scenes: Vec<&[u32]> =
                     fold.held.iter().map(|&d| corpus.scenes()[d].objects.as_slice()).collect();
                 let seed = derive_seed(params.seed ^ 0x4E1D_u64, (k * 1000 + f) as u64);
-                let (_, by) = leave_one_out(&phi, k, lda.alpha(), &scenes, presence, seed);
-                fold.held.iter().copied().zip(by).collect()
+                let (total, by) = leave_one_out(&phi, k, lda.alpha(), &scenes, presence, seed);
+                (total.objects, fold.held.iter().copied().zip(by).collect::<Vec<_>>())
             })
             .collect();
-        let mut scored: Vec<(usize, f64)> = scored.into_iter().flatten().collect();
+        let objects: usize = scored.iter().map(|s| s.0).sum();
+        let mut scored: Vec<(usize, f64)> = scored.into_iter().flat_map(|s| s.1).collect();
         scored.sort_unstable_by_key(|&(d, _)| d);
-        let objects: usize =
-            scored.iter().map(|&(d, _)| corpus.scenes()[d].objects.len()).filter(|&n| n >= 2).sum();
         let by_scene: Vec<f64> = scored.iter().map(|&(_, ll)| ll).collect();
         let score = by_scene.iter().sum::<f64>() / objects.max(1) as f64;
         let point = HeldOutPoint { contexts: k, score, by_scene };
