@@ -6,29 +6,111 @@
 //! (file, 1-based line, problem). It does not own the [`Corpus`] or
 //! [`Vocabulary`] types, nor any writing of files.
 
+mod line;
+
 use std::fmt;
 use std::fs::File;
 use std::io::{self, BufRead, BufReader};
 use std::path::{Path, PathBuf};
-
-use serde::de::{self, DeserializeSeed, Deserializer, IgnoredAny, MapAccess, SeqAccess, Visitor};
+use std::str::FromStr;
 
 use crate::{Corpus, Error, Result, Vocabulary};
+
+use line::Plan;
+
+/// The objects field read by default.
+pub const DEFAULT_OBJECTS_FIELD: &str = "objects";
+/// The array of a `vision_msgs/Detection2DArray` message.
+pub const VISION_MSGS_FIELD: &str = "detections";
+
+/// What the elements of a scene's objects array are (`--format`).
+///
+/// | variant | an element is |
+/// |---|---|
+/// | `Auto` (default) | any of the two below; a line without `objects` but with `detections` reads that |
+/// | `Labels` | a label string, or `{"label": l, "score": s}` (`class_id` or `name` for `label`; `score` optional) |
+/// | `VisionMsgs` | a `vision_msgs/Detection2D`: `{"results": [{"hypothesis": {"class_id": l, "score": s}}, ...], ...}`; its label is the hypothesis of highest score |
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum InputFormat {
+    /// Labels, scored labels or detections, element by element.
+    #[default]
+    Auto,
+    /// Labels and scored labels only.
+    Labels,
+    /// `vision_msgs/Detection2D` objects only (objects field `detections` by default).
+    VisionMsgs,
+}
+
+impl InputFormat {
+    /// The name as `--format` spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            InputFormat::Auto => "auto",
+            InputFormat::Labels => "labels",
+            InputFormat::VisionMsgs => "vision-msgs",
+        }
+    }
+
+    /// What one element is, for error messages.
+    fn element(self) -> &'static str {
+        match self {
+            InputFormat::Auto => "a label, a {label, score} object or a detection",
+            InputFormat::Labels => "a label or a {label, score} object",
+            InputFormat::VisionMsgs => "a vision_msgs Detection2D object",
+        }
+    }
+
+    /// What the array holds, for error messages.
+    fn elements(self) -> &'static str {
+        match self {
+            InputFormat::Auto => "labels or detections",
+            InputFormat::Labels => "labels",
+            InputFormat::VisionMsgs => "vision_msgs detections",
+        }
+    }
+}
+
+impl fmt::Display for InputFormat {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for InputFormat {
+    type Err = Error;
+
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "auto" => Ok(InputFormat::Auto),
+            "labels" => Ok(InputFormat::Labels),
+            "vision-msgs" => Ok(InputFormat::VisionMsgs),
+            _ => Err(Error::param("format", s, "must be auto, labels or vision-msgs")),
+        }
+    }
+}
 
 /// How to read a scene file.
 ///
 /// | field | default | purpose |
 /// |---|---|---|
-/// | `objects_field` | `"objects"` | the field holding the array of object labels |
-/// | `category_field` | `None` | the field holding the scene's category, if wanted |
+/// | `objects_field` | `"objects"` | the dotted path of the array of objects (`a.b` is field `b` of object `a`) |
+/// | `category_field` | `None` | the dotted path of the scene's category, if wanted |
+/// | `id_field` | `None` | the dotted path of the scene's id (any JSON value, passed through) |
+/// | `format` | `Auto` | what an element of the array is ([`InputFormat`]) |
+/// | `min_score` | `None` | drop objects whose score is below this (unscored objects are kept) |
 /// | `skip_bad` | `false` | skip bad lines (counted and listed) instead of failing |
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct ReadOptions {
-    /// The field that holds the scene's object labels (`--objects-field`).
+    /// The path of the field that holds the scene's objects (`--objects-field`).
     pub objects_field: String,
-    /// The field that holds the scene's category (`--category-field`), if any.
-    /// It must differ from `objects_field`.
+    /// The path of the field that holds the scene's category (`--category-field`), if any.
     pub category_field: Option<String>,
+    /// The path of the field that holds the scene's id or timestamp (`--id-field`), if any.
+    pub id_field: Option<String>,
+    /// What the elements of the objects array are.
+    pub format: InputFormat,
+    /// Objects with a score below this are left out of the scene (and counted).
+    pub min_score: Option<f64>,
     /// Skip lines that are not valid scenes, listing them in the report,
     /// instead of stopping at the first one.
     pub skip_bad: bool,
@@ -36,7 +118,14 @@ pub struct ReadOptions {
 
 impl Default for ReadOptions {
     fn default() -> Self {
-        ReadOptions { objects_field: "objects".to_owned(), category_field: None, skip_bad: false }
+        ReadOptions {
+            objects_field: DEFAULT_OBJECTS_FIELD.to_owned(),
+            category_field: None,
+            id_field: None,
+            format: InputFormat::Auto,
+            min_score: None,
+            skip_bad: false,
+        }
     }
 }
 
@@ -52,19 +141,60 @@ impl ReadOptions {
         self
     }
 
+    /// These options, also reading each scene's id from `field`.
+    pub fn with_id(mut self, field: impl Into<String>) -> Self {
+        self.id_field = Some(field.into());
+        self
+    }
+
+    /// These options, reading elements as `format` says. For
+    /// [`InputFormat::VisionMsgs`] the default objects field becomes `detections`.
+    pub fn with_format(mut self, format: InputFormat) -> Self {
+        if format == InputFormat::VisionMsgs && self.objects_field == DEFAULT_OBJECTS_FIELD {
+            self.objects_field = VISION_MSGS_FIELD.to_owned();
+        }
+        self.format = format;
+        self
+    }
+
+    /// These options, dropping objects scored below `min`.
+    pub fn with_min_score(mut self, min: Option<f64>) -> Self {
+        self.min_score = min;
+        self
+    }
+
     /// These options, with `skip_bad` set to `skip`.
     pub fn skip_bad(mut self, skip: bool) -> Self {
         self.skip_bad = skip;
         self
     }
 
-    /// Checks that the options make sense: the category field, if any, must
-    /// differ from the objects field.
+    /// Checks that the options make sense: every path has no empty segment,
+    /// no path equals another or lies inside another, and `min_score` is finite.
     pub fn check(&self) -> Result<()> {
-        match &self.category_field {
-            Some(c) if *c == self.objects_field => {
-                Err(Error::param("category-field", c, "must differ from --objects-field"))
+        let paths = [
+            ("objects-field", Some(&self.objects_field)),
+            ("category-field", self.category_field.as_ref()),
+            ("id-field", self.id_field.as_ref()),
+        ];
+        let paths: Vec<(&'static str, &String)> =
+            paths.into_iter().filter_map(|(n, p)| p.map(|p| (n, p))).collect();
+        for (name, p) in &paths {
+            if p.split('.').any(str::is_empty) {
+                return Err(Error::param(name, p, "a field path has no empty segment"));
             }
+        }
+        for (i, (name, p)) in paths.iter().enumerate() {
+            for (other, q) in &paths[..i] {
+                let inside = |a: &str, b: &str| a == b || a.starts_with(&format!("{b}."));
+                if inside(p, q) || inside(q, p) {
+                    let reason = format!("must differ from --{other} and not lie inside it");
+                    return Err(Error::param(name, p, reason));
+                }
+            }
+        }
+        match self.min_score {
+            Some(m) if !m.is_finite() => Err(Error::param("min-score", m, "must be finite")),
             _ => Ok(()),
         }
     }
@@ -80,15 +210,23 @@ pub struct SkippedLine {
 }
 
 /// One scene as read, before its labels are turned into vocabulary ids.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct RawScene {
     /// 1-based line number in the input.
     pub line: usize,
     /// The object labels, in input order; a label listed twice appears twice.
+    /// Objects scored below [`ReadOptions::min_score`] are not among them.
     pub labels: Vec<String>,
+    /// The score of each label (`None` where the input gave none), beside `labels`.
+    pub scores: Vec<Option<f64>>,
+    /// Objects left out for a score below [`ReadOptions::min_score`].
+    pub below_min_score: usize,
     /// The category, if a category field was asked for and the line has a
     /// non-empty string there (see [`SceneReader`] for the exact rule).
     pub category: Option<String>,
+    /// The value under [`ReadOptions::id_field`], as written (any JSON
+    /// value); `None` if no id field was asked for or the line lacks it.
+    pub id: Option<serde_json::Value>,
 }
 
 /// The result of reading a whole scene file.
@@ -102,6 +240,8 @@ pub struct ReadReport {
     pub lines: usize,
     /// The number of blank (whitespace-only) lines, which carry no scene.
     pub blank_lines: usize,
+    /// Objects left out for a score below [`ReadOptions::min_score`], over all scenes.
+    pub below_min_score: usize,
 }
 
 /// Reads a whole scene file; `-` means standard input.
@@ -131,9 +271,11 @@ pub fn read_corpus_from(
 ) -> Result<ReadReport> {
     let mut corpus = Corpus { vocabulary, scenes: Vec::new() };
     let mut scenes = SceneReader::new(reader, source, opts);
+    let mut below_min_score = 0;
     for item in scenes.by_ref() {
         match item {
             Ok(raw) => {
+                below_min_score += raw.below_min_score;
                 corpus.push_labels(&raw.labels, raw.category);
             }
             // Already recorded in `scenes.skipped()`.
@@ -146,6 +288,7 @@ pub fn read_corpus_from(
         skipped: scenes.take_skipped(),
         lines: scenes.lines(),
         blank_lines: scenes.blank_lines(),
+        below_min_score,
     })
 }
 
@@ -158,10 +301,26 @@ pub fn read_corpus_from(
 /// - Blank lines (only spaces, tabs, `\r`) carry no scene and are ignored,
 ///   but counted ([`SceneReader::blank_lines`]); line numbers still count them.
 /// - Every other line must be valid UTF-8 holding one JSON object with an
-///   array of strings under `objects_field`. `[]` is a valid, empty scene and
-///   is kept. Labels are kept exactly as written, including the empty string
+///   array under `objects_field`, a dotted path (`perception.objects` is the
+///   field `objects` of the object under `perception`; a `null` on the way
+///   counts as the field missing). `[]` is a valid, empty scene and is kept.
+/// - Each element is a label string, a `{"label": l, "score": s}` object
+///   (`class_id` or `name` may stand for `label`, an integer class id reads
+///   as its decimal, `score` is optional), or a `vision_msgs/Detection2D`
+///   object whose label is its hypothesis of highest score (`results[]` of
+///   `{"hypothesis": {"class_id", "score"}}`, or of `{"class_id" | "id",
+///   "score"}` as older releases wrote it); [`InputFormat`] narrows this. In
+///   `Auto` with the default objects field, a line without `objects` but with
+///   `detections` (a `Detection2DArray`) reads that array. A detection with
+///   an empty `results` is an error, not a silent drop.
+/// - With `min_score`, an element scored below it is left out and counted
+///   ([`RawScene::below_min_score`]); an unscored element is always kept.
+///   Scores are not weights: a kept object counts once, like a label.
+/// - Labels are kept exactly as written, including the empty string
 ///   `""` and any Unicode; a label given twice counts twice. Other fields are
-///   ignored. A field given twice in one object is an error.
+///   ignored. A wanted field given twice in one object is an error.
+/// - With an `id_field`, the value there (any JSON) is passed through as
+///   [`RawScene::id`].
 /// - With a `category_field`: a string there is the category, except the
 ///   empty string, which means "no category" (SUN RGB-D leaves some blank);
 ///   a missing field or `null` also gives `None`. Any other JSON type (a
@@ -178,8 +337,7 @@ pub fn read_corpus_from(
 pub struct SceneReader<R: BufRead> {
     reader: R,
     source: String,
-    objects_field: String,
-    category_field: Option<String>,
+    plan: Plan,
     skip_bad: bool,
     options_error: Option<Error>,
     buf: Vec<u8>,
@@ -197,8 +355,7 @@ impl<R: BufRead> SceneReader<R> {
         SceneReader {
             reader,
             source: source.to_owned(),
-            objects_field: opts.objects_field.clone(),
-            category_field: opts.category_field.clone(),
+            plan: Plan::new(opts),
             skip_bad: opts.skip_bad,
             options_error: opts.check().err(),
             buf: Vec::new(),
@@ -284,10 +441,15 @@ impl<R: BufRead> Iterator for SceneReader<R> {
                 self.blank_lines += 1;
                 continue;
             }
-            let fields =
-                Fields { objects: &self.objects_field, category: self.category_field.as_deref() };
-            return Some(match parse_line(&self.buf, fields) {
-                Ok((labels, category)) => Ok(RawScene { line: self.line, labels, category }),
+            return Some(match parse_line(&self.buf, &self.plan) {
+                Ok(p) => Ok(RawScene {
+                    line: self.line,
+                    labels: p.labels,
+                    scores: p.scores,
+                    below_min_score: p.below_min_score,
+                    category: p.category,
+                    id: p.id,
+                }),
                 Err(problem) => Err(self.bad(problem)),
             });
         }
@@ -295,20 +457,11 @@ impl<R: BufRead> Iterator for SceneReader<R> {
     }
 }
 
-/// The field names a line is read with.
-#[derive(Clone, Copy)]
-struct Fields<'a> {
-    objects: &'a str,
-    category: Option<&'a str>,
-}
-
 /// Parses one non-blank line; the error is the problem, without position.
-fn parse_line(bytes: &[u8], fields: Fields<'_>) -> Result<(Vec<String>, Option<String>), String> {
+fn parse_line(bytes: &[u8], plan: &Plan) -> Result<line::Parsed, String> {
     let text = std::str::from_utf8(bytes)
         .map_err(|e| format!("invalid UTF-8 at byte {} of the line", e.valid_up_to() + 1))?;
-    let mut de = serde_json::Deserializer::from_str(text);
-    let scene = SceneSeed(fields).deserialize(&mut de).and_then(|s| de.end().map(|()| s));
-    scene.map_err(|e| describe(&e))
+    plan.parse(text).map_err(|e| describe(&e))
 }
 
 /// serde_json's message, with "at line 1 column C" (each line is parsed on
@@ -327,176 +480,6 @@ fn describe(e: &serde_json::Error) -> String {
         format!("{kind}{msg} (column {})", e.column())
     } else {
         format!("{kind}{msg}")
-    }
-}
-
-/// Reads one scene object, keeping only the two wanted fields.
-struct SceneSeed<'a>(Fields<'a>);
-
-impl<'de> DeserializeSeed<'de> for SceneSeed<'_> {
-    type Value = (Vec<String>, Option<String>);
-
-    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
-        d.deserialize_map(self)
-    }
-}
-
-impl<'de> Visitor<'de> for SceneSeed<'_> {
-    type Value = (Vec<String>, Option<String>);
-
-    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        write!(f, "a JSON object with an array of strings under \"{}\"", self.0.objects)
-    }
-
-    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
-        let mut labels: Option<Vec<String>> = None;
-        let mut category: Option<Option<String>> = None;
-        while let Some(key) = map.next_key_seed(KeySeed(self.0))? {
-            match key {
-                Key::Objects if labels.is_some() => return Err(twice(self.0.objects)),
-                Key::Objects => labels = Some(map.next_value_seed(LabelsSeed(self.0.objects))?),
-                Key::Category(name) if category.is_some() => return Err(twice(name)),
-                Key::Category(name) => category = Some(map.next_value_seed(CategorySeed(name))?),
-                Key::Other => {
-                    map.next_value::<IgnoredAny>()?;
-                }
-            }
-        }
-        let labels = labels
-            .ok_or_else(|| de::Error::custom(format_args!("no field \"{}\"", self.0.objects)))?;
-        Ok((labels, category.flatten()))
-    }
-}
-
-fn twice<E: de::Error>(field: &str) -> E {
-    E::custom(format_args!("field \"{field}\" appears twice"))
-}
-
-/// Which of the wanted fields a key is.
-enum Key<'a> {
-    Objects,
-    Category(&'a str),
-    Other,
-}
-
-/// Compares a key with the wanted field names without allocating.
-struct KeySeed<'a>(Fields<'a>);
-
-impl<'de, 'a> DeserializeSeed<'de> for KeySeed<'a> {
-    type Value = Key<'a>;
-
-    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
-        d.deserialize_str(self)
-    }
-}
-
-impl<'a> Visitor<'_> for KeySeed<'a> {
-    type Value = Key<'a>;
-
-    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        f.write_str("a field name")
-    }
-
-    fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
-        Ok(if v == self.0.objects {
-            Key::Objects
-        } else {
-            match self.0.category {
-                Some(c) if c == v => Key::Category(c),
-                _ => Key::Other,
-            }
-        })
-    }
-}
-
-/// Reads the array of labels under the objects field.
-struct LabelsSeed<'a>(&'a str);
-
-impl<'de> DeserializeSeed<'de> for LabelsSeed<'_> {
-    type Value = Vec<String>;
-
-    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
-        d.deserialize_seq(self)
-    }
-}
-
-impl<'de> Visitor<'de> for LabelsSeed<'_> {
-    type Value = Vec<String>;
-
-    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        write!(f, "an array of strings under \"{}\"", self.0)
-    }
-
-    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
-        let mut labels = Vec::with_capacity(seq.size_hint().unwrap_or(0).min(1024));
-        while let Some(label) =
-            seq.next_element_seed(LabelSeed { field: self.0, index: labels.len() })?
-        {
-            labels.push(label);
-        }
-        Ok(labels)
-    }
-}
-
-/// Reads one label; its `expecting` names the element, so a non-string
-/// element gives "expected a string as element 3 of \"objects\"".
-struct LabelSeed<'a> {
-    field: &'a str,
-    index: usize,
-}
-
-impl<'de> DeserializeSeed<'de> for LabelSeed<'_> {
-    type Value = String;
-
-    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
-        d.deserialize_string(self)
-    }
-}
-
-impl Visitor<'_> for LabelSeed<'_> {
-    type Value = String;
-
-    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        write!(f, "a string as element {} (0-based) of \"{}\"", self.index, self.field)
-    }
-
-    fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
-        Ok(v.to_owned())
-    }
-
-    fn visit_string<E: de::Error>(self, v: String) -> Result<Self::Value, E> {
-        Ok(v)
-    }
-}
-
-/// Reads the category field: a string, `""` or `null` (both `None`).
-struct CategorySeed<'a>(&'a str);
-
-impl<'de> DeserializeSeed<'de> for CategorySeed<'_> {
-    type Value = Option<String>;
-
-    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
-        d.deserialize_any(self)
-    }
-}
-
-impl Visitor<'_> for CategorySeed<'_> {
-    type Value = Option<String>;
-
-    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        write!(f, "a string or null under \"{}\"", self.0)
-    }
-
-    fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
-        Ok((!v.is_empty()).then(|| v.to_owned()))
-    }
-
-    fn visit_unit<E: de::Error>(self) -> Result<Self::Value, E> {
-        Ok(None)
-    }
-
-    fn visit_none<E: de::Error>(self) -> Result<Self::Value, E> {
-        Ok(None)
     }
 }
 
@@ -584,7 +567,10 @@ mod tests {
     fn field_not_an_array() {
         let (line, p) = bad(format!("{GOOD}{GOOD}{GOOD}{{\"objects\": \"cup\"}}\n").as_bytes());
         assert_eq!(line, 4);
-        assert!(p.contains("invalid type: string \"cup\", expected an array of strings"), "{p}");
+        assert!(
+            p.contains("invalid type: string \"cup\", expected an array of labels or detections"),
+            "{p}"
+        );
     }
 
     #[test]
@@ -592,11 +578,16 @@ mod tests {
         let (line, p) = bad(format!("{GOOD}{{\"objects\": [\"cup\", \"mug\", 7]}}\n").as_bytes());
         assert_eq!(line, 2);
         assert!(
-            p.contains("integer `7`, expected a string as element 2 (0-based) of \"objects\""),
+            p.contains("integer `7`, expected a label, a {label, score} object or a detection as element 2 (0-based) of \"objects\""),
             "{p}"
         );
         let (_, p) = bad(b"{\"objects\": [[\"cup\"]]}\n");
-        assert!(p.contains("sequence, expected a string as element 0"), "{p}");
+        assert!(
+            p.contains(
+                "sequence, expected a label, a {label, score} object or a detection as element 0"
+            ),
+            "{p}"
+        );
         let (_, p) = bad(b"{\"objects\": [null]}\n");
         assert!(p.contains("element 0"), "{p}");
     }
@@ -782,6 +773,122 @@ mod tests {
         let (line, p) = bad(format!("{{\"objects\": {open}{close}}}\n").as_bytes());
         assert_eq!(line, 1);
         assert!(p.contains("element 0"), "{p}");
+    }
+
+    /// The scenes of `text` read with `opts`, or a panic.
+    fn scenes_of(text: &str, opts: &ReadOptions) -> Vec<RawScene> {
+        SceneReader::new(Cursor::new(text.to_owned()), "t.jsonl", opts)
+            .collect::<Result<Vec<_>>>()
+            .unwrap()
+    }
+
+    /// The problem reading the one line `text` with `opts`.
+    fn problem(text: &str, opts: &ReadOptions) -> String {
+        match SceneReader::new(Cursor::new(text.to_owned()), "t.jsonl", opts).next() {
+            Some(Err(Error::BadScene { problem, .. })) => problem,
+            other => panic!("expected BadScene, got {other:?}"),
+        }
+    }
+
+    /// A `vision_msgs/Detection2DArray` as a ROS 2 bridge writes it.
+    const DETECTION_ARRAY: &str = concat!(
+        "{\"header\": {\"stamp\": {\"sec\": 17, \"nanosec\": 5}, \"frame_id\": \"cam\"},",
+        " \"detections\": [",
+        "{\"id\": \"track-1\", \"bbox\": {\"size_x\": 3.0}, \"results\": [",
+        "{\"hypothesis\": {\"class_id\": \"cup\", \"score\": 0.4}, \"pose\": {}},",
+        "{\"hypothesis\": {\"class_id\": \"mug\", \"score\": 0.7}, \"pose\": {}}]},",
+        "{\"results\": [{\"hypothesis\": {\"class_id\": \"plate\", \"score\": 0.2}}]},",
+        "{\"results\": [{\"id\": \"fork\", \"score\": 0.9}]}]}\n"
+    );
+
+    #[test]
+    fn scored_objects_are_read_with_their_scores() {
+        let text =
+            "{\"objects\": [\"cup\", {\"label\": \"mug\", \"score\": 0.25}, {\"class_id\": 7}]}\n";
+        let s = &scenes_of(text, &ReadOptions::default())[0];
+        assert_eq!(s.labels, ["cup", "mug", "7"]);
+        assert_eq!(s.scores, [None, Some(0.25), None]);
+        let s = &scenes_of(text, &ReadOptions::default().with_min_score(Some(0.5)))[0];
+        assert_eq!((&s.labels, s.below_min_score), (&vec!["cup".to_owned(), "7".into()], 1));
+    }
+
+    #[test]
+    fn vision_msgs_detections_take_their_best_hypothesis() {
+        for opts in
+            [ReadOptions::default(), ReadOptions::default().with_format(InputFormat::VisionMsgs)]
+        {
+            let s = &scenes_of(DETECTION_ARRAY, &opts)[0];
+            assert_eq!(s.labels, ["mug", "plate", "fork"], "{opts:?}");
+            assert_eq!(s.scores, [Some(0.7), Some(0.2), Some(0.9)]);
+        }
+        let opts = ReadOptions::default().with_min_score(Some(0.3)).with_id("header.stamp");
+        let s = &scenes_of(DETECTION_ARRAY, &opts)[0];
+        assert_eq!((&s.labels, s.below_min_score), (&vec!["mug".to_owned(), "fork".into()], 1));
+        assert_eq!(s.id, Some(serde_json::json!({"sec": 17, "nanosec": 5})));
+        let r = read(DETECTION_ARRAY.as_bytes(), &opts).unwrap();
+        assert_eq!((r.corpus.tokens(), r.below_min_score), (2, 1));
+    }
+
+    #[test]
+    fn formats_narrow_what_an_element_may_be() {
+        let labels = ReadOptions::default().with_format(InputFormat::Labels);
+        let p = problem(DETECTION_ARRAY, &labels);
+        assert_eq!(p, "no field \"objects\" (column 376)");
+        let p = problem(&DETECTION_ARRAY.replace("detections", "objects"), &labels);
+        assert!(p.contains("element 0 (0-based) of \"objects\" has no label"), "{p}");
+        let vm = ReadOptions::default().with_format(InputFormat::VisionMsgs);
+        let p = problem("{\"detections\": [\"cup\"]}", &vm);
+        assert!(p.contains("expected a vision_msgs Detection2D object as element 0"), "{p}");
+        let p = problem("{\"detections\": [{\"results\": []}]}", &vm);
+        assert!(
+            p.contains("element 0 (0-based) of \"detections\" has an empty \"results\""),
+            "{p}"
+        );
+        let p = problem("{\"objects\": [{\"label\": \"a\", \"name\": \"b\"}]}", &labels);
+        assert!(p.contains("more than one label field"), "{p}");
+        let p = problem("{\"objects\": [{\"label\": \"a\", \"score\": \"high\"}]}", &labels);
+        assert!(p.contains("invalid type: string \"high\""), "{p}");
+    }
+
+    #[test]
+    fn objects_present_win_over_detections() {
+        let text = "{\"detections\": [{\"results\": [{\"id\": \"x\"}]}], \"objects\": [\"a\"]}\n";
+        assert_eq!(scenes_of(text, &ReadOptions::default())[0].labels, ["a"]);
+    }
+
+    #[test]
+    fn nested_paths_are_followed() {
+        let opts =
+            ReadOptions::new("perception.objects").with_category("meta.room").with_id("meta.seq");
+        let text = concat!(
+            "{\"meta\": {\"seq\": 4, \"room\": \"lab\"}, \"perception\": {\"objects\": [\"a\"], \"x\": 1}}\n",
+            "{\"perception\": {\"objects\": []}, \"meta\": null}\n",
+        );
+        let s = scenes_of(text, &opts);
+        assert_eq!(s[0].labels, ["a"]);
+        assert_eq!(s[0].category.as_deref(), Some("lab"));
+        assert_eq!(s[0].id, Some(serde_json::json!(4)));
+        assert_eq!((s[1].id.as_ref(), s[1].category.as_ref()), (None, None));
+        let p = problem("{\"perception\": null}", &opts);
+        assert!(p.starts_with("no field \"perception.objects\""), "{p}");
+        let p = problem("{\"perception\": 3}", &opts);
+        assert!(p.contains("expected an object or null under \"perception\""), "{p}");
+        let p = problem("{\"perception\": {\"objects\": [], \"objects\": []}}", &opts);
+        assert!(p.contains("field \"perception.objects\" appears twice"), "{p}");
+    }
+
+    #[test]
+    fn clashing_or_empty_paths_are_refused() {
+        for opts in [
+            ReadOptions::new("a.b").with_id("a"),
+            ReadOptions::new("a").with_id("a.b"),
+            ReadOptions::new("a").with_category("a"),
+            ReadOptions::new("a..b"),
+            ReadOptions::default().with_min_score(Some(f64::NAN)),
+        ] {
+            assert!(matches!(opts.check(), Err(Error::InvalidParam { .. })), "{opts:?}");
+        }
+        assert!(ReadOptions::new("a.b").with_id("a.c").check().is_ok());
     }
 
     #[test]
