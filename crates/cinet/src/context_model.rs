@@ -4,6 +4,7 @@
 //! and resumes exactly. *When* to grow is a [`crate::policy::Policy`]'s call;
 //! the loops that ask are in [`crate::online`].
 
+use std::collections::BTreeMap;
 use std::io::{self, Write};
 use std::path::Path;
 
@@ -112,6 +113,9 @@ pub struct ContextModel {
     policy: Option<PolicyState>,
     /// Per-scene entropies and most probable contexts, kept current.
     cache: SceneCache,
+    /// Names a user gave contexts (`cinet inspect --names`), by context id.
+    /// Growth appends contexts, so an id keeps its context and its name.
+    names: BTreeMap<usize, String>,
 }
 
 impl ContextModel {
@@ -139,7 +143,9 @@ impl ContextModel {
         let lda = LdaModel::fit(corpus, &lp.check()?);
         let cache = SceneCache::build(&lda);
         let (gains, policy) = (vec![], None);
-        let mut m = ContextModel { lda, params, gains, tests: 0, grown_at: None, policy, cache };
+        let names = BTreeMap::new();
+        let mut m =
+            ContextModel { lda, params, gains, tests: 0, grown_at: None, policy, cache, names };
         m.retest_all();
         Ok(m)
     }
@@ -162,6 +168,21 @@ impl ContextModel {
     /// The number of scenes the model held when it last grew; `None` if it never did.
     pub fn grown_at(&self) -> Option<usize> {
         self.grown_at
+    }
+
+    /// The names a user gave contexts, by context id (see [`crate::inspect`]).
+    pub fn names(&self) -> &BTreeMap<usize, String> {
+        &self.names
+    }
+
+    /// Replaces the user-given names.
+    ///
+    /// # Errors
+    /// [`Error::BadInput`] for an id that is not a context of the model, or an empty name.
+    pub fn set_names(&mut self, names: BTreeMap<usize, String>) -> Result<()> {
+        crate::inspect::check_names(&names, self.contexts())?;
+        self.names = names;
+        Ok(())
     }
 
     /// The split gain of each context (`features::split`), as last tested.
@@ -279,6 +300,7 @@ impl ContextModel {
             field(w, "tests", &self.tests)?;
             field(w, "grown_at", &self.grown_at)?;
             field(w, "policy", &self.policy)?;
+            field(w, "names", &self.names)?;
             w.write_all(b",\"lda\":")?;
             self.lda.write_json(w)?;
             w.write_all(b"}")
@@ -321,10 +343,12 @@ impl ContextModel {
         if lda.contexts() > f.params.max_contexts {
             return Err(Error::damaged(what, "more contexts than max_contexts"));
         }
-        let (params, gains, tests, grown_at, policy) =
-            (f.params, f.gains, f.tests, f.grown_at, f.policy);
+        crate::inspect::check_names(&f.names, lda.contexts())
+            .map_err(|e| Error::damaged(what, format!("names: {e}")))?;
+        let (params, gains, tests, grown_at, policy, names) =
+            (f.params, f.gains, f.tests, f.grown_at, f.policy, f.names);
         let cache = SceneCache::build(&lda);
-        Ok(ContextModel { lda, params, gains, tests, grown_at, policy, cache })
+        Ok(ContextModel { lda, params, gains, tests, grown_at, policy, cache, names })
     }
 }
 
@@ -348,6 +372,9 @@ struct ContextFile {
     grown_at: Option<usize>,
     #[serde(default)]
     policy: Option<PolicyState>,
+    /// Absent in files written before names existed.
+    #[serde(default)]
+    names: BTreeMap<usize, String>,
     lda: ModelFile,
 }
 
@@ -376,19 +403,7 @@ mod erased {
 /// [`Error::WrongKind`] for any other file (a network file among them).
 pub fn load_lda(path: &Path) -> Result<LdaModel> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    #[derive(Deserialize)]
-    struct Tag {
-        format: Option<serde_json::Value>,
-    }
-    let tag: Tag = serde_json::from_slice(&bytes).map_err(|_| {
-        // Only a file that is not JSON is worth checking for a network.
-        let found = if crate::net::IncrementNet::from_bytes(&bytes, "").is_ok() {
-            "it is a network file: those go to --net"
-        } else {
-            "it is not JSON"
-        };
-        Error::wrong_kind("context or LDA model", found).in_file(path)
-    })?;
+    let tag = read_tag(&bytes, path)?;
     let lda = match tag.format.as_ref().and_then(|f| f.as_str()) {
         Some(CONTEXT_MODEL_FORMAT) => ContextModel::from_json_bytes(&bytes).map(|m| m.lda),
         Some(cinet_lda::model_file::MODEL_FORMAT) => Ok(LdaModel::from_json_bytes(&bytes)?),
@@ -398,4 +413,25 @@ pub fn load_lda(path: &Path) -> Result<LdaModel> {
         }
     };
     lda.map_err(|e| e.in_file(path))
+}
+
+/// A model file's `format` field, read without building the rest.
+#[derive(Deserialize)]
+pub(crate) struct Tag {
+    /// The format tag, if any.
+    pub(crate) format: Option<serde_json::Value>,
+}
+
+/// The format tag of the model file `bytes` (read from `path`); a file that
+/// is not JSON is named for what it is (a network file, or not JSON).
+pub(crate) fn read_tag(bytes: &[u8], path: &Path) -> Result<Tag> {
+    serde_json::from_slice(bytes).map_err(|_| {
+        // Only a file that is not JSON is worth checking for a network.
+        let found = if crate::net::IncrementNet::from_bytes(bytes, "").is_ok() {
+            "it is a network file: those go to --net"
+        } else {
+            "it is not JSON"
+        };
+        Error::wrong_kind("context or LDA model", found).in_file(path)
+    })
 }

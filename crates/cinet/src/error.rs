@@ -58,6 +58,16 @@ pub enum Error {
         /// What is wrong.
         problem: String,
     },
+    /// A file a user wrote (a names file) that says something impossible.
+    #[error("{}{what}: {problem}", at(path))]
+    BadInput {
+        /// The file; empty for text parsed in memory.
+        path: PathBuf,
+        /// The kind of file, e.g. "names file".
+        what: &'static str,
+        /// What is wrong, and where in the file.
+        problem: String,
+    },
     /// A policy name that no policy has.
     #[error("unknown policy {name:?}: want {known}")]
     UnknownPolicy {
@@ -82,6 +92,11 @@ impl Error {
     /// An [`Error::InvalidParam`].
     pub fn param(name: &'static str, value: impl ToString, reason: impl Into<String>) -> Self {
         Error::InvalidParam { name, value: value.to_string(), reason: reason.into() }
+    }
+
+    /// An [`Error::BadInput`], naming no file yet.
+    pub fn bad_input(what: &'static str, problem: impl Into<String>) -> Self {
+        Error::BadInput { path: PathBuf::new(), what, problem: problem.into() }
     }
 
     /// An [`Error::Io`] for `path`.
@@ -111,6 +126,9 @@ impl Error {
             }
             Error::Damaged { path, what, problem } => {
                 Error::Damaged { path: set(path), what, problem }
+            }
+            Error::BadInput { path, what, problem } => {
+                Error::BadInput { path: set(path), what, problem }
             }
             Error::Lda(e) => Error::Lda(e.in_file(file)),
             e => e,

@@ -40,6 +40,7 @@ pub mod error;
 pub mod features;
 pub mod growth;
 pub mod heldout;
+pub mod inspect;
 pub mod net;
 pub mod online;
 pub mod policy;
