@@ -8,7 +8,9 @@ mod dataset;
 mod demo;
 mod estimate;
 mod fit;
+mod infer;
 mod input;
+mod inspect;
 mod missing;
 mod outlier;
 mod query;
@@ -36,6 +38,8 @@ fn main() -> std::process::ExitCode {
         Command::Run(a) => resolve::run(a).and_then(run::run),
         Command::Missing(a) => resolve::missing(a).and_then(missing::run),
         Command::Outlier(a) => resolve::outlier(a).and_then(outlier::run),
+        Command::Inspect(a) => resolve::inspect(a).and_then(inspect::run),
+        Command::Infer(a) => resolve::infer(a).and_then(infer::run),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -9,13 +9,14 @@ use crate::resolve::Missing;
 pub fn run(a: Missing) -> Result<()> {
     let r = query::reasoner(&a.query)?;
     let (seed, json) = (a.query.seed, a.query.json);
-    query::each_scene(&a.query, |i, line, labels| {
-        let m = r.missing(labels, a.top, query::scene_seed(seed, i));
+    let opts = &a.query.scenes.options;
+    query::each_scene(&a.query, |i, raw| {
+        let m = r.missing(&raw.labels, a.top, query::scene_seed(seed, i));
         if json {
             let missing: Vec<_> =
                 m.missing.iter().map(|(o, p)| json!({ "object": o, "p": p })).collect();
-            json!({ "scene": i, "line": line, "missing": missing, "unknown": m.unknown })
-                .to_string()
+            let fields = json!({ "missing": missing, "unknown": m.unknown });
+            query::scene_line(i, raw, opts, fields).to_string()
         } else {
             let top: Vec<String> = m.missing.iter().map(|(o, p)| format!("{o} {p:.3}")).collect();
             let unknown = if m.unknown.is_empty() {
@@ -23,7 +24,7 @@ pub fn run(a: Missing) -> Result<()> {
             } else {
                 format!(" (never seen: {})", m.unknown.join(", "))
             };
-            format!("scene {i}: {}{unknown}", top.join(", "))
+            format!("{}: {}{unknown}", query::scene_text(i, raw), top.join(", "))
         }
     })
 }

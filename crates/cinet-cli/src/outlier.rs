@@ -9,14 +9,14 @@ use crate::resolve::Query;
 pub fn run(q: Query) -> Result<()> {
     let r = query::reasoner(&q)?;
     let (seed, json) = (q.seed, q.json);
-    query::each_scene(&q, |i, line, labels| {
-        let o = r.outlier(labels, query::scene_seed(seed, i));
+    let opts = &q.scenes.options;
+    query::each_scene(&q, |i, raw| {
+        let o = r.outlier(&raw.labels, query::scene_seed(seed, i));
         if json {
             let scores: serde_json::Map<String, serde_json::Value> =
                 o.scores.iter().map(|(l, s)| (l.clone(), json!(s))).collect();
-            json!({ "scene": i, "line": line, "outlier": o.outlier, "scores": scores,
-                    "unknown": o.unknown })
-            .to_string()
+            let fields = json!({ "outlier": o.outlier, "scores": scores, "unknown": o.unknown });
+            query::scene_line(i, raw, opts, fields).to_string()
         } else {
             let unknown = if o.unknown.is_empty() {
                 String::new()
@@ -26,9 +26,15 @@ pub fn run(q: Query) -> Result<()> {
             match &o.outlier {
                 Some(l) => {
                     let s = o.scores.iter().find(|x| &x.0 == l).map_or(0.0, |x| x.1);
-                    format!("scene {i}: {l} (p = {s:.4} given the rest){unknown}")
+                    format!(
+                        "{}: {l} (p = {s:.4} given the rest){unknown}",
+                        query::scene_text(i, raw)
+                    )
                 }
-                None => format!("scene {i}: fewer than two known objects, no outlier{unknown}"),
+                None => format!(
+                    "{}: fewer than two known objects, no outlier{unknown}",
+                    query::scene_text(i, raw)
+                ),
             }
         }
     })

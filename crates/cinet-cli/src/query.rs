@@ -6,7 +6,9 @@ use std::io::{self, Write};
 
 use anyhow::{Context, Result};
 use cinet::reasoning::Reasoner;
+use cinet_lda::scenes::{RawScene, ReadOptions};
 use cinet_lda::Error;
+use serde_json::Value;
 
 use crate::resolve::Query;
 
@@ -19,14 +21,11 @@ pub fn reasoner(q: &Query) -> Result<Reasoner> {
     Ok(Reasoner::new(&model, q.fold_in))
 }
 
-/// Calls `answer(i, line, labels)` for each scene of `q`'s input in order
-/// (i 0-based over the scenes read, line 1-based in the input), printing
-/// each returned line on standard output as it comes; skipped lines are
-/// listed on standard error.
-pub fn each_scene(
-    q: &Query,
-    mut answer: impl FnMut(usize, usize, &[String]) -> String,
-) -> Result<()> {
+/// Calls `answer(i, scene)` for each scene of `q`'s input in order
+/// (i 0-based over the scenes read, `scene.line` 1-based in the input),
+/// printing each returned line on standard output as it comes; skipped
+/// lines are listed on standard error.
+pub fn each_scene(q: &Query, mut answer: impl FnMut(usize, &RawScene) -> String) -> Result<()> {
     let mut scenes = crate::input::scenes(&q.scenes)?;
     let stdout = io::stdout();
     let mut out = io::BufWriter::new(stdout.lock());
@@ -38,7 +37,7 @@ pub fn each_scene(
             Err(e) => return Err(e.into()),
         };
         crate::input::drop_labels(&mut raw.labels, &q.scenes.cleanup);
-        writeln!(out, "{}", answer(i, raw.line, &raw.labels)).context("writing standard output")?;
+        writeln!(out, "{}", answer(i, &raw)).context("writing standard output")?;
         i += 1;
     }
     out.flush().context("writing standard output")?;
@@ -49,4 +48,28 @@ pub fn each_scene(
 /// A per-scene seed: the same (seed, scene) always folds in the same way.
 pub fn scene_seed(seed: u64, scene: usize) -> u64 {
     cinet_lda::rng::derive_seed(seed, scene as u64)
+}
+
+/// A per-scene JSON line: `scene`, then `id` where `--id-field` is given
+/// (`null` for a line without one), `line`, then `fields`.
+pub fn scene_line(i: usize, raw: &RawScene, opts: &ReadOptions, fields: Value) -> Value {
+    let mut v = serde_json::Map::new();
+    v.insert("scene".into(), i.into());
+    if opts.id_field.is_some() {
+        v.insert("id".into(), raw.id.clone().unwrap_or(Value::Null));
+    }
+    v.insert("line".into(), raw.line.into());
+    if let Value::Object(f) = fields {
+        v.extend(f);
+    }
+    Value::Object(v)
+}
+
+/// "scene I" for text output, with the scene's id where `--id-field` gives one.
+pub fn scene_text(i: usize, raw: &RawScene) -> String {
+    match &raw.id {
+        Some(Value::String(s)) => format!("scene {i} ({s})"),
+        Some(id) => format!("scene {i} ({id})"),
+        None => format!("scene {i}"),
+    }
 }

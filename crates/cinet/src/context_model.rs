@@ -344,7 +344,7 @@ impl ContextModel {
             return Err(Error::damaged(what, "more contexts than max_contexts"));
         }
         crate::inspect::check_names(&f.names, lda.contexts())
-            .map_err(|e| Error::damaged(what, format!("names: {e}")))?;
+            .map_err(|e| Error::damaged(what, format!("names: {}", crate::inspect::problem(e))))?;
         let (params, gains, tests, grown_at, policy, names) =
             (f.params, f.gains, f.tests, f.grown_at, f.policy, f.names);
         let cache = SceneCache::build(&lda);

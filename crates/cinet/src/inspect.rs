@@ -207,13 +207,21 @@ pub fn check_names(names: &ContextNames, contexts: usize) -> Result<()> {
     for (&c, n) in names {
         if c >= contexts {
             let problem = format!("context {c} does not exist (the model has {contexts})");
-            return Err(Error::bad_input("names", problem));
+            return Err(Error::bad_input("names file", problem));
         }
         if n.trim().is_empty() {
-            return Err(Error::bad_input("names", format!("context {c} has an empty name")));
+            return Err(Error::bad_input("names file", format!("context {c} has an empty name")));
         }
     }
     Ok(())
+}
+
+/// The problem an [`Error::BadInput`] states, without its file and kind.
+pub(crate) fn problem(e: Error) -> String {
+    match e {
+        Error::BadInput { problem, .. } => problem,
+        e => e.to_string(),
+    }
 }
 
 /// Parses a names file: a JSON object from context id to name,
@@ -310,7 +318,7 @@ impl ModelFile {
                 let names: Names = serde_json::from_slice(bytes)
                     .map_err(|e| Error::damaged("model", format!("names: {e}")))?;
                 check_names(&names.names, lda.contexts())
-                    .map_err(|e| Error::damaged("model", format!("names: {e}")))?;
+                    .map_err(|e| Error::damaged("model", format!("names: {}", problem(e))))?;
                 Ok(ModelFile::Lda(lda, names.names))
             }
             other => {

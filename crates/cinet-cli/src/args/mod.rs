@@ -56,6 +56,10 @@ pub enum Command {
     Missing(MissingArgs),
     /// For each scene, the object least explained by the rest of it.
     Outlier(OutlierArgs),
+    /// What each context of a model is: size, share of scenes, top objects, a name.
+    Inspect(InspectArgs),
+    /// Each scene's context distribution and most likely context, learning nothing.
+    Infer(InferArgs),
 }
 
 /// Where scenes come from and how to read them.
@@ -64,9 +68,25 @@ pub struct ScenesArgs {
     /// JSON Lines scenes; `-` is standard input.
     #[arg(long, value_name = "FILE")]
     pub scenes: PathBuf,
-    /// The field holding each scene's array of object labels.
+    /// The field holding each scene's array of objects; a dotted path
+    /// (`perception.objects`) reads a nested field. With `--format
+    /// vision-msgs` the default is `detections`.
     #[arg(long, value_name = "FIELD", default_value = "objects")]
     pub objects_field: String,
+    /// What an element of the objects array is: auto (a label, a {label,
+    /// score} object or a vision_msgs Detection2D, element by element; a
+    /// line without `objects` but with `detections` reads that), labels, or
+    /// vision-msgs (a Detection2DArray message per line).
+    #[arg(long, value_name = "FORMAT", default_value = "auto", value_parser = values::input_format())]
+    pub format: cinet_lda::scenes::InputFormat,
+    /// Leave out objects scored below this (objects without a score are kept).
+    /// Scores are a presence threshold only: a kept object counts once.
+    #[arg(long, value_name = "S")]
+    pub min_score: Option<f64>,
+    /// The field (a dotted path) holding each scene's id or timestamp: passed
+    /// through, as written, as `id` on every output line.
+    #[arg(long, value_name = "FIELD")]
+    pub id_field: Option<String>,
     /// Skip lines that are not valid scenes (and report them) instead of stopping.
     #[arg(long)]
     pub skip_bad: bool,
@@ -318,6 +338,32 @@ pub struct MissingArgs {
 /// `cinet outlier`.
 #[derive(Args, Debug)]
 pub struct OutlierArgs {
+    /// The model and the scenes.
+    #[command(flatten)]
+    pub query: QueryArgs,
+}
+
+/// `cinet inspect`.
+#[derive(Args, Debug)]
+pub struct InspectArgs {
+    /// A context model (`cinet estimate`, `run --out`) or an LDA model (`cinet fit --out`).
+    #[arg(long, value_name = "MODEL")]
+    pub model: PathBuf,
+    /// Objects listed per context.
+    #[arg(long, value_name = "N", default_value_t = 10, value_parser = values::at_least(1))]
+    pub top: usize,
+    /// A JSON object from context id to name (`{"0": "kitchen", "3": null}`;
+    /// null removes a name): the names are stored in MODEL and stay with it.
+    #[arg(long, value_name = "FILE")]
+    pub names: Option<PathBuf>,
+    /// Print one JSON object on standard output.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `cinet infer`.
+#[derive(Args, Debug)]
+pub struct InferArgs {
     /// The model and the scenes.
     #[command(flatten)]
     pub query: QueryArgs,

@@ -53,6 +53,12 @@ impl<T: Clone + Send + Sync + 'static> TypedValueParser for OneOf<T> {
     }
 }
 
+/// `--format`: `auto`, `labels` or `vision-msgs`.
+pub fn input_format() -> OneOf<cinet_lda::scenes::InputFormat> {
+    use cinet_lda::scenes::InputFormat;
+    one_of([InputFormat::Auto, InputFormat::Labels, InputFormat::VisionMsgs].map(|f| (f.name(), f)))
+}
+
 /// `--cell`: `rnn`, `gru` or `lstm`.
 pub fn cell() -> OneOf<CellKind> {
     one_of(CellKind::ALL.map(|c| (c.name(), c)))

@@ -26,8 +26,8 @@ pub use net::{dataset, evaluate, train, Dataset, DatasetJob, Evaluate, Train};
 pub use reproduce::{reproduce, EstimateExperiment, Fig4, Fig5, Reasoning, Reproduce, Table1};
 
 use crate::args::{
-    DemoArgs, EstimateArgs, FitArgs, MissingArgs, ModelArgs, OutlierArgs, PolicyArgs, QueryArgs,
-    RunArgs, ScenesArgs, SynthArgs,
+    DemoArgs, EstimateArgs, FitArgs, InferArgs, InspectArgs, MissingArgs, ModelArgs, OutlierArgs,
+    PolicyArgs, QueryArgs, RunArgs, ScenesArgs, SynthArgs,
 };
 
 /// Where scenes come from and how to read them.
@@ -42,7 +42,14 @@ pub struct Scenes {
 }
 
 fn scenes(a: ScenesArgs) -> Result<Scenes> {
-    let options = ReadOptions::new(a.objects_field).skip_bad(a.skip_bad);
+    let options = ReadOptions::new(a.objects_field)
+        .with_format(a.format)
+        .with_min_score(a.min_score)
+        .skip_bad(a.skip_bad);
+    let options = match a.id_field {
+        Some(f) => options.with_id(f),
+        None => options,
+    };
     options.check()?;
     let cleanup = cinet_lda::Cleanup { min_scenes: a.min_scenes, drop: a.drop };
     Ok(Scenes { path: a.scenes, options, cleanup })
@@ -449,4 +456,26 @@ pub fn missing(a: MissingArgs) -> Result<Missing> {
 /// Resolves `cinet outlier`.
 pub fn outlier(a: OutlierArgs) -> Result<Query> {
     query(a.query)
+}
+
+/// Resolves `cinet infer`.
+pub fn infer(a: InferArgs) -> Result<Query> {
+    query(a.query)
+}
+
+/// `cinet inspect`, resolved.
+pub struct Inspect {
+    /// The model file.
+    pub model: PathBuf,
+    /// Objects per context (>= 1).
+    pub top: usize,
+    /// A names file to store in the model first.
+    pub names: Option<PathBuf>,
+    /// `--json`.
+    pub json: bool,
+}
+
+/// Resolves `cinet inspect`.
+pub fn inspect(a: InspectArgs) -> Result<Inspect> {
+    Ok(Inspect { model: a.model, top: a.top, names: a.names, json: a.json })
 }

@@ -1,0 +1,37 @@
+//! `cinet infer`: each scene's context distribution (fold-in, the model's
+//! contexts held fixed, nothing learned), its most likely context and name.
+
+use anyhow::Result;
+use cinet::inspect::{context_names, ModelFile};
+use cinet::reasoning::Reasoner;
+use serde_json::json;
+
+use crate::query;
+use crate::resolve::Query;
+
+pub fn run(q: Query) -> Result<()> {
+    let file = ModelFile::load(&q.model)?;
+    let names = context_names(file.lda(), file.names());
+    let r = Reasoner::new(file.lda(), q.fold_in);
+    let (seed, json) = (q.seed, q.json);
+    let opts = &q.scenes.options;
+    query::each_scene(&q, |i, raw| {
+        let ctx = r.context(&raw.labels, query::scene_seed(seed, i));
+        let c = cinet_lda::argmax(&ctx.theta);
+        let known = raw.labels.len() - ctx.unknown.len();
+        if json {
+            let fields = json!({
+                "context": c, "name": names[c], "p": ctx.theta[c], "theta": ctx.theta,
+                "known": known, "unknown": ctx.unknown,
+            });
+            query::scene_line(i, raw, opts, fields).to_string()
+        } else {
+            format!(
+                "{}: context {c} {:?} (p = {:.3}, {known} known objects)",
+                query::scene_text(i, raw),
+                names[c],
+                ctx.theta[c]
+            )
+        }
+    })
+}
