@@ -11,6 +11,7 @@ mod fit;
 mod infer;
 mod input;
 mod inspect;
+mod manual;
 mod missing;
 mod outlier;
 mod query;
@@ -25,6 +26,9 @@ use clap::Parser;
 
 fn main() -> std::process::ExitCode {
     let cli = args::Cli::parse();
+    init_logging();
+    let _ = COMMAND.set(command_name(&cli.command));
+    tracing::debug!(command = COMMAND.get().map(String::as_str), "starting");
     // Raw flags, resolved once into checked settings, then run.
     let result = match cli.command {
         Command::Synth(a) => resolve::synth(a).and_then(synth::run),
@@ -40,6 +44,8 @@ fn main() -> std::process::ExitCode {
         Command::Outlier(a) => resolve::outlier(a).and_then(outlier::run),
         Command::Inspect(a) => resolve::inspect(a).and_then(inspect::run),
         Command::Infer(a) => resolve::infer(a).and_then(infer::run),
+        Command::Completions(a) => manual::completions(a),
+        Command::Man(a) => manual::man(a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
@@ -83,8 +89,65 @@ pub(crate) fn p_text(p: Option<f64>) -> String {
     p.map_or("-".into(), |p| format!("{p:.3}"))
 }
 
-/// Prints one JSON value on its own line of standard output.
+/// The command running, as `format` names it: `fit`, `reproduce.fig4`, ...
+static COMMAND: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+
+/// The version of every command's `--json` output (the `version` field).
+pub(crate) const OUTPUT_VERSION: u32 = 1;
+
+/// The command's name in `format` fields.
+fn command_name(c: &Command) -> String {
+    let name = match c {
+        Command::Synth(_) => "synth",
+        Command::Fit(_) => "fit",
+        Command::Demo(_) => "demo",
+        Command::Dataset(_) => "dataset",
+        Command::Train(_) => "train",
+        Command::Evaluate(_) => "evaluate",
+        Command::Reproduce(r) => return format!("reproduce.{}", reproduce_name(&r.what)),
+        Command::Estimate(_) => "estimate",
+        Command::Run(_) => "run",
+        Command::Missing(_) => "missing",
+        Command::Outlier(_) => "outlier",
+        Command::Inspect(_) => "inspect",
+        Command::Infer(_) => "infer",
+        Command::Completions(_) => "completions",
+        Command::Man(_) => "man",
+    };
+    name.to_owned()
+}
+
+fn reproduce_name(w: &args::ReproduceWhat) -> &'static str {
+    match w {
+        args::ReproduceWhat::Table1(_) => "table1",
+        args::ReproduceWhat::Reasoning(_) => "reasoning",
+        args::ReproduceWhat::Estimate(_) => "estimate",
+        args::ReproduceWhat::Fig4(_) => "fig4",
+        args::ReproduceWhat::Fig5(_) => "fig5",
+    }
+}
+
+/// Logs to standard error at the level RUST_LOG sets (warnings by default).
+fn init_logging() {
+    let filter = tracing_subscriber::EnvFilter::builder()
+        .with_default_directive(tracing::Level::WARN.into())
+        .from_env_lossy();
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
+        .try_init();
+}
+
+/// Prints one JSON value on its own line of standard output. A standalone
+/// object gets `"format": "cinet.COMMAND"` and `"version"` where it has none.
 pub(crate) fn print_json(v: &serde_json::Value) {
+    let mut v = v.clone();
+    if let serde_json::Value::Object(m) = &mut v {
+        let command = COMMAND.get().map_or("cinet", String::as_str);
+        m.entry("format").or_insert_with(|| format!("cinet.{command}").into());
+        m.entry("version").or_insert_with(|| OUTPUT_VERSION.into());
+    }
     out_line(format_args!("{v}"));
 }
 

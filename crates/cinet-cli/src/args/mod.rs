@@ -22,9 +22,16 @@ pub use reproduce::{
 };
 use values::NotHere;
 
+/// The version `--version` prints: the crate's version and the git commit built.
+pub const VERSION: &str =
+    concat!(env!("CARGO_PKG_VERSION"), " (commit ", env!("CINET_COMMIT"), ")");
+
 /// cinet: incremental context modeling for robots.
+///
+/// Logs go to standard error; RUST_LOG sets their level (e.g. RUST_LOG=debug,
+/// RUST_LOG=cinet=info); the default shows warnings only.
 #[derive(Parser, Debug)]
-#[command(name = "cinet", version)]
+#[command(name = "cinet", version = VERSION)]
 pub struct Cli {
     /// What to do.
     #[command(subcommand)]
@@ -60,6 +67,27 @@ pub enum Command {
     Inspect(InspectArgs),
     /// Each scene's context distribution and most likely context, learning nothing.
     Infer(InferArgs),
+    /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
+    Completions(CompletionsArgs),
+    /// Print the man page (roff) of cinet, or write one page per command into a directory.
+    Man(ManArgs),
+}
+
+/// `cinet completions`.
+#[derive(Args, Debug)]
+pub struct CompletionsArgs {
+    /// The shell.
+    #[arg(value_name = "SHELL")]
+    pub shell: clap_complete::Shell,
+}
+
+/// `cinet man`.
+#[derive(Args, Debug)]
+pub struct ManArgs {
+    /// Write cinet.1 and one cinet-COMMAND.1 per command here instead of
+    /// printing cinet.1 on standard output.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
 }
 
 /// Where scenes come from and how to read them.

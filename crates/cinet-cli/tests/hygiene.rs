@@ -1,0 +1,109 @@
+//! The command line a person expects (issue 12): `--version` with the
+//! commit, completions, a man page, logs under RUST_LOG on standard error
+//! only, and `format` and `version` on every standalone `--json` object.
+
+mod util;
+
+use std::process::Command;
+
+use util::{one_json, Dir};
+
+fn stdout(out: &std::process::Output) -> String {
+    assert!(out.status.success(), "failed: {}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout.clone()).unwrap()
+}
+
+#[test]
+fn version_names_the_commit() {
+    let d = Dir::new("version");
+    let v = stdout(&d.run(&["--version"], ""));
+    assert!(v.starts_with(&format!("cinet {} (commit ", env!("CARGO_PKG_VERSION"))), "{v}");
+    assert!(v.trim_end().ends_with(')'), "{v}");
+}
+
+#[test]
+fn completions_and_man_page_cover_the_commands() {
+    let d = Dir::new("completions");
+    for shell in ["bash", "zsh", "fish", "elvish", "powershell"] {
+        let s = stdout(&d.run(&["completions", shell], ""));
+        assert!(s.contains("inspect") && s.contains("infer"), "{shell}");
+    }
+    let out = d.run(&["completions", "tcsh"], "");
+    assert_eq!(out.status.code(), Some(2), "an unknown shell is a usage error");
+    let man = stdout(&d.run(&["man"], ""));
+    assert!(man.starts_with(".ie") && man.contains(".TH cinet 1"), "{}", &man[..80]);
+    assert!(man.contains("inspect") && man.contains("RUST_LOG"));
+    let out = d.run(&["man", "--out", "man"], "");
+    assert!(out.status.success());
+    for page in ["cinet.1", "cinet-inspect.1", "cinet-run.1", "cinet-reproduce-fig4.1"] {
+        let text = std::fs::read_to_string(d.path("man").join(page)).unwrap();
+        assert!(text.contains(".TH"), "{page}");
+    }
+}
+
+#[test]
+fn rust_log_goes_to_standard_error_and_json_keeps_standard_output() {
+    let d = Dir::new("logs");
+    let out = Command::new(env!("CARGO_BIN_EXE_cinet"))
+        .args(["synth", "--contexts", "2", "--scenes", "5", "--out", "c.jsonl", "--json"])
+        .current_dir(d.path(""))
+        .env("RUST_LOG", "debug")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("DEBUG") && err.contains("starting"), "{err}");
+    let v = one_json(&out);
+    assert_eq!((v["format"].as_str(), v["version"].as_u64()), (Some("cinet.synth"), Some(1)));
+    assert_eq!(v["scenes"], 5, "the contract's fields stay");
+    // Without RUST_LOG there is no debug line.
+    let quiet = d.run(&["synth", "--contexts", "2", "--scenes", "5", "--out", "c.jsonl"], "");
+    assert!(!String::from_utf8_lossy(&quiet.stderr).contains("DEBUG"));
+}
+
+#[test]
+fn every_standalone_json_object_carries_format_and_version() {
+    let d = Dir::new("format");
+    one_json(&d.run(
+        &[
+            "synth",
+            "--contexts",
+            "2",
+            "--scenes",
+            "40",
+            "--objects",
+            "30",
+            "--scene-size",
+            "8",
+            "--out",
+            "c.jsonl",
+            "--json",
+        ],
+        "",
+    ));
+    let fit = one_json(&d.run(
+        &[
+            "fit",
+            "--scenes",
+            "c.jsonl",
+            "--contexts",
+            "2",
+            "--sweeps",
+            "20",
+            "--out",
+            "m.json",
+            "--json",
+        ],
+        "",
+    ));
+    assert_eq!((fit["format"].as_str(), fit["version"].as_u64()), (Some("cinet.fit"), Some(1)));
+    assert!(fit["p_object_given_context"].is_array());
+    let est =
+        one_json(&d.run(&["estimate", "--scenes", "c.jsonl", "--policy", "fixed:2", "--json"], ""));
+    assert_eq!(est["format"], "cinet.estimate");
+    assert!(est["trace"].is_array());
+    d.write("names.json", "{\"0\": \"first\"}");
+    let ins =
+        one_json(&d.run(&["inspect", "--model", "m.json", "--names", "names.json", "--json"], ""));
+    assert_eq!(ins["contexts"][0]["name"], "first");
+    assert_eq!((ins["format"].as_str(), ins["version"].as_u64()), (Some("cinet.inspect"), Some(1)));
+}
