@@ -49,20 +49,13 @@ pub fn build(
     threads: Option<usize>,
 ) -> Result<dataset::Dataset> {
     let total = (shard.index..params.worlds()).step_by(shard.count).count();
-    let bar = indicatif::ProgressBar::new(total as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:40}] {pos}/{len} worlds, eta {eta}",
-        )
-        .expect("a valid template"),
-    );
+    let bar = crate::progress::Progress::new("dataset", total as u64, "worlds");
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))
         .build()
         .context("thread pool")?;
     let bounds = (shard.index, shard.count);
-    let d =
-        pool.install(|| dataset::build(params, bounds, &|done, _| bar.set_position(done as u64)));
-    bar.finish_and_clear();
+    let d = pool.install(|| dataset::build(params, bounds, &|done, _| bar.set(done as u64)));
+    bar.finish();
     Ok(d?)
 }

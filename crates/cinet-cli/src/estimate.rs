@@ -9,7 +9,21 @@ use crate::resolve::Estimate;
 pub fn run(mut a: Estimate) -> Result<()> {
     let (report, cleanup) = crate::input::read(&a.scenes)?;
     crate::input::require_objects(&a.scenes, &report)?;
+    let max_contexts = a.model.max_contexts;
     let e = online::estimate(&report.corpus, a.model, &mut a.decider, a.sweep)?;
+    // The policy still said "add" at the largest model allowed.
+    let reached = match (&a.decider, e.trace.last()) {
+        (cinet::Decider::Policy(p), Some(t)) if e.contexts >= max_contexts => {
+            t.p_increment.is_some_and(|x| !cinet::policy::stops(x, p.threshold()))
+        }
+        _ => false,
+    };
+    if reached {
+        eprintln!(
+            "cinet: note: reached --max-contexts {max_contexts}; the policy asked for more \
+             (raise --max-contexts to let it grow)"
+        );
+    }
     if let Some(path) = &a.out {
         e.model.save(path)?;
     }
@@ -22,14 +36,15 @@ pub fn run(mut a: Estimate) -> Result<()> {
             "assignments": assignments,
             "skipped_lines": report.skipped.iter().map(|s| s.line).collect::<Vec<_>>(),
             "cleanup": cleanup,
+            "max_contexts_reached": reached,
         }));
     } else {
         for t in &e.trace {
             crate::outln!(
-                "k0 = {:3}: p(add) = {}, entropy = {:.4}",
+                "k0 = {:3}: p(add) = {}, entropy = {}",
                 t.contexts,
                 crate::p_text(t.p_increment),
-                t.entropy
+                crate::num(t.entropy, 4)
             );
         }
         crate::outln!("{} contexts in {} scenes", e.contexts, report.corpus.len());

@@ -16,17 +16,17 @@ pub fn run(f: Fit) -> Result<()> {
     let mut model = LdaModel::init(&corpus, &f.lda);
     let (contexts, sweeps) = (f.lda.contexts, f.lda.sweeps);
     let start = Instant::now();
-    if f.learn_priors {
+    let progress = crate::progress::Progress::new("fit", sweeps as u64, "sweeps");
+    // Ten sweeps at a time (the same chain as one run of all of them), for progress.
+    for done in (0..sweeps).step_by(10) {
+        model.run_sweeps(10.min(sweeps - done));
         // Burn-in first: priors learned from a random start would chase its noise.
-        for done in (0..sweeps).step_by(10) {
-            model.run_sweeps(10.min(sweeps - done));
-            if done + 10 >= 50 {
-                model.learn_priors(5);
-            }
+        if f.learn_priors && done + 10 >= 50 {
+            model.learn_priors(5);
         }
-    } else {
-        model.run_sweeps(sweeps);
+        progress.set((done + 10).min(sweeps) as u64);
     }
+    progress.finish();
     let seconds = start.elapsed().as_secs_f64();
     if let Some(path) = &f.out {
         model.save(path)?;
@@ -70,7 +70,8 @@ pub fn run(f: Fit) -> Result<()> {
             sweeps,
             tokens_per_second / 1e6
         );
-        crate::outln!("log p(w|z) = {ll:.1}, perplexity = {perplexity:.2}");
+        let (ll, perplexity) = (crate::num(ll, 1), crate::num(perplexity, 2));
+        crate::outln!("log p(w|z) = {ll}, perplexity = {perplexity}");
         if let Some(r) = &recovery {
             crate::outln!(
                 "topic recovery: mean total variation {:.4}, worst {:.4}",

@@ -14,6 +14,7 @@ mod inspect;
 mod manual;
 mod missing;
 mod outlier;
+mod progress;
 mod query;
 mod reproduce;
 mod resolve;
@@ -27,6 +28,7 @@ use clap::Parser;
 fn main() -> std::process::ExitCode {
     let cli = args::Cli::parse();
     init_logging();
+    progress::set_quiet(cli.quiet);
     let _ = COMMAND.set(command_name(&cli.command));
     tracing::debug!(command = COMMAND.get().map(String::as_str), "starting");
     // Raw flags, resolved once into checked settings, then run.
@@ -84,9 +86,20 @@ fn exit_code(e: &anyhow::Error) -> u8 {
     }
 }
 
-/// A p(add) for text output: three decimals, or "-" where the policy was not asked.
+/// A p(add) for text output: three decimals, or "-" where the policy was not
+/// asked or p is not a number (JSON says null for both).
 pub(crate) fn p_text(p: Option<f64>) -> String {
-    p.map_or("-".into(), |p| format!("{p:.3}"))
+    p.map_or("-".into(), |p| num(p, 3))
+}
+
+/// A number for text output with `decimals` decimals; "-" where it is not
+/// finite, as JSON has null there (serde_json writes NaN and infinities as null).
+pub(crate) fn num(x: f64, decimals: usize) -> String {
+    if x.is_finite() {
+        format!("{x:.decimals$}")
+    } else {
+        "-".into()
+    }
 }
 
 /// The command running, as `format` names it: `fit`, `reproduce.fig4`, ...
@@ -181,4 +194,18 @@ pub(crate) fn is_broken_pipe(e: &anyhow::Error) -> bool {
         c.downcast_ref::<std::io::Error>()
             .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn text_numbers_say_dash_where_json_says_null() {
+        assert_eq!(super::num(f64::NAN, 3), "-");
+        assert_eq!(super::num(f64::INFINITY, 1), "-");
+        assert_eq!(super::num(0.12345, 3), "0.123");
+        assert_eq!(super::p_text(Some(f64::NAN)), "-");
+        assert_eq!(super::p_text(None), "-");
+        assert_eq!(super::p_text(Some(0.5)), "0.500");
+        assert_eq!(serde_json::json!(f64::NAN), serde_json::Value::Null);
+    }
 }

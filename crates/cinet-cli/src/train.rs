@@ -50,8 +50,15 @@ pub fn evaluate(a: Evaluate) -> Result<()> {
 }
 
 fn print_scores(name: &str, s: &Scores) {
+    use crate::num;
     crate::outln!(
-        "{name}: {} pairs, accuracy {:.3}, balanced {:.3}, stop cells {:.3}; k estimated exactly on {:.3} of {} worlds (MAE {:.2})",
-        s.pairs, s.accuracy, s.balanced_accuracy, s.stop_accuracy, s.estimate.exact, s.estimate.worlds, s.estimate.mean_abs_error
+        "{name}: {} pairs, accuracy {}, balanced {}, stop cells {}; k estimated exactly on {} of {} worlds (MAE {})",
+        s.pairs,
+        num(s.accuracy, 3),
+        num(s.balanced_accuracy, 3),
+        num(s.stop_accuracy, 3),
+        num(s.estimate.exact, 3),
+        s.estimate.worlds,
+        num(s.estimate.mean_abs_error, 2)
     );
 }

@@ -107,3 +107,67 @@ fn every_standalone_json_object_carries_format_and_version() {
     assert_eq!(ins["contexts"][0]["name"], "first");
     assert_eq!((ins["format"].as_str(), ins["version"].as_u64()), (Some("cinet.inspect"), Some(1)));
 }
+
+/// Runs `cinet ARGS` in `d` with `CINET_PROGRESS_SECONDS=0` (a progress
+/// line per update, standard error being a pipe here).
+fn with_progress(d: &Dir, args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_cinet"))
+        .args(args)
+        .current_dir(d.path(""))
+        .env("CINET_PROGRESS_SECONDS", "0")
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn progress_lines_go_to_standard_error_unless_quiet() {
+    let d = Dir::new("progress");
+    let synth = ["synth", "--contexts", "2", "--scenes", "120", "--objects", "30"];
+    assert!(d
+        .run(&[&synth[..], &["--scene-size", "8", "--out", "c.jsonl"]].concat(), "")
+        .status
+        .success());
+    let fit = ["fit", "--scenes", "c.jsonl", "--contexts", "2", "--sweeps", "30", "--json"];
+    let out = with_progress(&d, &fit);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("cinet: fit: 10/30 sweeps (33%)"), "{err}");
+    assert!(err.contains("cinet: fit: 30/30 sweeps (100%)"), "{err}");
+    one_json(&out);
+    let run = ["run", "--scenes", "c.jsonl", "--policy", "fixed:1", "--json"];
+    let err = String::from_utf8_lossy(&with_progress(&d, &run).stderr).into_owned();
+    assert!(err.contains("cinet: run: 120 scenes"), "{err}");
+    for args in [&fit[..], &run[..]] {
+        let out = with_progress(&d, &[args, &["--quiet"]].concat());
+        assert!(out.status.success());
+        assert_eq!(String::from_utf8_lossy(&out.stderr), "", "quiet");
+    }
+}
+
+#[test]
+fn reaching_max_contexts_is_said() {
+    let d = Dir::new("maxk");
+    let synth = ["synth", "--contexts", "4", "--scenes", "300", "--objects", "80", "--seed", "3"];
+    assert!(d
+        .run(&[&synth[..], &["--scene-size", "30", "--out", "c.jsonl"]].concat(), "")
+        .status
+        .success());
+    let est = ["estimate", "--scenes", "c.jsonl", "--policy", "fixed:4", "--max-contexts", "2"];
+    let out = d.run(&[&est[..], &["--json"]].concat(), "");
+    let v = one_json(&out);
+    assert_eq!(
+        (v["contexts"].as_u64(), v["max_contexts_reached"].as_bool()),
+        (Some(2), Some(true))
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("reached --max-contexts 2"));
+    let run =
+        ["run", "--scenes", "c.jsonl", "--policy", "fixed:4", "--max-contexts", "2", "--json"];
+    let out = d.run(&run, "");
+    let text = String::from_utf8(out.stdout.clone()).unwrap();
+    let summary: serde_json::Value = serde_json::from_str(text.lines().last().unwrap()).unwrap();
+    assert!(summary["summary"]["max_contexts_reached"].as_u64().is_some(), "{summary}");
+    assert_eq!(summary["summary"]["format"], "cinet.run");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("reached --max-contexts 2 at scene"));
+    // Below the limit nothing is said.
+    let out = d.run(&["estimate", "--scenes", "c.jsonl", "--policy", "fixed:2", "--json"], "");
+    assert_eq!(one_json(&out)["max_contexts_reached"], false);
+}

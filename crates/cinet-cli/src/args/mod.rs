@@ -33,6 +33,9 @@ pub const VERSION: &str =
 #[derive(Parser, Debug)]
 #[command(name = "cinet", version = VERSION)]
 pub struct Cli {
+    /// No progress on standard error (errors and notes still go there).
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
     /// What to do.
     #[command(subcommand)]
     pub command: Command,
