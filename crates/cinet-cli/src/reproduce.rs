@@ -27,9 +27,11 @@ pub fn run(r: Reproduce) -> Result<()> {
     }
 }
 
-/// Progress lines of the experiments, on standard error.
+/// Progress lines of the experiments, on standard error (none with `--quiet`).
 fn progress(m: &str) {
-    eprintln!("cinet: {m}");
+    if !crate::progress::quiet() {
+        eprintln!("cinet: {m}");
+    }
 }
 
 /// Writes `text` to `path`, naming the file on failure.
@@ -65,6 +67,11 @@ fn run_table1(a: Table1) -> Result<()> {
     let md = a.out.join("table1.md");
     write(&md, &t.markdown(build_seconds, seconds))?;
     eprintln!("cinet: wrote {} and table1.json in {seconds:.0} s", md.display());
+    if a.json {
+        let table: serde_json::Value = serde_json::from_str(&t.json()).context("table1.json")?;
+        let files = [md, a.out.join("table1.json"), a.out.join("nets")];
+        crate::print_json(&json!({ "files": files, "seconds": seconds, "table": table }));
+    }
     Ok(())
 }
 
@@ -130,27 +137,41 @@ fn run_reasoning(a: Reasoning) -> Result<()> {
 
 fn run_estimate(a: EstimateExperiment) -> Result<()> {
     create_dir(&a.out)?;
+    let start = Instant::now();
     let e = estimate::run(&a.params, &progress)?;
-    write(&a.out.join("estimate.csv"), &e.csv())?;
-    write(&a.out.join("estimate.md"), &e.markdown(&a.command))?;
-    eprintln!("cinet: wrote {}", a.out.join("estimate.md").display());
+    let (csv, md) = (a.out.join("estimate.csv"), a.out.join("estimate.md"));
+    write(&csv, &e.csv())?;
+    write(&md, &e.markdown(&a.command))?;
+    eprintln!("cinet: wrote {}", md.display());
+    if a.json {
+        let seconds = start.elapsed().as_secs_f64();
+        crate::print_json(&json!({ "files": [md, csv], "seconds": seconds }));
+    }
     Ok(())
 }
 
-/// Writes a figure's CSV and its plots as `DIR/NAME.csv`, `.svg` and `.png`.
-fn write_figure(f: &Figure, out: &Path, name: &str) -> Result<()> {
+/// Writes a figure's CSV and its plots as `DIR/NAME.csv`, `.svg` and `.png`;
+/// with `json`, prints the files and the time since `start`.
+fn write_figure(f: &Figure, out: &Path, name: &str, json: bool, start: Instant) -> Result<()> {
     write(&out.join(format!("{name}.csv")), &f.data.csv())?;
     plot::write_panels(&f.panels, f.columns, &out.join(name))?;
     eprintln!("cinet: wrote {name}.csv, {name}.svg and {name}.png in {}", out.display());
+    if json {
+        let files: Vec<_> = ["csv", "svg", "png"].map(|e| out.join(format!("{name}.{e}"))).into();
+        let seconds = start.elapsed().as_secs_f64();
+        crate::print_json(&json!({ "files": files, "seconds": seconds }));
+    }
     Ok(())
 }
 
 fn run_fig4(a: Fig4) -> Result<()> {
     create_dir(&a.out)?;
-    write_figure(&fig4::run(&a.params, &progress)?, &a.out, "fig4")
+    let start = Instant::now();
+    write_figure(&fig4::run(&a.params, &progress)?, &a.out, "fig4", a.json, start)
 }
 
 fn run_fig5(a: Fig5) -> Result<()> {
     create_dir(&a.out)?;
-    write_figure(&fig5::run(&a.params, &progress)?, &a.out, "fig5")
+    let start = Instant::now();
+    write_figure(&fig5::run(&a.params, &progress)?, &a.out, "fig5", a.json, start)
 }

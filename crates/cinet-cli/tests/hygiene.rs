@@ -171,3 +171,23 @@ fn reaching_max_contexts_is_said() {
     let out = d.run(&["estimate", "--scenes", "c.jsonl", "--policy", "fixed:2", "--json"], "");
     assert_eq!(one_json(&out)["max_contexts_reached"], false);
 }
+
+#[test]
+fn reproduce_targets_answer_json() {
+    let d = Dir::new("reproduce");
+    let args = ["reproduce", "fig5", "--out", "f5", "--truths", "2", "--scenes", "150", "--json"];
+    let v = one_json(&d.run(&args, ""));
+    assert_eq!(
+        (v["format"].as_str(), v["version"].as_u64()),
+        (Some("cinet.reproduce.fig5"), Some(1))
+    );
+    let files: Vec<&str> =
+        v["files"].as_array().unwrap().iter().map(|f| f.as_str().unwrap()).collect();
+    assert_eq!(files, ["f5/fig5.csv", "f5/fig5.svg", "f5/fig5.png"]);
+    assert!(files.iter().all(|f| d.path(f).exists()));
+    // The other targets take the flag too.
+    for target in ["table1", "estimate", "fig4", "reasoning"] {
+        let help = String::from_utf8(d.run(&["reproduce", target, "--help"], "").stdout).unwrap();
+        assert!(help.contains("--json"), "{target}");
+    }
+}

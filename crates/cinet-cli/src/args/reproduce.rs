@@ -61,6 +61,9 @@ pub struct Table1Args {
     /// Seed of every network.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Print one JSON object on standard output (the files written, the time taken).
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// `cinet reproduce estimate`.
@@ -88,6 +91,9 @@ pub struct EstimateExperimentArgs {
     #[arg(long, value_name = "KMAX", alias = "kmax", default_value_t = 30,
           value_parser = values::at_least(1))]
     pub sweep: usize,
+    /// Print one JSON object on standard output (the files written, the time taken).
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// `cinet reproduce fig4`.
@@ -105,6 +111,9 @@ pub struct Fig4Args {
     /// Scenes per world.
     #[arg(long, value_name = "N", default_value_t = 1000, value_parser = values::at_least(1))]
     pub scenes: usize,
+    /// Print one JSON object on standard output (the files written, the time taken).
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// `cinet reproduce fig5`.
@@ -129,6 +138,9 @@ pub struct Fig5Args {
     /// Scenes before any policy is first asked (as `cinet run --warmup`).
     #[arg(long, value_name = "N", default_value_t = 100)]
     pub warmup: usize,
+    /// Print one JSON object on standard output (the files written, the time taken).
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// `cinet reproduce reasoning`.

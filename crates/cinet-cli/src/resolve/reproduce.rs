@@ -51,6 +51,8 @@ pub struct Table1 {
     pub dataset: Option<PathBuf>,
     /// The output directory.
     pub out: PathBuf,
+    /// `--json`.
+    pub json: bool,
 }
 
 fn table1(a: Table1Args) -> Table1 {
@@ -62,7 +64,7 @@ fn table1(a: Table1Args) -> Table1 {
         patience: a.patience,
         seed: a.seed,
     };
-    Table1 { params, dataset: a.dataset, out: a.out }
+    Table1 { params, dataset: a.dataset, out: a.out, json: a.json }
 }
 
 /// `reproduce reasoning`, resolved.
@@ -105,6 +107,8 @@ pub struct EstimateExperiment {
     pub out: PathBuf,
     /// The command as a user would type it, for the report.
     pub command: String,
+    /// `--json`.
+    pub json: bool,
 }
 
 fn estimate(a: EstimateExperimentArgs) -> Result<EstimateExperiment> {
@@ -117,7 +121,7 @@ fn estimate(a: EstimateExperimentArgs) -> Result<EstimateExperiment> {
         scenes: a.scenes,
         kmax: a.sweep,
     };
-    Ok(EstimateExperiment { params, out: a.out, command })
+    Ok(EstimateExperiment { params, out: a.out, command, json: a.json })
 }
 
 /// The networks to compare, with their names: the default one when none is given.
@@ -166,12 +170,14 @@ pub struct Fig4 {
     pub params: Fig4Params,
     /// The output directory.
     pub out: PathBuf,
+    /// `--json`.
+    pub json: bool,
 }
 
 fn fig4(a: Fig4Args) -> Result<Fig4> {
     let params =
         Fig4Params { net: net_or_default(a.net.as_deref())?, worlds: a.worlds, scenes: a.scenes };
-    Ok(Fig4 { params, out: a.out })
+    Ok(Fig4 { params, out: a.out, json: a.json })
 }
 
 /// `reproduce fig5`, resolved.
@@ -180,6 +186,8 @@ pub struct Fig5 {
     pub params: Fig5Params,
     /// The output directory.
     pub out: PathBuf,
+    /// `--json`.
+    pub json: bool,
 }
 
 fn fig5(a: Fig5Args) -> Result<Fig5> {
@@ -189,5 +197,5 @@ fn fig5(a: Fig5Args) -> Result<Fig5> {
         scenes: a.scenes,
         schedule: super::schedule(a.warmup, a.decide_every)?,
     };
-    Ok(Fig5 { params, out: a.out })
+    Ok(Fig5 { params, out: a.out, json: a.json })
 }
