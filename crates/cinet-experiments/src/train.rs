@@ -75,23 +75,27 @@ impl NetSpec {
     }
 
     /// The settings as the weights file's `cinet.train` metadata records
-    /// them. The text is the one the CLI has always written (the debug form
-    /// of its `NetArgs` flags), so that files stay comparable across versions.
+    /// them: a JSON object, `{"cell": "gru", "layers": 1, "hidden": 50,
+    /// "input": "pc", "lr": 0.001, "l2": 0.001, "max_epochs": 100,
+    /// "patience": 5, "class_weighted": false, "seed": 0}`. Files written
+    /// before this (the default network among them) hold the Rust debug text
+    /// `NetArgs { cell: "gru", ... }` there; nothing reads it back.
     pub fn provenance(&self) -> String {
-        format!(
-            "NetArgs {{ cell: {:?}, layers: {}, hidden: {}, input: {:?}, lr: {:?}, l2: {:?}, \
-             max_epochs: {}, patience: {}, class_weighted: {}, seed: {} }}",
-            self.cell.name(),
-            self.layers,
-            self.hidden,
-            self.design.name(),
-            self.lr,
-            self.l2,
-            self.max_epochs,
-            self.patience,
-            self.class_weighted,
-            self.seed
-        )
+        // The f32 rates as their shortest decimals (0.001, not 0.0010000000474974513).
+        let decimal = |x: f32| x.to_string().parse::<f64>().unwrap_or(f64::from(x));
+        serde_json::json!({
+            "cell": self.cell.name(),
+            "layers": self.layers,
+            "hidden": self.hidden,
+            "input": self.design.name(),
+            "lr": decimal(self.lr),
+            "l2": decimal(self.l2),
+            "max_epochs": self.max_epochs,
+            "patience": self.patience,
+            "class_weighted": self.class_weighted,
+            "seed": self.seed,
+        })
+        .to_string()
     }
 }
 
@@ -142,7 +146,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn provenance_is_the_text_weights_files_have_always_held() {
+    fn provenance_is_json() {
         let n = NetSpec {
             cell: CellKind::Gru,
             layers: 1,
@@ -151,10 +155,12 @@ mod tests {
             seed: 2,
             ..NetSpec::default()
         };
+        let v: serde_json::Value = serde_json::from_str(&n.provenance()).unwrap();
         assert_eq!(
-            n.provenance(),
-            "NetArgs { cell: \"gru\", layers: 1, hidden: 50, input: \"pc\", lr: 0.001, l2: 0.001, \
-             max_epochs: 12, patience: 3, class_weighted: false, seed: 2 }"
+            v,
+            serde_json::json!({"cell": "gru", "layers": 1, "hidden": 50, "input": "pc",
+                "lr": 0.001, "l2": 0.001, "max_epochs": 12, "patience": 3,
+                "class_weighted": false, "seed": 2})
         );
         assert_eq!(n.name(), "gru-1-pc");
     }

@@ -4,7 +4,8 @@
 //! named and shaped as `torch.nn.{RNN,GRU,LSTM}` (`weight_ih_l0` `[G·H, I]`, ...) plus
 //! `head.weight` `[1, H]`, `head.bias` `[1]`. Metadata: `format` = `cinet-nn`,
 //! `format_version` = `1`, `cell`, `layers`, `hidden`, `input`, `checksum` (FNV-1a 64 of the
-//! tensor bytes, in tensor order) and the caller's own string entries.
+//! tensor bytes, in tensor order) and the caller's own string entries. The checksum is
+//! checked where present and optional on load, so a file written by PyTorch (below) loads.
 //! Does not own: what the caller's entries mean.
 //!
 //! Loading in PyTorch (the `head.` entries are a `torch.nn.Linear(hidden, 1)`):
@@ -178,11 +179,14 @@ pub fn from_bytes(bytes: &[u8], origin: &Path) -> Result<Checkpoint> {
     if let Some(extra) = st.names().into_iter().find(|n| !known.iter().any(|k| k == n)) {
         return Err(Error::UnexpectedTensor { path: path(), tensor: extra.to_string() });
     }
-    let sum = checksum(raw.into_iter());
-    if meta.get("checksum") != Some(&sum) {
-        let reason =
-            format!("checksum {:?} does not match the tensors ({sum})", meta.get("checksum"));
-        return Err(Error::Damaged { path: path(), reason });
+    // A file written elsewhere (PyTorch's `safetensors.torch.save_file`)
+    // has no checksum: safetensors' own header and length checks stand.
+    if let Some(stored) = meta.get("checksum") {
+        let sum = checksum(raw.into_iter());
+        if *stored != sum {
+            let reason = format!("checksum {stored:?} does not match the tensors ({sum})");
+            return Err(Error::Damaged { path: path(), reason });
+        }
     }
     let network = Network::from_params(config, params).map_err(|e| Error::BadMetadata {
         path: path(),

@@ -201,3 +201,76 @@ fn issue_14_a_file_of_the_wrong_kind_says_what_it_is() {
     let none = raw_file(&rnn_tensors(), &[("format", "cinet-nn")]);
     assert!(say(&none).contains("no format_version"), "{}", say(&none));
 }
+
+/// The bytes `safetensors.torch.save_file(rnn.state_dict() | head, metadata)`
+/// writes, built here by hand (not through the safetensors crate): an 8-byte
+/// little-endian header length, the JSON header (tensors sorted by name, as
+/// `save_file` orders equal dtypes, `__metadata__` with string values only,
+/// no `checksum`), padded with spaces to 8 bytes, then the tensors' F32
+/// bytes back to back. The Python that writes the same file:
+///
+/// ```python
+/// import torch
+/// from safetensors.torch import save_file
+/// rnn = torch.nn.LSTM(7, 5, 2, batch_first=True); head = torch.nn.Linear(5, 1)
+/// sd = dict(rnn.state_dict()) | {f"head.{k}": v for k, v in head.state_dict().items()}
+/// save_file(sd, "net.safetensors", metadata={"format": "cinet-nn", "format_version": "1",
+///           "cell": "lstm", "layers": "2", "hidden": "5", "input": "7"})
+/// ```
+fn pytorch_file(n: &Network, meta: &[(&str, &str)]) -> Vec<u8> {
+    let mut specs = n.config().tensors();
+    specs.sort_by(|a, b| a.name.cmp(&b.name));
+    let mut header = String::from("{\"__metadata__\":{");
+    let meta: Vec<String> = meta.iter().map(|(k, v)| format!("\"{k}\":\"{v}\"")).collect();
+    header += &meta.join(",");
+    header += "}";
+    let mut data = Vec::new();
+    for s in &specs {
+        let start = data.len();
+        for x in &n.params()[s.range.clone()] {
+            data.extend_from_slice(&x.to_le_bytes());
+        }
+        let shape: Vec<String> = s.shape.iter().map(|d| d.to_string()).collect();
+        header += &format!(
+            ",\"{}\":{{\"dtype\":\"F32\",\"shape\":[{}],\"data_offsets\":[{start},{}]}}",
+            s.name,
+            shape.join(","),
+            data.len()
+        );
+    }
+    header += "}";
+    while header.len() % 8 != 0 {
+        header.push(' ');
+    }
+    let mut out = (header.len() as u64).to_le_bytes().to_vec();
+    out.extend_from_slice(header.as_bytes());
+    out.extend_from_slice(&data);
+    out
+}
+
+#[test]
+fn a_file_written_by_pytorch_loads_without_a_checksum() {
+    let n = net(CellKind::Lstm, 2);
+    let meta = [
+        ("format", "cinet-nn"),
+        ("format_version", "1"),
+        ("cell", "lstm"),
+        ("layers", "2"),
+        ("hidden", "5"),
+        ("input", "7"),
+        ("note", "from torch"),
+    ];
+    let bytes = pytorch_file(&n, &meta);
+    let back = from_bytes(&bytes, Path::new("torch.safetensors")).unwrap();
+    assert_eq!(back.network, n, "every weight where PyTorch put it");
+    assert_eq!(back.metadata, BTreeMap::from([("note".to_owned(), "from torch".to_owned())]));
+    // A checksum, where present, is still checked.
+    let good = to_bytes(&n, &BTreeMap::new()).unwrap();
+    let (_, header) = safetensors::SafeTensors::read_metadata(&good).unwrap();
+    let sum = header.metadata().as_ref().unwrap()["checksum"].clone();
+    let with_sum = [&meta[..6], &[("checksum", sum.as_str())]].concat();
+    assert_eq!(from_bytes(&pytorch_file(&n, &with_sum), Path::new("t")).unwrap().network, n);
+    let wrong = [&meta[..6], &[("checksum", "0000000000000000")]].concat();
+    let e = from_bytes(&pytorch_file(&n, &wrong), Path::new("t")).unwrap_err();
+    assert!(matches!(e, Error::Damaged { .. }) && e.to_string().contains("checksum"), "{e}");
+}
