@@ -19,6 +19,7 @@ mod query;
 mod reproduce;
 mod resolve;
 mod run;
+mod serve;
 mod synth;
 mod train;
 
@@ -46,6 +47,7 @@ fn main() -> std::process::ExitCode {
         Command::Outlier(a) => resolve::outlier(a).and_then(outlier::run),
         Command::Inspect(a) => resolve::inspect(a).and_then(inspect::run),
         Command::Infer(a) => resolve::infer(a).and_then(infer::run),
+        Command::Serve(a) => resolve::serve(a).and_then(serve::run),
         Command::Completions(a) => manual::completions(a),
         Command::Man(a) => manual::man(a),
     };
@@ -124,6 +126,7 @@ fn command_name(c: &Command) -> String {
         Command::Outlier(_) => "outlier",
         Command::Inspect(_) => "inspect",
         Command::Infer(_) => "infer",
+        Command::Serve(_) => "serve",
         Command::Completions(_) => "completions",
         Command::Man(_) => "man",
     };

@@ -70,6 +70,9 @@ pub enum Command {
     Inspect(InspectArgs),
     /// Each scene's context distribution and most likely context, learning nothing.
     Infer(InferArgs),
+    /// An HTTP JSON service around one context model: learn from POSTed
+    /// scenes, answer infer, missing, outlier and the model summary.
+    Serve(ServeArgs),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
     Completions(CompletionsArgs),
     /// Print the man page (roff) of cinet, or write one page per command into a directory.
@@ -398,4 +401,65 @@ pub struct InferArgs {
     /// The model and the scenes.
     #[command(flatten)]
     pub query: QueryArgs,
+}
+
+/// `cinet serve`.
+#[derive(Args, Debug)]
+pub struct ServeArgs {
+    /// The address to listen on, e.g. 127.0.0.1:8080 (port 0: any free port,
+    /// printed on start).
+    #[arg(long, value_name = "ADDR")]
+    pub listen: std::net::SocketAddr,
+    /// Continue from a saved context model (an earlier snapshot) instead of starting empty.
+    #[arg(long, value_name = "MODEL")]
+    pub resume: Option<PathBuf>,
+    /// Where snapshots of the context model go (written atomically).
+    #[arg(long, value_name = "MODEL")]
+    pub out: PathBuf,
+    /// Seconds between snapshots (taken only if the model changed); one is
+    /// always taken on SIGINT or SIGTERM.
+    #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
+    pub snapshot_every: f64,
+    /// The policy.
+    #[command(flatten)]
+    pub policy: PolicyArgs,
+    /// The context model, where it starts empty.
+    #[command(flatten)]
+    pub context_model: ModelArgs,
+    /// Ask the policy after every N-th scene only.
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = values::at_least(1))]
+    pub decide_every: usize,
+    /// Scenes to learn from before the policy is first asked.
+    #[arg(long, value_name = "N", default_value_t = 100)]
+    pub warmup: usize,
+    /// How a POSTed scene is read.
+    #[command(flatten)]
+    pub input: SceneFormatArgs,
+    /// How /infer, /missing and /outlier estimate a scene's context mixture.
+    #[arg(long, value_name = "METHOD", default_value = "fixed-point",
+          value_parser = values::fold_in())]
+    pub fold_in: FoldInMethod,
+    /// Print the address served on as one JSON object on standard output.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// How one scene is read, where no file is (`serve`): the line format flags of [`ScenesArgs`].
+#[derive(Args, Debug, Clone)]
+pub struct SceneFormatArgs {
+    /// The field holding a scene's array of objects (a dotted path).
+    #[arg(long, value_name = "FIELD", default_value = "objects")]
+    pub objects_field: String,
+    /// What an element of the objects array is: auto, labels or vision-msgs.
+    #[arg(long, value_name = "FORMAT", default_value = "auto", value_parser = values::input_format())]
+    pub format: cinet_lda::scenes::InputFormat,
+    /// Leave out objects scored below this.
+    #[arg(long, value_name = "S")]
+    pub min_score: Option<f64>,
+    /// The field (a dotted path) holding a scene's id, passed through as `id`.
+    #[arg(long, value_name = "FIELD")]
+    pub id_field: Option<String>,
+    /// Drop this label wherever it appears; repeat for several.
+    #[arg(long, value_name = "LABEL")]
+    pub drop: Vec<String>,
 }

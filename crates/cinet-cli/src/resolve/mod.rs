@@ -17,7 +17,7 @@ use anyhow::Result;
 use cinet::context_model::ContextModelParams;
 use cinet::policy::{Decider, Policy};
 use cinet::reasoning::FoldInMethod;
-use cinet::IncrementNet;
+use cinet::{IncrementNet, PolicySpec};
 use cinet_lda::scenes::ReadOptions;
 use cinet_lda::synth::{SceneSize, WorldParams};
 use cinet_lda::{LdaParams, LdaValidParams};
@@ -27,7 +27,7 @@ pub use reproduce::{reproduce, EstimateExperiment, Fig4, Fig5, Reasoning, Reprod
 
 use crate::args::{
     DemoArgs, EstimateArgs, FitArgs, InferArgs, InspectArgs, MissingArgs, ModelArgs, OutlierArgs,
-    PolicyArgs, QueryArgs, RunArgs, ScenesArgs, SynthArgs,
+    PolicyArgs, QueryArgs, RunArgs, SceneFormatArgs, ScenesArgs, ServeArgs, SynthArgs,
 };
 
 /// Where scenes come from and how to read them.
@@ -42,17 +42,29 @@ pub struct Scenes {
 }
 
 fn scenes(a: ScenesArgs) -> Result<Scenes> {
-    let options = ReadOptions::new(a.objects_field)
-        .with_format(a.format)
-        .with_min_score(a.min_score)
-        .skip_bad(a.skip_bad);
+    let format = SceneFormatArgs {
+        objects_field: a.objects_field,
+        format: a.format,
+        min_score: a.min_score,
+        id_field: a.id_field,
+        drop: a.drop,
+    };
+    let (options, drop) = read_options(format)?;
+    let options = options.skip_bad(a.skip_bad);
+    let cleanup = cinet_lda::Cleanup { min_scenes: a.min_scenes, drop };
+    Ok(Scenes { path: a.scenes, options, cleanup })
+}
+
+/// The read options and dropped labels of the line format flags.
+fn read_options(a: SceneFormatArgs) -> Result<(ReadOptions, Vec<String>)> {
+    let options =
+        ReadOptions::new(a.objects_field).with_format(a.format).with_min_score(a.min_score);
     let options = match a.id_field {
         Some(f) => options.with_id(f),
         None => options,
     };
     options.check()?;
-    let cleanup = cinet_lda::Cleanup { min_scenes: a.min_scenes, drop: a.drop };
-    Ok(Scenes { path: a.scenes, options, cleanup })
+    Ok((options, a.drop))
 }
 
 /// [`scenes`] for a stream, where objects cannot be counted over the whole corpus first.
@@ -478,4 +490,64 @@ pub struct Inspect {
 /// Resolves `cinet inspect`.
 pub fn inspect(a: InspectArgs) -> Result<Inspect> {
     Ok(Inspect { model: a.model, top: a.top, names: a.names, json: a.json })
+}
+
+/// `cinet serve`, resolved.
+pub struct Serve {
+    /// The address to listen on.
+    pub listen: std::net::SocketAddr,
+    /// Where the model starts.
+    pub start: Start,
+    /// Where snapshots go (checked writable).
+    pub out: PathBuf,
+    /// Between snapshots.
+    pub snapshot_every: std::time::Duration,
+    /// The policy's name, network and threshold: the policy is built on the
+    /// learning thread (a policy is not `Send`); it was built once here to check them.
+    pub policy: (PolicySpec, Option<IncrementNet>, f64),
+    /// When the policy is asked.
+    pub schedule: cinet::Schedule,
+    /// How a POSTed scene is read (`skip_bad` off: a bad request is answered 400).
+    pub options: ReadOptions,
+    /// Labels dropped from every scene.
+    pub cleanup: cinet_lda::Cleanup,
+    /// The queries' fold-in.
+    pub fold_in: FoldInMethod,
+    /// `--json`.
+    pub json: bool,
+}
+
+/// Resolves `cinet serve`.
+pub fn serve(a: ServeArgs) -> Result<Serve> {
+    let p = a.policy;
+    if let Some(never) = p.model {
+        match never {}
+    }
+    if p.policy.is_metric() {
+        let reason = "a metric needs fits at every K of the whole corpus; use `cinet estimate`";
+        return Err(cinet::Error::param("policy", p.policy, reason).into());
+    }
+    let net = p.net.as_deref().map(load_net).transpose()?;
+    // Built once to check the name and threshold; the learner builds its own.
+    p.policy.build(net.clone(), p.threshold)?;
+    if !(a.snapshot_every > 0.0 && a.snapshot_every.is_finite()) {
+        let reason = "must be a positive number of seconds";
+        return Err(cinet::Error::param("snapshot-every", a.snapshot_every, reason).into());
+    }
+    cinet_bits::save::check_writable(&a.out)
+        .map_err(|e| anyhow::anyhow!("{}: cannot write snapshots there: {e}", a.out.display()))?;
+    let model = context_model(a.context_model)?;
+    let (options, drop) = read_options(a.input)?;
+    Ok(Serve {
+        listen: a.listen,
+        start: a.resume.map_or(Start::New(model), Start::Resume),
+        out: a.out,
+        snapshot_every: std::time::Duration::from_secs_f64(a.snapshot_every),
+        policy: (p.policy, net, p.threshold),
+        schedule: schedule(a.warmup, a.decide_every)?,
+        options,
+        cleanup: cinet_lda::Cleanup { min_scenes: 0, drop },
+        fold_in: a.fold_in,
+        json: a.json,
+    })
 }

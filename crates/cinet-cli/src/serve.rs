@@ -1,0 +1,364 @@
+//! `cinet serve`: an HTTP JSON service around one context model.
+//!
+//! Learning and answering are kept apart so a query never waits for a
+//! learning step: one thread (the learner) owns the model and the policy,
+//! takes `POST /scenes` jobs from a queue, runs the online step of `cinet run`
+//! on each, and after each batch publishes a new [`Snapshot`] (the frozen
+//! query side: a `Reasoner`, the names, the LDA state) by swapping an `Arc`
+//! under a lock held only for the swap. Queries (`/infer`, `/missing`,
+//! `/outlier`, `/model`, `/health`) clone the current `Arc` and answer from
+//! it on tokio's workers. The learner writes a snapshot of the model to
+//! `--out` every `--snapshot-every` seconds if it changed, and once more on
+//! SIGINT or SIGTERM, through the atomic writer (`cinet_bits::save`).
+
+use std::io::Cursor;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{mpsc, Arc, RwLock};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result};
+use axum::extract::{Query, State};
+use axum::http::StatusCode;
+use axum::routing::{get, post};
+use axum::{Json, Router};
+use cinet::context_model::ContextModel;
+use cinet::inspect::{self, context_names};
+use cinet::lda::scenes::{RawScene, ReadOptions, SceneReader};
+use cinet::reasoning::{FoldInMethod, Reasoner};
+use cinet::{Decider, Policy, Schedule};
+use serde_json::{json, Value};
+use tokio::sync::oneshot;
+
+use crate::resolve::{Serve, Start};
+
+/// What queries read: the model as of the last learning batch.
+struct Snapshot {
+    reasoner: Reasoner,
+    /// Every context's name (the user's, else automatic).
+    names: Vec<String>,
+    lda: cinet::lda::LdaModel,
+    user_names: inspect::ContextNames,
+}
+
+impl Snapshot {
+    fn of(model: &ContextModel, fold_in: FoldInMethod) -> Snapshot {
+        Snapshot {
+            reasoner: Reasoner::new(model.lda(), fold_in),
+            names: context_names(model.lda(), model.names()),
+            lda: model.lda().clone(),
+            user_names: model.names().clone(),
+        }
+    }
+}
+
+/// A learning job and where its answer goes.
+enum Job {
+    Learn(RawScene, oneshot::Sender<Value>),
+    Stop,
+}
+
+/// What every handler shares.
+struct App {
+    snapshot: RwLock<Arc<Snapshot>>,
+    jobs: mpsc::Sender<Job>,
+    options: ReadOptions,
+    cleanup: cinet::lda::Cleanup,
+    /// Queries answered, numbering the `scene` of query answers.
+    queries: AtomicUsize,
+}
+
+impl App {
+    fn current(&self) -> Arc<Snapshot> {
+        match self.snapshot.read() {
+            Ok(s) => Arc::clone(&s),
+            Err(poisoned) => Arc::clone(&poisoned.into_inner()),
+        }
+    }
+
+    /// The request body as one scene, read by the same rules as a line of a scene file.
+    fn scene(&self, body: &str) -> Result<RawScene, (StatusCode, Json<Value>)> {
+        // JSON strings hold no raw line breaks, so a pretty-printed body is one line.
+        let line: String =
+            body.chars().map(|c| if c == '\n' || c == '\r' { ' ' } else { c }).collect();
+        let mut reader = SceneReader::new(Cursor::new(line), "request", &self.options);
+        match reader.next() {
+            Some(Ok(mut raw)) => {
+                crate::input::drop_labels(&mut raw.labels, &self.cleanup);
+                Ok(raw)
+            }
+            Some(Err(e)) => Err(bad_request(e.to_string())),
+            None => Err(bad_request("request: an empty body; want one scene".into())),
+        }
+    }
+
+    /// The per-scene answer with the scene's id where `--id-field` is given.
+    fn line(&self, i: usize, raw: &RawScene, fields: Value) -> Value {
+        let mut v = crate::query::scene_line(i, raw, &self.options, fields);
+        if let Some(m) = v.as_object_mut() {
+            m.remove("line");
+        }
+        v
+    }
+}
+
+fn bad_request(problem: String) -> (StatusCode, Json<Value>) {
+    (StatusCode::BAD_REQUEST, Json(json!({ "error": problem })))
+}
+
+type Answer = Result<Json<Value>, (StatusCode, Json<Value>)>;
+
+pub fn run(s: Serve) -> Result<()> {
+    let model = match &s.start {
+        Start::New(params) => ContextModel::new(params.clone())?,
+        Start::Resume(path) => ContextModel::load(path)?,
+    };
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .context("starting the async runtime")?;
+    let (jobs, queue) = mpsc::channel();
+    let app = Arc::new(App {
+        snapshot: RwLock::new(Arc::new(Snapshot::of(&model, s.fold_in))),
+        jobs,
+        options: s.options.clone(),
+        cleanup: s.cleanup.clone(),
+        queries: AtomicUsize::new(0),
+    });
+    let learner = {
+        let app = Arc::clone(&app);
+        let (spec, net, threshold) = s.policy.clone();
+        let (out, every, schedule, fold_in) =
+            (s.out.clone(), s.snapshot_every, s.schedule, s.fold_in);
+        std::thread::Builder::new()
+            .name("cinet-learner".into())
+            .spawn(move || {
+                let Ok(Decider::Policy(policy)) = spec.build(net, threshold) else {
+                    unreachable!("checked by resolve::serve")
+                };
+                let learner =
+                    Learner { model, policy, schedule, out, every, fold_in, dirty: false };
+                learner.run(&app, queue)
+            })
+            .context("starting the learner")?
+    };
+    let served = runtime.block_on(serve(Arc::clone(&app), s.listen, s.json));
+    // Whatever stopped the server, the learner saves and stops.
+    let _ = app.jobs.send(Job::Stop);
+    let saved = learner.join().map_err(|_| anyhow::anyhow!("the learner panicked"))?;
+    served?;
+    saved
+}
+
+/// Serves until SIGINT or SIGTERM.
+async fn serve(app: Arc<App>, listen: std::net::SocketAddr, json: bool) -> Result<()> {
+    let listener = tokio::net::TcpListener::bind(listen)
+        .await
+        .with_context(|| format!("listening on {listen}"))?;
+    let addr = listener.local_addr().context("the address served")?;
+    if json {
+        crate::print_json(&json!({ "listen": addr.to_string() }));
+    }
+    eprintln!("cinet: serving on http://{addr} (SIGINT or SIGTERM to stop)");
+    let router = Router::new()
+        .route("/scenes", post(learn))
+        .route("/infer", post(infer))
+        .route("/missing", post(missing))
+        .route("/outlier", post(outlier))
+        .route("/model", get(model))
+        .route("/health", get(health))
+        .with_state(app);
+    axum::serve(listener, router).with_graceful_shutdown(shutdown()).await.context("serving")?;
+    eprintln!("cinet: stopping");
+    Ok(())
+}
+
+/// Resolves on SIGINT or SIGTERM.
+async fn shutdown() {
+    let interrupt = async {
+        let _ = tokio::signal::ctrl_c().await;
+    };
+    #[cfg(unix)]
+    let terminate = async {
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(mut s) => {
+                s.recv().await;
+            }
+            Err(_) => std::future::pending::<()>().await,
+        }
+    };
+    #[cfg(not(unix))]
+    let terminate = std::future::pending::<()>();
+    tokio::select! {
+        () = interrupt => {}
+        () = terminate => {}
+    }
+}
+
+/// `POST /scenes`: learn from the scene; the answer is its `run` line.
+async fn learn(State(app): State<Arc<App>>, body: String) -> Answer {
+    let raw = app.scene(&body)?;
+    let (tx, rx) = oneshot::channel();
+    let unavailable =
+        || (StatusCode::SERVICE_UNAVAILABLE, Json(json!({ "error": "the learner has stopped" })));
+    app.jobs.send(Job::Learn(raw, tx)).map_err(|_| unavailable())?;
+    rx.await.map(Json).map_err(|_| unavailable())
+}
+
+/// `POST /infer`: the scene's `infer` line, learning nothing.
+async fn infer(State(app): State<Arc<App>>, body: String) -> Answer {
+    let raw = app.scene(&body)?;
+    let snap = app.current();
+    let i = app.queries.fetch_add(1, Ordering::Relaxed);
+    let ctx = snap.reasoner.context(&raw.labels, crate::query::scene_seed(0, i));
+    let c = cinet::lda::argmax(&ctx.theta);
+    let known = raw.labels.len() - ctx.unknown.len();
+    let fields = json!({
+        "context": c, "name": snap.names[c], "p": ctx.theta[c], "theta": ctx.theta,
+        "known": known, "unknown": ctx.unknown,
+    });
+    Ok(Json(app.line(i, &raw, fields)))
+}
+
+/// `?top=N` of `/missing` and `/model`.
+#[derive(serde::Deserialize)]
+struct Top {
+    top: Option<usize>,
+}
+
+/// `POST /missing?top=N`: the scene's `missing` line (10 objects by default).
+async fn missing(State(app): State<Arc<App>>, Query(q): Query<Top>, body: String) -> Answer {
+    let raw = app.scene(&body)?;
+    let snap = app.current();
+    let i = app.queries.fetch_add(1, Ordering::Relaxed);
+    let m = snap.reasoner.missing(&raw.labels, q.top.unwrap_or(10), crate::query::scene_seed(0, i));
+    let missing: Vec<_> = m.missing.iter().map(|(o, p)| json!({ "object": o, "p": p })).collect();
+    Ok(Json(app.line(i, &raw, json!({ "missing": missing, "unknown": m.unknown }))))
+}
+
+/// `POST /outlier`: the scene's `outlier` line.
+async fn outlier(State(app): State<Arc<App>>, body: String) -> Answer {
+    let raw = app.scene(&body)?;
+    let snap = app.current();
+    let i = app.queries.fetch_add(1, Ordering::Relaxed);
+    let o = snap.reasoner.outlier(&raw.labels, crate::query::scene_seed(0, i));
+    let scores: serde_json::Map<String, Value> =
+        o.scores.iter().map(|(l, s)| (l.clone(), json!(s))).collect();
+    let fields = json!({ "outlier": o.outlier, "scores": scores, "unknown": o.unknown });
+    Ok(Json(app.line(i, &raw, fields)))
+}
+
+/// `GET /model?top=N`: `inspect`'s object.
+async fn model(State(app): State<Arc<App>>, Query(q): Query<Top>) -> Json<Value> {
+    let snap = app.current();
+    let mut v = inspect::inspect(&snap.lda, &snap.user_names, q.top.unwrap_or(10)).to_json();
+    v["kind"] = json!("context-model");
+    Json(v)
+}
+
+/// `GET /health`.
+async fn health(State(app): State<Arc<App>>) -> Json<Value> {
+    let snap = app.current();
+    Json(json!({ "ok": true, "contexts": snap.lda.contexts(), "scenes": snap.lda.scenes() }))
+}
+
+/// The learning thread's state.
+struct Learner {
+    model: ContextModel,
+    policy: Box<dyn Policy>,
+    schedule: Schedule,
+    out: PathBuf,
+    every: Duration,
+    fold_in: FoldInMethod,
+    /// Learned from since the last snapshot.
+    dirty: bool,
+}
+
+impl Learner {
+    /// Takes jobs until `Stop` (or every sender is gone), then saves.
+    fn run(mut self, app: &App, queue: mpsc::Receiver<Job>) -> Result<()> {
+        let mut last_save = Instant::now();
+        loop {
+            let wait = self.every.saturating_sub(last_save.elapsed());
+            let first = match queue.recv_timeout(wait) {
+                Ok(job) => job,
+                Err(mpsc::RecvTimeoutError::Timeout) => {
+                    self.snapshot_to_disk();
+                    last_save = Instant::now();
+                    continue;
+                }
+                Err(mpsc::RecvTimeoutError::Disconnected) => break,
+            };
+            // Everything queued now is one batch: learned in arrival order,
+            // published once, then answered.
+            let mut batch = vec![first];
+            batch.extend(queue.try_iter());
+            let stop = batch.iter().any(|j| matches!(j, Job::Stop));
+            let mut replies = vec![];
+            for job in batch {
+                if let Job::Learn(raw, reply) = job {
+                    replies.push((self.step(app, &raw), reply));
+                }
+            }
+            if !replies.is_empty() {
+                let snap = Arc::new(Snapshot::of(&self.model, self.fold_in));
+                match app.snapshot.write() {
+                    Ok(mut s) => *s = snap,
+                    Err(poisoned) => *poisoned.into_inner() = snap,
+                }
+            }
+            for (answer, reply) in replies {
+                let _ = reply.send(answer);
+            }
+            if stop {
+                break;
+            }
+        }
+        self.save()?;
+        let (scenes, contexts) = (self.model.lda().scenes(), self.model.contexts());
+        eprintln!(
+            "cinet: saved the model ({scenes} scenes, {contexts} contexts) to {}",
+            self.out.display()
+        );
+        Ok(())
+    }
+
+    /// The online step of `cinet run` on one scene; its `run` line.
+    fn step(&mut self, app: &App, raw: &RawScene) -> Value {
+        let s = cinet::scheduled_step(
+            &mut self.model,
+            &raw.labels,
+            self.policy.as_mut(),
+            &self.schedule,
+        );
+        self.dirty = true;
+        if s.grew {
+            tracing::info!(scene = s.scene, contexts = s.contexts, "grew a context");
+        }
+        let name = context_names(self.model.lda(), self.model.names()).swap_remove(s.context);
+        let fields = json!({
+            "contexts": s.contexts, "p_increment": s.p_increment, "context": s.context,
+            "name": name, "entropy": s.entropy, "theta": s.theta,
+        });
+        app.line(s.scene, raw, fields)
+    }
+
+    /// An interval snapshot: saved if the model changed, a failure logged, not fatal.
+    fn snapshot_to_disk(&mut self) {
+        if self.dirty {
+            if let Err(e) = self.save() {
+                tracing::error!("snapshot failed: {e:#}");
+                eprintln!("cinet: snapshot failed: {e:#}");
+            }
+        }
+    }
+
+    fn save(&mut self) -> Result<()> {
+        let text = self.model.to_json();
+        cinet_bits::save::write_bytes_atomic(&self.out, text.as_bytes())
+            .with_context(|| format!("{}: writing the snapshot", self.out.display()))?;
+        self.dirty = false;
+        tracing::info!(path = %self.out.display(), scenes = self.model.lda().scenes(), "snapshot");
+        Ok(())
+    }
+}

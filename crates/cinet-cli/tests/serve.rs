@@ -1,0 +1,211 @@
+//! `cinet serve` through the real binary (issue 12): started on a loopback
+//! port, fed scenes and queries from several clients at once, stopped with
+//! SIGTERM, restarted from its snapshot, and found to hold the same model.
+
+mod util;
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::TcpStream;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use serde_json::{json, Value};
+use util::{one_json, Dir};
+
+/// A running `cinet serve` and its address.
+struct Server {
+    child: Child,
+    addr: String,
+}
+
+impl Server {
+    fn start(d: &Dir, extra: &[&str]) -> Server {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_cinet"))
+            .args(["serve", "--listen", "127.0.0.1:0", "--json"])
+            .args(extra)
+            .current_dir(d.path(""))
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut first = String::new();
+        BufReader::new(child.stdout.take().unwrap()).read_line(&mut first).unwrap();
+        let v: Value = serde_json::from_str(&first).unwrap_or_else(|e| panic!("{e}: {first:?}"));
+        assert_eq!(v["format"], "cinet.serve");
+        Server { child, addr: v["listen"].as_str().unwrap().to_owned() }
+    }
+
+    /// Sends SIGTERM and waits; returns standard error.
+    fn stop(mut self) -> String {
+        let pid = self.child.id().to_string();
+        assert!(Command::new("kill").args(["-TERM", &pid]).status().unwrap().success());
+        let status = self.child.wait().unwrap();
+        let mut err = String::new();
+        self.child.stderr.take().unwrap().read_to_string(&mut err).unwrap();
+        assert!(status.success(), "serve exited with {status}: {err}");
+        err
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// One HTTP/1.1 request; the status and the JSON body.
+fn request(addr: &str, method: &str, path: &str, body: &str) -> (u16, Value) {
+    let mut s = TcpStream::connect(addr).unwrap();
+    write!(
+        s,
+        "{method} {path} HTTP/1.1\r\nHost: {addr}\r\nContent-Type: application/json\r\n\
+         Content-Length: {}\r\nConnection: close\r\n\r\n{body}",
+        body.len()
+    )
+    .unwrap();
+    let mut text = String::new();
+    s.read_to_string(&mut text).unwrap();
+    let (head, body) = text.split_once("\r\n\r\n").unwrap_or_else(|| panic!("{text:?}"));
+    let status = head.split(' ').nth(1).unwrap().parse().unwrap();
+    (status, serde_json::from_str(body).unwrap_or_else(|e| panic!("{e}: {body:?}")))
+}
+
+fn ok(addr: &str, method: &str, path: &str, body: &str) -> Value {
+    let (status, v) = request(addr, method, path, body);
+    assert_eq!(status, 200, "{method} {path} {body}: {v}");
+    v
+}
+
+/// Scene `i` of client `c`: kitchen (`k*`) or bath (`b*`) objects, with an id.
+fn scene(c: usize, i: usize) -> String {
+    let p = if (c + i) % 2 == 0 { "k" } else { "b" };
+    let objs: Vec<String> = (0..4).map(|j| format!("{p}{}", (i + j) % 6)).collect();
+    json!({ "objects": objs, "seq": format!("{c}-{i}") }).to_string()
+}
+
+#[test]
+fn serve_learns_answers_many_clients_and_resumes_from_its_snapshot() {
+    let d = Dir::new("serve");
+    let args = [
+        "--out",
+        "snap.json",
+        "--policy",
+        "fixed:2",
+        "--warmup",
+        "40",
+        "--snapshot-every",
+        "0.2",
+        "--id-field",
+        "seq",
+        "--alpha",
+        "0.1",
+    ];
+    let server = Server::start(&d, &args);
+    let addr = server.addr.clone();
+    assert_eq!(ok(&addr, "GET", "/health", ""), json!({"ok": true, "contexts": 1, "scenes": 0}));
+    // Four clients at once, each learning 30 scenes with queries between them.
+    let clients: Vec<_> = (0..4)
+        .map(|c| {
+            let addr = addr.clone();
+            std::thread::spawn(move || {
+                for i in 0..30 {
+                    let v = ok(&addr, "POST", "/scenes", &scene(c, i));
+                    assert_eq!(v["id"], format!("{c}-{i}"), "the id passes through");
+                    assert!(v["contexts"].as_u64().unwrap() >= 1 && v["theta"].is_array());
+                    let q = ok(&addr, "POST", "/infer", &scene(c, i + 1));
+                    assert_eq!(q["id"], format!("{c}-{}", i + 1));
+                    let t = q["theta"].as_array().unwrap();
+                    assert!(q["context"].as_u64().unwrap() < t.len() as u64);
+                    let m = ok(&addr, "POST", "/missing?top=2", &scene(c, i));
+                    assert!(m["missing"].as_array().unwrap().len() <= 2);
+                    ok(&addr, "POST", "/outlier", &scene(c, i));
+                    ok(&addr, "GET", "/health", "");
+                }
+            })
+        })
+        .collect();
+    for c in clients {
+        c.join().unwrap();
+    }
+    let health = ok(&addr, "GET", "/health", "");
+    assert_eq!((health["scenes"].as_u64(), health["contexts"].as_u64()), (Some(120), Some(2)));
+    let model = ok(&addr, "GET", "/model?top=4", "");
+    assert_eq!(
+        (model["format"].as_str(), model["version"].as_u64()),
+        (Some("cinet.inspect"), Some(1))
+    );
+    // Two contexts, each the objects of one room.
+    let mut rooms: Vec<String> = model["contexts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            let top: Vec<&str> = c["top"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|t| t["object"].as_str().unwrap())
+                .collect();
+            assert!(top.iter().all(|o| o[..1] == top[0][..1]), "{c}");
+            top[0][..1].to_owned()
+        })
+        .collect();
+    rooms.sort();
+    assert_eq!(rooms, ["b", "k"]);
+    // A bad request is a 400 that names the problem, and learns nothing.
+    let (status, e) = request(&addr, "POST", "/scenes", "{\"objets\": []}");
+    assert_eq!(status, 400);
+    assert!(e["error"].as_str().unwrap().contains("no field \"objects\""), "{e}");
+    assert_eq!(ok(&addr, "GET", "/health", "")["scenes"], 120);
+    // An interval snapshot appears while serving.
+    let start = Instant::now();
+    while !d.path("snap.json").exists() {
+        assert!(start.elapsed() < Duration::from_secs(30), "no interval snapshot");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let query = scene(0, 3);
+    let answer = ok(&addr, "POST", "/infer", &query);
+    let err = server.stop();
+    assert!(err.contains("saved the model (120 scenes, 2 contexts) to snap.json"), "{err}");
+
+    // The snapshot file is the model that GET /model showed.
+    let mut file =
+        one_json(&d.run(&["inspect", "--model", "snap.json", "--top", "4", "--json"], ""));
+    file.as_object_mut().unwrap().remove("model");
+    assert_eq!(file, model);
+
+    // Restarted from the snapshot: the same model, the same answers.
+    let again =
+        Server::start(&d, &["--resume", "snap.json", "--out", "snap2.json", "--id-field", "seq"]);
+    assert_eq!(ok(&again.addr, "GET", "/health", ""), health);
+    assert_eq!(ok(&again.addr, "GET", "/model?top=4", ""), model);
+    let mut answer2 = ok(&again.addr, "POST", "/infer", &query);
+    answer2["scene"] = answer["scene"].clone();
+    assert_eq!(answer2, answer);
+    again.stop();
+    assert_eq!(
+        std::fs::read(d.path("snap2.json")).unwrap(),
+        std::fs::read(d.path("snap.json")).unwrap(),
+        "a snapshot of the resumed model, untouched, is the snapshot it resumed"
+    );
+}
+
+#[test]
+fn serve_refuses_bad_settings_before_it_listens() {
+    let d = Dir::new("serve-bad");
+    d.write("lda.json", "{\"format\": \"cinet-lda-model\", \"format_version\": 1}");
+    for (args, problem) in [
+        (vec!["--out", "no/such/dir/m.json"], "cannot write snapshots there"),
+        (vec!["--out", "m.json", "--policy", "metric:deveaud2014"], "use `cinet estimate`"),
+        (vec!["--out", "m.json", "--snapshot-every", "0"], "snapshot-every"),
+        (vec!["--out", "m.json", "--resume", "nope.json"], "nope.json"),
+        (vec!["--out", "m.json", "--resume", "lda.json"], "not a cinet context model file"),
+    ] {
+        let out = d.run(&[&["serve", "--listen", "127.0.0.1:0"][..], &args].concat(), "");
+        assert!(!out.status.success(), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(problem), "{args:?}: {err}");
+    }
+}
