@@ -3,9 +3,10 @@
 //! Learning and answering are kept apart so a query never waits for a
 //! learning step: one thread (the learner) owns the model and the policy,
 //! takes `POST /scenes` jobs from a queue, runs the online step of `cinet run`
-//! on each, and after each batch publishes a new [`Snapshot`] (the frozen
-//! query side: a `Reasoner`, the names, the LDA state) by swapping an `Arc`
-//! under a lock held only for the swap. Queries (`/infer`, `/missing`,
+//! on each, and publishes a new [`Snapshot`] (the frozen query side: a
+//! `Reasoner`, the names, the LDA state) by swapping an `Arc` under a lock
+//! held only for the swap: at once when the model grew, else at most every
+//! [`PUBLISH_EVERY`] (20 ms) while scenes arrive and 20 ms after the last. Queries (`/infer`, `/missing`,
 //! `/outlier`, `/model`, `/health`) clone the current `Arc` and answer from
 //! it on tokio's workers. The learner writes a snapshot of the model to
 //! `--out` every `--snapshot-every` seconds if it changed, and once more on
@@ -43,14 +44,22 @@ struct Snapshot {
 
 impl Snapshot {
     fn of(model: &ContextModel, fold_in: FoldInMethod) -> Snapshot {
-        Snapshot {
+        let t = Instant::now();
+        let snap = Snapshot {
             reasoner: Reasoner::new(model.lda(), fold_in),
             names: context_names(model.lda(), model.names()),
             lda: model.lda().clone(),
             user_names: model.names().clone(),
-        }
+        };
+        tracing::debug!(micros = t.elapsed().as_micros() as u64, "snapshot published");
+        snap
     }
 }
+
+/// The longest a published snapshot lags the model while scenes arrive
+/// (growth is published at once). Making a snapshot costs about as much as
+/// one online step at 25 contexts, so one per scene would halve learning.
+const PUBLISH_EVERY: Duration = Duration::from_millis(20);
 
 /// A learning job and where its answer goes.
 enum Job {
@@ -278,41 +287,59 @@ impl Learner {
     /// Takes jobs until `Stop` (or every sender is gone), then saves.
     fn run(mut self, app: &App, queue: mpsc::Receiver<Job>) -> Result<()> {
         let mut last_save = Instant::now();
+        let mut last_publish = Instant::now();
+        // Learned from since the last published snapshot.
+        let mut stale = false;
         loop {
-            let wait = self.every.saturating_sub(last_save.elapsed());
+            let mut wait = self.every.saturating_sub(last_save.elapsed());
+            if stale {
+                wait = wait.min(PUBLISH_EVERY.saturating_sub(last_publish.elapsed()));
+            }
             let first = match queue.recv_timeout(wait) {
                 Ok(job) => job,
                 Err(mpsc::RecvTimeoutError::Timeout) => {
-                    self.snapshot_to_disk();
-                    last_save = Instant::now();
+                    if stale && last_publish.elapsed() >= PUBLISH_EVERY {
+                        self.publish(app);
+                        (stale, last_publish) = (false, Instant::now());
+                    }
+                    if last_save.elapsed() >= self.every {
+                        self.snapshot_to_disk();
+                        last_save = Instant::now();
+                    }
                     continue;
                 }
                 Err(mpsc::RecvTimeoutError::Disconnected) => break,
             };
-            // Everything queued now is one batch: learned in arrival order,
-            // published once, then answered.
+            // Everything queued now is one batch, learned in arrival order.
             let mut batch = vec![first];
             batch.extend(queue.try_iter());
             let stop = batch.iter().any(|j| matches!(j, Job::Stop));
-            let mut replies = vec![];
+            let (mut replies, contexts) = (vec![], self.model.contexts());
             for job in batch {
                 if let Job::Learn(raw, reply) = job {
                     replies.push((self.step(app, &raw), reply));
                 }
             }
-            if !replies.is_empty() {
-                let snap = Arc::new(Snapshot::of(&self.model, self.fold_in));
-                match app.snapshot.write() {
-                    Ok(mut s) => *s = snap,
-                    Err(poisoned) => *poisoned.into_inner() = snap,
-                }
+            stale |= !replies.is_empty();
+            // Growth is published at once; other changes at most every PUBLISH_EVERY.
+            if stale
+                && (self.model.contexts() != contexts || last_publish.elapsed() >= PUBLISH_EVERY)
+            {
+                self.publish(app);
+                (stale, last_publish) = (false, Instant::now());
             }
-            for (answer, reply) in replies {
+            let snap = app.current();
+            for (mut answer, reply) in replies {
+                let c = answer["context"].as_u64().unwrap_or(0) as usize;
+                answer["name"] = json!(snap.names.get(c));
                 let _ = reply.send(answer);
             }
             if stop {
                 break;
             }
+        }
+        if stale {
+            self.publish(app);
         }
         self.save()?;
         let (scenes, contexts) = (self.model.lda().scenes(), self.model.contexts());
@@ -323,7 +350,16 @@ impl Learner {
         Ok(())
     }
 
-    /// The online step of `cinet run` on one scene; its `run` line.
+    /// Swaps in a snapshot of the model as it is now.
+    fn publish(&self, app: &App) {
+        let snap = Arc::new(Snapshot::of(&self.model, self.fold_in));
+        match app.snapshot.write() {
+            Ok(mut s) => *s = snap,
+            Err(poisoned) => *poisoned.into_inner() = snap,
+        }
+    }
+
+    /// The online step of `cinet run` on one scene; its `run` line, but for the name.
     fn step(&mut self, app: &App, raw: &RawScene) -> Value {
         let s = cinet::scheduled_step(
             &mut self.model,
@@ -335,10 +371,10 @@ impl Learner {
         if s.grew {
             tracing::info!(scene = s.scene, contexts = s.contexts, "grew a context");
         }
-        let name = context_names(self.model.lda(), self.model.names()).swap_remove(s.context);
+        // "name" is filled in when the batch is published.
         let fields = json!({
             "contexts": s.contexts, "p_increment": s.p_increment, "context": s.context,
-            "name": name, "entropy": s.entropy, "theta": s.theta,
+            "name": null, "entropy": s.entropy, "theta": s.theta,
         });
         app.line(s.scene, raw, fields)
     }

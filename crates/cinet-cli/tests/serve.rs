@@ -129,8 +129,17 @@ fn serve_learns_answers_many_clients_and_resumes_from_its_snapshot() {
     for c in clients {
         c.join().unwrap();
     }
-    let health = ok(&addr, "GET", "/health", "");
-    assert_eq!((health["scenes"].as_u64(), health["contexts"].as_u64()), (Some(120), Some(2)));
+    // Queries read a snapshot published at most 20 ms after the last scene.
+    let start = Instant::now();
+    let health = loop {
+        let h = ok(&addr, "GET", "/health", "");
+        if h["scenes"] == 120 {
+            break h;
+        }
+        assert!(start.elapsed() < Duration::from_secs(30), "never published: {h}");
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    assert_eq!(health["contexts"], 2);
     let model = ok(&addr, "GET", "/model?top=4", "");
     assert_eq!(
         (model["format"].as_str(), model["version"].as_u64()),

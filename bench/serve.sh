@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Requests per second and p50/p99 latency of `cinet serve` on loopback, for
+# /infer (no learning) and /scenes (the online step), at 25 contexts and
+# 1,000 objects. Bounded: each run stops after REQUESTS requests or 30 s.
+# Goals (issue 12): infer p99 under 1 ms, learning at least 1,000 scenes/s.
+#
+#     bash bench/serve.sh [REQUESTS] [CLIENTS]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+REQUESTS=${1:-5000}
+CLIENTS=${2:-4}
+cargo build --release -q -p cinet-cli --bin cinet --example serve_load
+CINET=target/release/cinet
+LOAD=target/release/examples/serve_load
+DIR=$(mktemp -d)
+trap 'kill "$PID" 2>/dev/null || true; rm -rf "$DIR"' EXIT
+date -u +"%Y-%m-%d %H:%M UTC"; uname -srm; nproc
+"$CINET" synth --contexts 25 --scenes 6000 --objects 1000 --scene-size 20 --seed 7 --out "$DIR/all.jsonl" >/dev/null
+head -n 1000 "$DIR/all.jsonl" > "$DIR/train.jsonl"
+tail -n 5000 "$DIR/all.jsonl" > "$DIR/queries.jsonl"
+"$CINET" estimate --scenes "$DIR/train.jsonl" --policy fixed:25 --max-contexts 25 --out "$DIR/m25.json" --quiet >/dev/null
+for policy in fixed:25 cinet; do
+  "$CINET" serve --listen 127.0.0.1:0 --resume "$DIR/m25.json" --out "$DIR/snap.json" \
+    --policy "$policy" --max-contexts 25 --snapshot-every 3600 --json > "$DIR/addr" 2>"$DIR/err" &
+  PID=$!
+  for _ in $(seq 100); do [ -s "$DIR/addr" ] && break; sleep 0.1; done
+  ADDR=$(sed 's/.*"listen":"\([^"]*\)".*/\1/' "$DIR/addr")
+  echo "policy $policy:"
+  "$LOAD" "$ADDR" /infer "$DIR/queries.jsonl" --requests "$REQUESTS" --clients "$CLIENTS"
+  "$LOAD" "$ADDR" /infer "$DIR/queries.jsonl" --requests "$REQUESTS" --clients 1
+  "$LOAD" "$ADDR" /scenes "$DIR/queries.jsonl" --requests "$REQUESTS" --clients "$CLIENTS"
+  kill -TERM "$PID"; wait "$PID" || true
+done
