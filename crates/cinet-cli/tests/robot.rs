@@ -210,7 +210,7 @@ fn vision_msgs_and_scored_objects_are_read_and_ids_reach_every_command() {
                     > 0.8
             );
             assert_eq!(infer[0]["known"], if *file == "vm.jsonl" { 2 } else { 3 });
-            assert_eq!(outlier[0]["scores"].as_object().unwrap().contains_key("b4"), false);
+            assert!(!outlier[0]["scores"].as_object().unwrap().contains_key("b4"));
         }
     }
     // Below the threshold is left out; without one, b4 is the outlier.

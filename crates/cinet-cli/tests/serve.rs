@@ -80,7 +80,7 @@ fn ok(addr: &str, method: &str, path: &str, body: &str) -> Value {
 
 /// Scene `i` of client `c`: kitchen (`k*`) or bath (`b*`) objects, with an id.
 fn scene(c: usize, i: usize) -> String {
-    let p = if (c + i) % 2 == 0 { "k" } else { "b" };
+    let p = if (c + i).is_multiple_of(2) { "k" } else { "b" };
     let objs: Vec<String> = (0..4).map(|j| format!("{p}{}", (i + j) % 6)).collect();
     json!({ "objects": objs, "seq": format!("{c}-{i}") }).to_string()
 }
