@@ -7,16 +7,29 @@ use cinet::reasoning::Reasoner;
 use serde_json::json;
 
 use crate::query;
-use crate::resolve::Query;
+use crate::resolve::Infer;
 
-pub fn run(q: Query) -> Result<()> {
+pub fn run(a: Infer) -> Result<()> {
+    let q = &a.query;
     let file = ModelFile::load(&q.model)?;
     let names = context_names(file.lda(), file.names());
     let r = Reasoner::new(file.lda(), q.fold_in);
     let (seed, json) = (q.seed, q.json);
     let opts = &q.scenes.options;
-    query::each_scene(&q, |i, raw| {
-        let ctx = r.context(&raw.labels, query::scene_seed(seed, i));
+    let source = crate::input::name(&q.scenes);
+    query::each_scene(q, |i, raw| {
+        let ctx = if a.weigh_scores {
+            let w: Vec<f64> = raw.scores.iter().map(|s| s.unwrap_or(1.0)).collect();
+            r.context_weighted(&raw.labels, &w).map_err(|at| {
+                let score = w.get(at).map_or("missing".into(), |s| s.to_string());
+                let line = raw.line;
+                anyhow::anyhow!(
+                    "{source}:{line}: score {score} (object {at}) is not in [0, 1], which --weigh-scores needs"
+                )
+            })?
+        } else {
+            r.context(&raw.labels, query::scene_seed(seed, i))
+        };
         let c = cinet_lda::argmax(&ctx.theta);
         let known = raw.labels.len() - ctx.unknown.len();
         if json {
@@ -24,14 +37,14 @@ pub fn run(q: Query) -> Result<()> {
                 "context": c, "name": names[c], "p": ctx.theta[c], "theta": ctx.theta,
                 "known": known, "unknown": ctx.unknown,
             });
-            query::scene_line(i, raw, opts, fields).to_string()
+            Ok(query::scene_line(i, raw, opts, fields).to_string())
         } else {
-            format!(
+            Ok(format!(
                 "{}: context {c} {:?} (p = {:.3}, {known} known objects)",
                 query::scene_text(i, raw),
                 names[c],
                 ctx.theta[c]
-            )
+            ))
         }
     })
 }

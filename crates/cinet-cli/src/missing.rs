@@ -16,7 +16,7 @@ pub fn run(a: Missing) -> Result<()> {
             let missing: Vec<_> =
                 m.missing.iter().map(|(o, p)| json!({ "object": o, "p": p })).collect();
             let fields = json!({ "missing": missing, "unknown": m.unknown });
-            query::scene_line(i, raw, opts, fields).to_string()
+            Ok(query::scene_line(i, raw, opts, fields).to_string())
         } else {
             let top: Vec<String> = m.missing.iter().map(|(o, p)| format!("{o} {p:.3}")).collect();
             let unknown = if m.unknown.is_empty() {
@@ -24,7 +24,7 @@ pub fn run(a: Missing) -> Result<()> {
             } else {
                 format!(" (never seen: {})", m.unknown.join(", "))
             };
-            format!("{}: {}{unknown}", query::scene_text(i, raw), top.join(", "))
+            Ok(format!("{}: {}{unknown}", query::scene_text(i, raw), top.join(", ")))
         }
     })
 }

@@ -16,14 +16,14 @@ pub fn run(q: Query) -> Result<()> {
             let scores: serde_json::Map<String, serde_json::Value> =
                 o.scores.iter().map(|(l, s)| (l.clone(), json!(s))).collect();
             let fields = json!({ "outlier": o.outlier, "scores": scores, "unknown": o.unknown });
-            query::scene_line(i, raw, opts, fields).to_string()
+            Ok(query::scene_line(i, raw, opts, fields).to_string())
         } else {
             let unknown = if o.unknown.is_empty() {
                 String::new()
             } else {
                 format!(" (never seen: {})", o.unknown.join(", "))
             };
-            match &o.outlier {
+            Ok(match &o.outlier {
                 Some(l) => {
                     let s = o.scores.iter().find(|x| &x.0 == l).map_or(0.0, |x| x.1);
                     format!(
@@ -35,7 +35,7 @@ pub fn run(q: Query) -> Result<()> {
                     "{}: fewer than two known objects, no outlier{unknown}",
                     query::scene_text(i, raw)
                 ),
-            }
+            })
         }
     })
 }

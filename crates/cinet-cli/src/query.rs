@@ -21,11 +21,15 @@ pub fn reasoner(q: &Query) -> Result<Reasoner> {
     Ok(Reasoner::new(&model, q.fold_in))
 }
 
-/// Calls `answer(i, scene)` for each scene of `q`'s input in order
+/// Calls `answer(i, scene)` for each scene of `q`'s input in order (its
+/// error stops the command, after the lines before it are printed)
 /// (i 0-based over the scenes read, `scene.line` 1-based in the input),
 /// printing each returned line on standard output as it comes; skipped
 /// lines are listed on standard error.
-pub fn each_scene(q: &Query, mut answer: impl FnMut(usize, &RawScene) -> String) -> Result<()> {
+pub fn each_scene(
+    q: &Query,
+    mut answer: impl FnMut(usize, &RawScene) -> Result<String>,
+) -> Result<()> {
     let mut scenes = crate::input::scenes(&q.scenes)?;
     let stdout = io::stdout();
     let mut out = io::BufWriter::new(stdout.lock());
@@ -37,7 +41,8 @@ pub fn each_scene(q: &Query, mut answer: impl FnMut(usize, &RawScene) -> String)
             Err(e) => return Err(e.into()),
         };
         crate::input::drop_labels(&mut raw.labels, &q.scenes.cleanup);
-        writeln!(out, "{}", answer(i, &raw)).context("writing standard output")?;
+        let line = answer(i, &raw)?;
+        writeln!(out, "{line}").context("writing standard output")?;
         i += 1;
     }
     out.flush().context("writing standard output")?;

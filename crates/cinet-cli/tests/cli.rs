@@ -26,7 +26,11 @@ fn synth_writes_the_corpus_and_its_truth() {
         "",
     );
     let v = one_json(&out);
-    assert_eq!(v, serde_json::json!({"contexts": 3, "scenes": 20, "tokens": 300}));
+    assert_eq!(
+        v,
+        serde_json::json!({"contexts": 3, "scenes": 20, "tokens": 300,
+                           "format": "cinet.synth", "version": 1})
+    );
     let text = std::fs::read_to_string(d.path("c.jsonl")).unwrap();
     assert_eq!(text.lines().count(), 20);
     let first: serde_json::Value = serde_json::from_str(text.lines().next().unwrap()).unwrap();

@@ -233,3 +233,38 @@ fn vision_msgs_and_scored_objects_are_read_and_ids_reach_every_command() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("scored.jsonl:1: no field \"detections\""), "{err}");
 }
+
+#[test]
+fn infer_can_weigh_objects_by_their_scores() {
+    let d = models("weigh");
+    let text = "{\"objects\": [\"k0\", \"k1\", {\"label\": \"b4\", \"score\": 0.05}]}\n\
+                {\"objects\": [\"k0\", {\"label\": \"k1\", \"score\": 1.5}]}\n";
+    d.write("s.jsonl", text);
+    let args = ["infer", "--model", "lda.json", "--scenes", "s.jsonl", "--json"];
+    let p = |v: &Value| v["p"].as_f64().unwrap();
+    let plain = d.run(&args, "");
+    let plain: Vec<Value> = String::from_utf8(plain.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let weighed = d.run(&[&args[..], &["--weigh-scores"]].concat(), "");
+    assert!(!weighed.status.success(), "a score above 1 stops it");
+    let err = String::from_utf8_lossy(&weighed.stderr);
+    assert!(err.contains("s.jsonl:2: score 1.5 (object 1) is not in [0, 1]"), "{err}");
+    let weighed: Vec<Value> = String::from_utf8(weighed.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(weighed.len(), 1, "the lines before the bad one are printed");
+    assert_eq!(weighed[0]["context"], plain[0]["context"]);
+    assert!(
+        p(&weighed[0]) > p(&plain[0]),
+        "an unsure intruder pulls less: {} vs {}",
+        weighed[0],
+        plain[0]
+    );
+    let out = d.run(&[&args[..], &["--weigh-scores", "--fold-in", "gibbs"]].concat(), "");
+    assert_eq!(out.status.code(), Some(2));
+}

@@ -401,6 +401,11 @@ pub struct InferArgs {
     /// The model and the scenes.
     #[command(flatten)]
     pub query: QueryArgs,
+    /// Weigh each object by its score in the fold-in (scores in [0, 1];
+    /// unscored objects weigh 1): a detection at 0.5 moves the scene's
+    /// context mixture half as much as a sure one. Always the fixed point.
+    #[arg(long)]
+    pub weigh_scores: bool,
 }
 
 /// `cinet serve`.

@@ -470,9 +470,21 @@ pub fn outlier(a: OutlierArgs) -> Result<Query> {
     query(a.query)
 }
 
+/// `cinet infer`, resolved.
+pub struct Infer {
+    /// The model and the scenes.
+    pub query: Query,
+    /// Scores as fold-in weights.
+    pub weigh_scores: bool,
+}
+
 /// Resolves `cinet infer`.
-pub fn infer(a: InferArgs) -> Result<Query> {
-    query(a.query)
+pub fn infer(a: InferArgs) -> Result<Infer> {
+    if a.weigh_scores && a.query.fold_in == FoldInMethod::Gibbs {
+        let reason = "--weigh-scores folds in by the fixed point; drop --fold-in gibbs";
+        return Err(cinet::Error::param("fold-in", "gibbs", reason).into());
+    }
+    Ok(Infer { query: query(a.query)?, weigh_scores: a.weigh_scores })
 }
 
 /// `cinet inspect`, resolved.

@@ -173,6 +173,42 @@ impl Reasoner {
         SceneContext { theta: self.theta_ids(&r.ids, seed), unknown: r.unknown }
     }
 
+    /// The context distribution of a scene whose objects carry weights (a
+    /// detector's scores, `weights[i]` for `labels[i]`, each in [0, 1]):
+    /// the fixed point of [`FoldInMethod::FixedPoint`] with each token's
+    /// responsibilities counted `w` times instead of once,
+    ///
+    /// theta_c <- (alpha + Σ_t w_t r_tc) / (Σ_t w_t + K alpha),
+    ///
+    /// so a detection at score 0.5 moves theta half as much as a sure one.
+    /// With every weight 1 it is [`Reasoner::context`]'s fixed point. It is
+    /// always the fixed point, whatever [`Reasoner::method`] says: the Gibbs
+    /// fold-in counts whole tokens. Unknown labels are left out and listed.
+    ///
+    /// # Errors
+    /// The index of the first weight that is not in [0, 1] (or `labels` and
+    /// `weights` of different lengths: the index of the first missing one).
+    pub fn context_weighted<S: AsRef<str>>(
+        &self,
+        labels: &[S],
+        weights: &[f64],
+    ) -> Result<SceneContext, usize> {
+        if let Some(i) = weights.iter().position(|w| !(0.0..=1.0).contains(w)) {
+            return Err(i);
+        }
+        if weights.len() != labels.len() {
+            return Err(weights.len().min(labels.len()));
+        }
+        let (ids, unknown) = self.vocabulary.resolve(labels);
+        let known: Vec<f64> =
+            (0..labels.len()).filter(|i| !unknown.contains(i)).map(|i| weights[i]).collect();
+        let rows = self.gather(&ids);
+        let mut theta = vec![1.0 / self.k as f64; self.k];
+        fixed_point_weighted(&rows, &known, self.k, self.alpha, &mut theta);
+        let unknown = unknown.iter().map(|&i| labels[i].as_ref().to_owned()).collect();
+        Ok(SceneContext { theta, unknown })
+    }
+
     /// p(o|s) = Σ_c p(o|c) theta_sc for object `o`.
     pub fn p_object(&self, o: u32, theta: &[f64]) -> f64 {
         cinet_lda::p_object(self.phi_row(o), theta)
@@ -226,6 +262,33 @@ pub(crate) fn fixed_point_to(
         }
     }
     FIXED_POINT_MAX_ITERATIONS
+}
+
+/// [`fixed_point`] with token `t` counted `weights[t]` times (see
+/// [`Reasoner::context_weighted`]); kept apart so the unweighted loop,
+/// which every query runs, stays as it is.
+fn fixed_point_weighted(rows: &[f64], weights: &[f64], k: usize, alpha: f64, theta: &mut [f64]) {
+    let norm = weights.iter().sum::<f64>() + k as f64 * alpha;
+    let mut acc = vec![0.0; k];
+    for _ in 0..FIXED_POINT_MAX_ITERATIONS {
+        acc.iter_mut().for_each(|a| *a = 0.0);
+        for (row, &w) in rows.chunks_exact(k).zip(weights) {
+            let z: f64 = row.iter().zip(theta.iter()).map(|(p, t)| p * t).sum();
+            let scale = w / z;
+            for ((a, p), t) in acc.iter_mut().zip(row).zip(theta.iter()) {
+                *a += p * t * scale;
+            }
+        }
+        let mut moved = 0.0f64;
+        for (t, a) in theta.iter_mut().zip(&acc) {
+            let new = (alpha + a) / norm;
+            moved = moved.max((new - *t).abs());
+            *t = new;
+        }
+        if moved <= FIXED_POINT_TOLERANCE {
+            return;
+        }
+    }
 }
 
 /// Distinct values of `ids` in first-seen order.
@@ -305,6 +368,32 @@ mod tests {
             gap += a.iter().zip(&b).map(|(x, y)| (x - y).abs()).sum::<f64>() / 2.0;
         }
         assert!(gap / 50.0 < 0.1, "mean TV between fold-ins {}", gap / 50.0);
+    }
+
+    #[test]
+    fn weights_of_one_are_the_plain_fixed_point_and_low_scores_count_less() {
+        let (world, model) = test_world::world_and_model(4, 3);
+        let r = Reasoner::new(&model, FoldInMethod::FixedPoint);
+        for (labels, _) in world.scenes.iter().take(20) {
+            let mut with_unknown = labels.clone();
+            with_unknown.insert(1, "zebra".into());
+            let ones = vec![1.0; with_unknown.len()];
+            let w = r.context_weighted(&with_unknown, &ones).unwrap();
+            let plain = r.context(&with_unknown, 0);
+            assert_eq!(w.unknown, plain.unknown);
+            let gap: f64 = w.theta.iter().zip(&plain.theta).map(|(a, b)| (a - b).abs()).sum();
+            assert!(gap < 1e-5, "{gap}");
+        }
+        // An intruder seen at a low score pulls theta less than a sure one.
+        let mut scene: Vec<String> = (0..4).map(|j| test_world::label(0, j)).collect();
+        scene.push(test_world::label(1, 0));
+        let c = cinet_lda::argmax(&r.context(&scene[..4], 0).theta);
+        let sure = r.context_weighted(&scene, &[1.0; 5]).unwrap().theta[c];
+        let unsure = r.context_weighted(&scene, &[1.0, 1.0, 1.0, 1.0, 0.1]).unwrap().theta[c];
+        assert!(unsure > sure, "{unsure} <= {sure}");
+        assert_eq!(r.context_weighted(&scene, &[1.0, 2.0, 1.0, 1.0, 1.0]).unwrap_err(), 1);
+        assert_eq!(r.context_weighted(&scene, &[1.0, f64::NAN]).unwrap_err(), 1);
+        assert_eq!(r.context_weighted(&scene, &[1.0]).unwrap_err(), 1);
     }
 
     #[test]
