@@ -72,6 +72,13 @@ pub enum Command {
     Infer(InferArgs),
     /// An HTTP JSON service around one context model: learn from POSTed
     /// scenes, answer infer, missing, outlier and the model summary.
+    ///
+    /// Routes: POST /scenes (a body is one scene, as one input line; learns
+    /// and answers the `run` line), POST /infer, POST /missing?top=N, POST
+    /// /outlier (answer those commands' lines, learning nothing), GET
+    /// /model?top=N (`inspect`'s object), GET /health ({"ok": true,
+    /// "contexts": k, "scenes": n}). A bad body is a 400 with {"error": ...}.
+    /// Snapshots go to --out every --snapshot-every seconds and on SIGINT or SIGTERM.
     Serve(ServeArgs),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
     Completions(CompletionsArgs),
@@ -114,7 +121,8 @@ pub struct ScenesArgs {
     #[arg(long, value_name = "FORMAT", default_value = "auto", value_parser = values::input_format())]
     pub format: cinet_lda::scenes::InputFormat,
     /// Leave out objects scored below this (objects without a score are kept).
-    /// Scores are a presence threshold only: a kept object counts once.
+    /// In learning a kept object counts once whatever its score; `infer
+    /// --weigh-scores` also weighs by it.
     #[arg(long, value_name = "S")]
     pub min_score: Option<f64>,
     /// The field (a dotted path) holding each scene's id or timestamp: passed
