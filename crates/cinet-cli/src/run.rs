@@ -67,6 +67,9 @@ pub fn run(mut a: Run) -> Result<()> {
     let start = Instant::now();
     let mut saver = Saver::new(a.out.clone(), a.checkpoints);
     let (mut increments, mut seen, mut failure) = (vec![], 0usize, None);
+    // The first scene where the policy asked to grow past --max-contexts.
+    let mut max_reached: Option<usize> = None;
+    let progress = crate::progress::Progress::new("run", 0, "scenes");
     let mut out = std::io::stdout().lock();
     // After a signal, the scenes already read from the input are learned
     // (they are gone from the pipe), then the model is saved.
@@ -100,10 +103,21 @@ pub fn run(mut a: Run) -> Result<()> {
         crate::input::drop_labels(&mut labels, &a.scenes.cleanup);
         let s = online::scheduled_step(&mut model, &labels, a.policy.as_mut(), &a.schedule);
         seen += 1;
+        progress.set(seen as u64);
         if s.grew {
             increments.push(s.scene);
         }
-        let written = writeln!(out, "{}", line(&s, a.json)).and_then(|_| out.flush());
+        let wanted = s.p_increment.is_some_and(|p| !cinet::policy::stops(p, a.policy.threshold()));
+        if wanted && !s.grew && max_reached.is_none() {
+            max_reached = Some(s.scene);
+            eprintln!(
+                "cinet: note: reached --max-contexts {} at scene {}; the policy asked for more",
+                model.contexts(),
+                s.scene
+            );
+        }
+        let id = a.scenes.options.id_field.is_some().then_some(raw.id.as_ref());
+        let written = writeln!(out, "{}", line(&s, id, a.json)).and_then(|_| out.flush());
         if let Err(e) = written {
             // Saved first, whatever the error: then a closed pipe is a quiet end.
             saver.save(&mut model, a.policy.as_ref())?;
@@ -111,11 +125,16 @@ pub fn run(mut a: Run) -> Result<()> {
         }
         saver.after_scene(&mut model, a.policy.as_ref())?;
     };
+    progress.finish();
+    let at_max = max_reached;
+    let summary = |model: &ContextModel, seen, increments: &[usize], skipped: &[usize]| {
+        summary(model, seen, increments, skipped, start, a.policy.as_ref(), at_max)
+    };
     if let Some(signal) = signal {
         let saved = saver.save(&mut model, a.policy.as_ref())?;
         if a.json {
             // The summary goes out if anyone still reads; a closed pipe changes nothing now.
-            let s = summary(&model, seen, &increments, &skipped, start, a.policy.as_ref());
+            let s = summary(&model, seen, &increments, &skipped);
             let _ = writeln!(out, "{s}");
         }
         if let Some(e) = failure {
@@ -133,7 +152,7 @@ pub fn run(mut a: Run) -> Result<()> {
         return Err(anyhow::Error::new(e).context(format!("stopped after {seen} scenes")));
     }
     if a.json {
-        let s = summary(&model, seen, &increments, &skipped, start, a.policy.as_ref());
+        let s = summary(&model, seen, &increments, &skipped);
         writeln!(out, "{s}")?;
     } else {
         let contexts = model.contexts();
@@ -142,7 +161,8 @@ pub fn run(mut a: Run) -> Result<()> {
     Ok(())
 }
 
-/// The `{"summary": ...}` line.
+/// The `{"summary": ...}` line; `max_reached` is the first scene where the
+/// policy asked to grow past `--max-contexts`.
 fn summary(
     model: &ContextModel,
     seen: usize,
@@ -150,11 +170,13 @@ fn summary(
     skipped: &[usize],
     start: Instant,
     policy: &dyn Policy,
+    max_reached: Option<usize>,
 ) -> String {
     json!({"summary": {
         "scenes": seen, "contexts": model.contexts(), "increments": increments,
         "skipped_lines": skipped, "seconds": start.elapsed().as_secs_f64(),
-        "policy": policy.name(),
+        "policy": policy.name(), "max_contexts_reached": max_reached,
+        "format": "cinet.run", "version": crate::OUTPUT_VERSION,
     }})
     .to_string()
 }
@@ -257,20 +279,28 @@ fn signal_name(signal: i32) -> String {
 }
 
 /// The line printed for one scene: its JSON object, or a sentence.
-fn line(s: &Step, json: bool) -> String {
+fn line(s: &Step, id: Option<Option<&serde_json::Value>>, json: bool) -> String {
     if json {
-        return json!({
+        let mut v = json!({
             "scene": s.scene, "contexts": s.contexts, "p_increment": s.p_increment,
             "context": s.context, "entropy": s.entropy, "theta": s.theta,
-        })
-        .to_string();
+        });
+        if let Some(id) = id {
+            v["id"] = id.cloned().unwrap_or(serde_json::Value::Null);
+        }
+        return v.to_string();
     }
+    let id = match id.flatten() {
+        Some(serde_json::Value::String(s)) => format!(" ({s})"),
+        Some(v) => format!(" ({v})"),
+        None => String::new(),
+    };
     format!(
-        "scene {:5}: {} contexts, p(add) = {}, context {}, entropy {:.4}",
+        "scene {:5}{id}: {} contexts, p(add) = {}, context {}, entropy {}",
         s.scene,
         s.contexts,
         crate::p_text(s.p_increment),
         s.context,
-        s.entropy
+        crate::num(s.entropy, 4)
     )
 }

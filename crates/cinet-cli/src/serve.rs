@@ -23,7 +23,7 @@ use axum::extract::{Query, State};
 use axum::http::StatusCode;
 use axum::routing::{get, post};
 use axum::{Json, Router};
-use cinet::context_model::ContextModel;
+use cinet::context_model::{ContextModel, PolicyState};
 use cinet::inspect::{self, context_names};
 use cinet::lda::scenes::{RawScene, ReadOptions, SceneReader};
 use cinet::reasoning::{FoldInMethod, Reasoner};
@@ -120,7 +120,11 @@ type Answer = Result<Json<Value>, (StatusCode, Json<Value>)>;
 pub fn run(s: Serve) -> Result<()> {
     let model = match &s.start {
         Start::New(params) => ContextModel::new(params.clone())?,
-        Start::Resume(path) => ContextModel::load(path)?,
+        Start::Resume { path, given } => {
+            let m = ContextModel::load(path)?;
+            given.check_against(m.params(), path)?;
+            m
+        }
     };
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
@@ -142,9 +146,15 @@ pub fn run(s: Serve) -> Result<()> {
         std::thread::Builder::new()
             .name("cinet-learner".into())
             .spawn(move || {
-                let Ok(Decider::Policy(policy)) = spec.build(net, threshold) else {
+                let Ok(Decider::Policy(mut policy)) = spec.build(net, threshold) else {
                     unreachable!("checked by resolve::serve")
                 };
+                // A resumed model's policy state goes back to the policy of the same name.
+                if let Some(saved) = model.policy_state().filter(|s| s.name == policy.name()) {
+                    if let Err(problem) = policy.restore(&saved.state) {
+                        eprintln!("cinet: the saved policy state is not used: {problem}");
+                    }
+                }
                 let learner =
                     Learner { model, policy, schedule, out, every, fold_in, dirty: false };
                 learner.run(&app, queue)
@@ -390,8 +400,11 @@ impl Learner {
     }
 
     fn save(&mut self) -> Result<()> {
-        let text = self.model.to_json();
-        cinet_bits::save::write_bytes_atomic(&self.out, text.as_bytes())
+        let policy = &self.policy;
+        let state = policy.state().map(|state| PolicyState { name: policy.name(), state });
+        self.model.set_policy_state(state);
+        let model = &self.model;
+        cinet_bits::save::write_atomic(&self.out, |w| model.write_json(w))
             .with_context(|| format!("{}: writing the snapshot", self.out.display()))?;
         self.dirty = false;
         tracing::info!(path = %self.out.display(), scenes = self.model.lda().scenes(), "snapshot");

@@ -548,11 +548,24 @@ pub fn serve(a: ServeArgs) -> Result<Serve> {
     }
     cinet_bits::save::check_writable(&a.out)
         .map_err(|e| anyhow::anyhow!("{}: cannot write snapshots there: {e}", a.out.display()))?;
-    let model = context_model(a.context_model)?;
+    let model = context_model(&a.context_model)?;
+    let m = &a.context_model;
+    let start = match a.resume {
+        None => Start::New(model),
+        Some(path) => {
+            let given = GivenParams {
+                alpha: m.alpha,
+                beta: m.beta,
+                max_contexts: m.max_contexts,
+                seed: m.seed,
+            };
+            Start::Resume { path, given }
+        }
+    };
     let (options, drop) = read_options(a.input)?;
     Ok(Serve {
         listen: a.listen,
-        start: a.resume.map_or(Start::New(model), Start::Resume),
+        start,
         out: a.out,
         snapshot_every: std::time::Duration::from_secs_f64(a.snapshot_every),
         policy: (p.policy, net, p.threshold),
