@@ -280,9 +280,9 @@ pub fn apply_names(
 #[derive(Debug, Clone)]
 pub enum ModelFile {
     /// A context model file (`estimate`, `run`, `serve`).
-    Context(ContextModel),
+    Context(Box<ContextModel>),
     /// An LDA model file (`fit`) and its names.
-    Lda(LdaModel, ContextNames),
+    Lda(Box<LdaModel>, ContextNames),
 }
 
 impl ModelFile {
@@ -305,7 +305,7 @@ impl ModelFile {
             .map_err(|_| Error::wrong_kind("context or LDA model", "it is not JSON"))?;
         match tag.format.as_ref().and_then(|f| f.as_str()) {
             Some(CONTEXT_MODEL_FORMAT) => {
-                ContextModel::from_json_bytes(bytes).map(ModelFile::Context)
+                ContextModel::from_json_bytes(bytes).map(|m| ModelFile::Context(Box::new(m)))
             }
             Some(cinet_lda::model_file::MODEL_FORMAT) => {
                 let lda = LdaModel::from_json_bytes(bytes)?;
@@ -319,7 +319,7 @@ impl ModelFile {
                     .map_err(|e| Error::damaged("model", format!("names: {e}")))?;
                 check_names(&names.names, lda.contexts())
                     .map_err(|e| Error::damaged("model", format!("names: {}", problem(e))))?;
-                Ok(ModelFile::Lda(lda, names.names))
+                Ok(ModelFile::Lda(Box::new(lda), names.names))
             }
             other => {
                 let found = other.map_or("no format tag".into(), |f| format!("format {f:?}"));
@@ -452,7 +452,7 @@ mod tests {
     fn names_stay_with_both_kinds_of_model_file() {
         let (world, lda) = world_and_model(3, 7);
         let names = ContextNames::from([(2, "bath".to_owned())]);
-        let mut lda_file = ModelFile::Lda(lda.clone(), ContextNames::new());
+        let mut lda_file = ModelFile::Lda(Box::new(lda.clone()), ContextNames::new());
         lda_file.set_names(names.clone()).unwrap();
         let back = ModelFile::from_json_bytes(lda_file.to_json().as_bytes()).unwrap();
         assert_eq!((back.kind(), back.names()), ("lda-model", &names));
@@ -462,7 +462,7 @@ mod tests {
         for (labels, _) in world.scenes.iter().take(20) {
             cm.observe(labels);
         }
-        let mut file = ModelFile::Context(cm);
+        let mut file = ModelFile::Context(Box::new(cm));
         assert!(file.set_names(names.clone()).is_err(), "one context only");
         let one = ContextNames::from([(0, "all".to_owned())]);
         file.set_names(one.clone()).unwrap();
