@@ -27,7 +27,7 @@ use cinet::context_model::{ContextModel, PolicyState};
 use cinet::inspect::{self, context_names};
 use cinet::lda::scenes::{RawScene, ReadOptions, SceneReader};
 use cinet::reasoning::{FoldInMethod, Reasoner};
-use cinet::{Decider, Policy, Schedule};
+use cinet::{Policy, Schedule};
 use serde_json::{json, Value};
 use tokio::sync::oneshot;
 
@@ -146,8 +146,9 @@ pub fn run(s: Serve) -> Result<()> {
         std::thread::Builder::new()
             .name("cinet-learner".into())
             .spawn(move || {
-                let Ok(Decider::Policy(mut policy)) = spec.build(net, threshold) else {
-                    unreachable!("checked by resolve::serve")
+                let mut policy = match spec.build_online(net, threshold) {
+                    Ok(policy) => policy,
+                    Err(e) => return Err(anyhow::Error::new(e)),
                 };
                 // A resumed model's policy state goes back to the policy of the same name.
                 if let Some(saved) = model.policy_state().filter(|s| s.name == policy.name()) {

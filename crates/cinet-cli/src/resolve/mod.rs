@@ -535,13 +535,9 @@ pub fn serve(a: ServeArgs) -> Result<Serve> {
     if let Some(never) = p.model {
         match never {}
     }
-    if p.policy.is_metric() {
-        let reason = "a metric needs fits at every K of the whole corpus; use `cinet estimate`";
-        return Err(cinet::Error::param("policy", p.policy, reason).into());
-    }
     let net = p.net.as_deref().map(load_net).transpose()?;
     // Built once to check the name and threshold; the learner builds its own.
-    p.policy.build(net.clone(), p.threshold)?;
+    p.policy.build_online(net.clone(), p.threshold)?;
     if !(a.snapshot_every > 0.0 && a.snapshot_every.is_finite()) {
         let reason = "must be a positive number of seconds";
         return Err(cinet::Error::param("snapshot-every", a.snapshot_every, reason).into());
