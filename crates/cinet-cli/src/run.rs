@@ -193,9 +193,7 @@ fn restore_policy(m: &ContextModel, policy: &mut dyn Policy, path: &std::path::P
         );
         return Ok(());
     }
-    policy.restore(&saved.state).map_err(|problem| {
-        anyhow::Error::new(cinet::Error::damaged("context model", problem).in_file(path))
-    })
+    policy.restore(&saved.state).map_err(|e| anyhow::Error::new(e.in_file(path)))
 }
 
 /// Starts the thread that reads scenes and the one that waits for signals;

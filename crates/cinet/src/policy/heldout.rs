@@ -70,9 +70,11 @@ impl Policy for HeldOutPolicy {
         Some(serde_json::json!({ "target": self.target, "next_at": self.next_at }))
     }
 
-    fn restore(&mut self, state: &serde_json::Value) -> std::result::Result<(), String> {
+    fn restore(&mut self, state: &serde_json::Value) -> crate::Result<()> {
         let field = |name: &str| {
-            state[name].as_u64().map(|x| x as usize).ok_or(format!("no whole number {name:?}"))
+            state[name].as_u64().map(|x| x as usize).ok_or_else(|| {
+                crate::Error::damaged("policy state", format!("heldout: no whole number {name:?}"))
+            })
         };
         self.target = field("target")?;
         self.next_at = field("next_at")?;

@@ -50,8 +50,8 @@ pub trait Policy {
     /// Takes back what [`Policy::state`] returned.
     ///
     /// # Errors
-    /// A sentence saying what is wrong with `state`.
-    fn restore(&mut self, state: &serde_json::Value) -> std::result::Result<(), String> {
+    /// [`crate::Error::Damaged`] saying what is wrong with `state`.
+    fn restore(&mut self, state: &serde_json::Value) -> crate::Result<()> {
         let _ = state;
         Ok(())
     }

@@ -76,11 +76,12 @@ impl Policy for AmbiguityRule {
     fn state(&self) -> Option<serde_json::Value> {
         Some(serde_json::json!(self.stats))
     }
-    fn restore(&mut self, state: &serde_json::Value) -> Result<(), String> {
+    fn restore(&mut self, state: &serde_json::Value) -> crate::Result<()> {
+        let damaged = |problem: String| crate::Error::damaged("policy state", problem);
         let stats: (f64, f64, f64) = serde_json::from_value(state.clone())
-            .map_err(|e| format!("rule-ambiguity's statistics: {e}"))?;
+            .map_err(|e| damaged(format!("rule-ambiguity's statistics: {e}")))?;
         if !(stats.0 >= 0.0 && stats.0.is_finite() && stats.1.is_finite() && stats.2 >= 0.0) {
-            return Err("rule-ambiguity's statistics are out of range".into());
+            return Err(damaged("rule-ambiguity's statistics are out of range".into()));
         }
         self.stats = stats;
         Ok(())
