@@ -10,14 +10,20 @@ use std::path::PathBuf;
 
 use util::{one_json, Dir};
 
-#[test]
-fn the_held_out_criterion_finds_the_room_types_of_ai2thor() {
+/// AI2-THOR's rooms, if the data directory is there (a note otherwise).
+fn ai2thor() -> Option<PathBuf> {
     let data = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../../../shared/data/ai2thor/floorplans.jsonl");
     if !data.exists() {
         eprintln!("note: {} is absent; skipping this test", data.display());
-        return;
+        return None;
     }
+    Some(data)
+}
+
+#[test]
+fn the_held_out_criterion_finds_the_room_types_of_ai2thor() {
+    let Some(data) = ai2thor() else { return };
     let d = Dir::new("heldout");
     let path = data.to_str().unwrap();
     // One alpha (the one the full criterion picks here) keeps the test short.
@@ -46,12 +52,7 @@ fn the_held_out_criterion_finds_the_room_types_of_ai2thor() {
 
 #[test]
 fn run_with_the_held_out_criterion_settles_near_estimate_on_ai2thor() {
-    let data = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data/ai2thor/floorplans.jsonl");
-    if !data.exists() {
-        eprintln!("note: {} is absent; skipping this test", data.display());
-        return;
-    }
+    let Some(data) = ai2thor() else { return };
     let d = Dir::new("heldout-run");
     let path = data.to_str().unwrap();
     let args = ["run", "--scenes", path, "--policy", "heldout", "--alpha", "0.1", "--json"];

@@ -32,7 +32,7 @@ use crate::error::{Error, Result};
 /// | `scored` | 2,500 | held-out scenes scored at each K, at most (a seeded choice, the same at every K): leave-one-out costs a fold-in per object |
 /// | `average` | 50 | states of the chain each scored phi is averaged over |
 /// | `patience` | 8 | stop the walk this many contexts past the best so far (never before `min_walk`) |
-/// | `alphas` | 0.9, 0.3, 0.1 | the scene-context priors tried; the one whose best K predicts best is kept ([`choose_alpha`]) |
+/// | `alphas` | 0.9, 0.3, 0.1 | the scene-context priors tried; the one whose best K predicts best is kept (by `estimate`) |
 /// | `min_walk` | 20 | walk at least this far: the score can dip below one context's before it rises |
 #[derive(Debug, Clone, PartialEq)]
 pub struct HeldOut {
@@ -137,15 +137,6 @@ pub fn choose(points: &[HeldOutPoint]) -> Option<usize> {
         chosen -= 1;
     }
     Some(chosen)
-}
-
-/// Of several walks (one per alpha), the one to answer from: the walk whose
-/// best score is highest, the first on ties. `None` when none has a point.
-pub fn choose_alpha(walks: &[Vec<HeldOutPoint>]) -> Option<usize> {
-    let best = |w: &Vec<HeldOutPoint>| w.iter().map(|p| p.score).fold(f64::NEG_INFINITY, f64::max);
-    (0..walks.len())
-        .filter(|&i| !walks[i].is_empty())
-        .max_by(|&a, &b| best(&walks[a]).total_cmp(&best(&walks[b])).then(b.cmp(&a)))
 }
 
 /// Whether every scene lists each object at most once (real detections do).

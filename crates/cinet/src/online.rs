@@ -98,18 +98,19 @@ pub fn estimate(
     Ok(Estimate { contexts: model.contexts(), trace, model })
 }
 
+/// A held-out walk's best score, its points, its trace and its models, by K.
+type KeptWalk = (f64, Vec<crate::heldout::HeldOutPoint>, Vec<TracePoint>, Vec<ContextModel>);
+
 /// [`estimate`] by the held-out criterion: one walk of `crate::heldout` per
-/// alpha tried, the alpha of the best-predicting walk kept
-/// (`heldout::choose_alpha`), and its model of the whole corpus at the K
-/// `heldout::choose` picks.
+/// alpha tried, the walk of the best score kept (the first on ties), and its
+/// model of the whole corpus at the K `heldout::choose` picks.
 fn estimate_heldout(
     corpus: &cinet_lda::Corpus,
     params: &ContextModelParams,
     ho: &crate::heldout::HeldOut,
     kmax: usize,
 ) -> Result<Estimate> {
-    let mut walks = vec![];
-    let mut kept: Option<(Vec<TracePoint>, Vec<ContextModel>)> = None;
+    let mut kept: Option<KeptWalk> = None;
     for &alpha in &ho.alphas {
         let params = ContextModelParams { alpha, ..params.clone() };
         let (mut trace, mut models) = (vec![], vec![]);
@@ -124,18 +125,14 @@ fn estimate_heldout(
             });
             models.push(model.clone());
         })?;
-        walks.push(points);
+        let top = points.iter().map(|p| p.score).fold(f64::NEG_INFINITY, f64::max);
         // Only the best walk's models so far are kept.
-        if crate::heldout::choose_alpha(&walks) == Some(walks.len() - 1) {
-            kept = Some((trace, models));
-        } else {
-            walks.last_mut().expect("just pushed").truncate(0);
-            walks.last_mut().expect("just pushed").shrink_to_fit();
+        if kept.as_ref().is_none_or(|k| top > k.0) {
+            kept = Some((top, points, trace, models));
         }
     }
-    let i = crate::heldout::choose_alpha(&walks).expect("every walk scores one context");
-    let (trace, mut models) = kept.expect("the best walk's models");
-    let chosen = crate::heldout::choose(&walks[i]).expect("a walk of one point at least");
+    let (_, points, trace, mut models) = kept.expect("HeldOut::check: one alpha at least");
+    let chosen = crate::heldout::choose(&points).expect("a walk of one point at least");
     let model = models.swap_remove(chosen);
     Ok(Estimate { contexts: model.contexts(), trace, model })
 }

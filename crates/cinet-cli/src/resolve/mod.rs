@@ -369,14 +369,11 @@ pub fn schedule(warmup: usize, every: usize) -> Result<cinet::Schedule> {
     Ok(s)
 }
 
-/// Resolves `cinet run`.
-pub fn run(a: RunArgs) -> Result<Run> {
-    let p = &a.policy;
-    let net = p.net.as_deref().map(load_net).transpose()?;
-    let policy = p.policy.build_online(net, p.threshold)?;
-    let model = context_model(&a.context_model)?;
-    let m = &a.context_model;
-    let start = match a.resume {
+/// Where `run` and `serve` start: a new model with the flags' settings, or
+/// the file `--resume` names, checked against the flags given.
+fn start(m: &ModelArgs, resume: Option<PathBuf>) -> Result<Start> {
+    let model = context_model(m)?;
+    Ok(match resume {
         None => Start::New(model),
         Some(path) => {
             let given = GivenParams {
@@ -387,7 +384,15 @@ pub fn run(a: RunArgs) -> Result<Run> {
             };
             Start::Resume { path, given }
         }
-    };
+    })
+}
+
+/// Resolves `cinet run`.
+pub fn run(a: RunArgs) -> Result<Run> {
+    let p = &a.policy;
+    let net = p.net.as_deref().map(load_net).transpose()?;
+    let policy = p.policy.build_online(net, p.threshold)?;
+    let start = start(&a.context_model, a.resume)?;
     let checkpoints = checkpoints(a.checkpoint_every, a.checkpoint_secs, a.out.as_deref())?;
     if let Some(out) = &a.out {
         check_out(out)?;
@@ -544,20 +549,7 @@ pub fn serve(a: ServeArgs) -> Result<Serve> {
     }
     cinet_bits::save::check_writable(&a.out)
         .map_err(|e| anyhow::anyhow!("{}: cannot write snapshots there: {e}", a.out.display()))?;
-    let model = context_model(&a.context_model)?;
-    let m = &a.context_model;
-    let start = match a.resume {
-        None => Start::New(model),
-        Some(path) => {
-            let given = GivenParams {
-                alpha: m.alpha,
-                beta: m.beta,
-                max_contexts: m.max_contexts,
-                seed: m.seed,
-            };
-            Start::Resume { path, given }
-        }
-    };
+    let start = start(&a.context_model, a.resume)?;
     let (options, drop) = read_options(a.input)?;
     Ok(Serve {
         listen: a.listen,

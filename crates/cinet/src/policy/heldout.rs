@@ -7,7 +7,7 @@
 use cinet_lda::Corpus;
 
 use super::Policy;
-use crate::context_model::{ContextModel, ContextModelParams};
+use crate::context_model::ContextModel;
 use crate::heldout::{count, HeldOut};
 
 /// Adds while the model has fewer contexts than the held-out criterion's
@@ -52,9 +52,9 @@ impl Policy for HeldOutPolicy {
             let corpus = Corpus::from_parts(lda.vocabulary().clone(), scenes)
                 .expect("a model's own scenes are over its vocabulary");
             let ho = HeldOut { alphas: vec![model.params().alpha], ..self.heldout.clone() };
-            let params = ContextModelParams { ..model.params().clone() };
+            let params = model.params();
             // A count that cannot be made (too few scenes for the folds) keeps the last.
-            if let Ok(k) = count(&corpus, &params, &ho, params.max_contexts) {
+            if let Ok(k) = count(&corpus, params, &ho, params.max_contexts) {
                 self.target = k;
             }
             self.next_at = 2 * n;
@@ -85,6 +85,7 @@ impl Policy for HeldOutPolicy {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::context_model::ContextModelParams;
     use crate::online::{scheduled_step, Schedule};
     use cinet_lda::synth::{sample_world, SceneSize, WorldParams};
 
