@@ -10,7 +10,14 @@ pub fn run(mut a: Estimate) -> Result<()> {
     let (report, cleanup) = crate::input::read(&a.scenes)?;
     crate::input::require_objects(&a.scenes, &report)?;
     let max_contexts = a.model.max_contexts;
-    let e = online::estimate(&report.corpus, a.model, &mut a.decider, a.sweep)?;
+    let kmax = a.sweep.unwrap_or(max_contexts).min(max_contexts);
+    // The walk's length is not known beforehand: the bar runs to the largest K it may try.
+    let progress = crate::progress::Progress::new("estimate", kmax as u64, "contexts");
+    let e =
+        online::estimate_observed(&report.corpus, a.model, &mut a.decider, a.sweep, &mut |t| {
+            progress.set(t.contexts as u64)
+        })?;
+    progress.finish();
     // The policy still said "add" at the largest model allowed.
     let reached = match (&a.decider, e.trace.last()) {
         (cinet::Decider::Policy(p), Some(t)) if e.contexts >= max_contexts => {

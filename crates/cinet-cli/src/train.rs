@@ -15,7 +15,9 @@ use crate::resolve::{Evaluate, Train};
 pub fn run(a: Train) -> Result<()> {
     let d = store::load(&a.dataset)?;
     let start = Instant::now();
-    let (net, report) = train_net(&d, &a.spec, 0)?;
+    let progress = crate::progress::Progress::new("train", a.spec.max_epochs as u64, "epochs");
+    let (net, report) = train_net(&d, &a.spec, 0, &mut |e| progress.set(e.epoch as u64))?;
+    progress.finish();
     let seconds = start.elapsed().as_secs_f64();
     net.save(&a.out)?;
     let val = score(&net, &d, Split::Validation, 0.5, 0);
@@ -52,12 +54,12 @@ pub fn evaluate(a: Evaluate) -> Result<()> {
 fn print_scores(name: &str, s: &Scores) {
     use crate::num;
     crate::outln!(
-        "{name}: {} pairs, accuracy {}, balanced {}, stop cells {}; k estimated exactly on {} of {} worlds (MAE {})",
+        "{name}: {} pairs, accuracy {}, balanced {}, stop cells {}; k exact on {}% of {} worlds (MAE {})",
         s.pairs,
         num(s.accuracy, 3),
         num(s.balanced_accuracy, 3),
         num(s.stop_accuracy, 3),
-        num(s.estimate.exact, 3),
+        num(100.0 * s.estimate.exact, 1),
         s.estimate.worlds,
         num(s.estimate.mean_abs_error, 2)
     );

@@ -136,7 +136,17 @@ fn progress_lines_go_to_standard_error_unless_quiet() {
     let run = ["run", "--scenes", "c.jsonl", "--policy", "fixed:1", "--json"];
     let err = String::from_utf8_lossy(&with_progress(&d, &run).stderr).into_owned();
     assert!(err.contains("cinet: run: 120 scenes"), "{err}");
-    for args in [&fit[..], &run[..]] {
+    let est = ["estimate", "--scenes", "c.jsonl", "--policy", "fixed:2", "--sweep", "3", "--json"];
+    let err = String::from_utf8_lossy(&with_progress(&d, &est).stderr).into_owned();
+    assert!(err.contains("cinet: estimate: 3/3 contexts (100%)"), "{err}");
+    let dataset = ["dataset", "--train-worlds", "10", "--test-worlds", "2", "--scenes", "40"];
+    let small = ["--scene-size", "10", "--k-max", "3", "--out", "ds.bin", "--quiet"];
+    assert!(d.run(&[&dataset[..], &small[..]].concat(), "").status.success());
+    let train =
+        ["train", "--dataset", "ds.bin", "--max-epochs", "3", "--hidden", "8", "--out", "n"];
+    let err = String::from_utf8_lossy(&with_progress(&d, &train).stderr).into_owned();
+    assert!(err.contains("cinet: train: 1/3 epochs (33%)"), "{err}");
+    for args in [&fit[..], &run[..], &est[..], &train[..]] {
         let out = with_progress(&d, &[args, &["--quiet"]].concat());
         assert!(out.status.success());
         assert_eq!(String::from_utf8_lossy(&out.stderr), "", "quiet");

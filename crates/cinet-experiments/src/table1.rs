@@ -113,7 +113,7 @@ pub fn run(d: &Dataset, p: &Table1Params, progress: Progress) -> Result<Table1> 
 /// Trains network `n` and scores it on every split.
 fn row(d: &Dataset, n: &NetSpec, progress: Progress) -> Result<(Value, IncrementNet)> {
     let t = Instant::now();
-    let (net, report) = train_net(d, n, 1)?;
+    let (net, report) = train_net(d, n, 1, &mut |_| {})?;
     let seconds = t.elapsed().as_secs_f64();
     let tr = score(&net, d, Split::Train, 0.5, 1);
     let va = score(&net, d, Split::Validation, 0.5, 1);

@@ -100,8 +100,13 @@ impl NetSpec {
 }
 
 /// Trains the network `n` describes on `d`'s training worlds, stopping early
-/// on its validation worlds.
-pub fn train_net(d: &Dataset, n: &NetSpec, threads: usize) -> Result<(IncrementNet, TrainReport)> {
+/// on its validation worlds; `on_epoch` sees each epoch's figures as it ends.
+pub fn train_net(
+    d: &Dataset,
+    n: &NetSpec,
+    threads: usize,
+    on_epoch: &mut dyn FnMut(&cinet_nn::EpochStats),
+) -> Result<(IncrementNet, TrainReport)> {
     let tr = training::pairs_of(&d.pairs, Split::Train);
     let va = training::pairs_of(&d.pairs, Split::Validation);
     if tr.is_empty() {
@@ -119,7 +124,7 @@ pub fn train_net(d: &Dataset, n: &NetSpec, threads: usize) -> Result<(IncrementN
         ..TrainConfig::default()
     };
     let config = NetworkConfig { cell: n.cell, layers: n.layers, hidden: n.hidden, input: 0 };
-    let (network, report) = training::train(config, &tc, n.design, &tr, &va)?;
+    let (network, report) = training::train(config, &tc, n.design, &tr, &va, on_epoch)?;
     let mut metadata = BTreeMap::new();
     let params = serde_json::to_string(&d.params).map_err(|e| Error::Msg(e.to_string()))?;
     metadata.insert("cinet.dataset_params".into(), params);

@@ -34,5 +34,7 @@ pub use loss::Objective;
 pub use network::{Network, NetworkConfig, TensorSpec};
 pub use optim::{Adam, AdamConfig};
 pub use scalar::Scalar;
-pub use train::{evaluate, train, Dataset, EpochStats, Score, StopOn, TrainConfig, TrainReport};
+pub use train::{
+    evaluate, train, train_observed, Dataset, EpochStats, Score, StopOn, TrainConfig, TrainReport,
+};
 pub use weights::{load, save, Checkpoint};

@@ -217,6 +217,18 @@ pub fn train(
     train_set: &Dataset,
     valid: Option<&Dataset>,
 ) -> Result<TrainReport> {
+    train_observed(net, cfg, train_set, valid, &mut |_| {})
+}
+
+/// [`train`], calling `on_epoch` with each epoch's figures as it ends (for
+/// progress reports; it cannot change the training).
+pub fn train_observed(
+    net: &mut Network,
+    cfg: &TrainConfig,
+    train_set: &Dataset,
+    valid: Option<&Dataset>,
+    on_epoch: &mut dyn FnMut(&EpochStats),
+) -> Result<TrainReport> {
     check(net, cfg, train_set, valid)?;
     let threads = resolve_threads(cfg.threads);
     let adam_cfg = AdamConfig { lr: cfg.lr as f64, ..AdamConfig::default() };
@@ -239,6 +251,7 @@ pub fn train(
         let train_loss = total / order.len().div_ceil(cfg.batch) as f64;
         let score = valid.map(|v| evaluate(net, v, cfg.class_weights, threads)).transpose()?;
         report.epochs.push(EpochStats { epoch, train_loss, valid: score });
+        on_epoch(&report.epochs[report.epochs.len() - 1]);
         match score {
             None => report.best_epoch = epoch,
             Some(s) if improves(cfg.stop_on, s, best) => {

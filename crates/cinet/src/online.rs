@@ -53,6 +53,22 @@ pub fn estimate(
     decider: &mut Decider,
     sweep: Option<usize>,
 ) -> Result<Estimate> {
+    estimate_observed(corpus, params, decider, sweep, &mut |_| {})
+}
+
+/// [`estimate`], calling `on_point` with each point of the trace as it is
+/// measured (for progress reports; the held-out criterion reports every
+/// point of every alpha's walk). It cannot change the estimate.
+///
+/// # Errors
+/// As [`estimate`].
+pub fn estimate_observed(
+    corpus: &cinet_lda::Corpus,
+    params: ContextModelParams,
+    decider: &mut Decider,
+    sweep: Option<usize>,
+    on_point: &mut dyn FnMut(&TracePoint),
+) -> Result<Estimate> {
     if sweep == Some(0) {
         return Err(Error::param("sweep", 0, "must be at least 1"));
     }
@@ -62,7 +78,7 @@ pub fn estimate(
     }
     let kmax = sweep.unwrap_or(params.max_contexts).min(params.max_contexts);
     if let Decider::HeldOut(ho) = decider {
-        return estimate_heldout(corpus, &params, ho, kmax);
+        return estimate_heldout(corpus, &params, ho, kmax, on_point);
     }
     let mut model = ContextModel::fit(corpus, params)?;
     let mut trace = vec![];
@@ -76,6 +92,7 @@ pub fn estimate(
         };
         let entropy = model.entropy();
         trace.push(TracePoint { contexts: model.contexts(), p_increment: p, score, entropy });
+        on_point(&trace[trace.len() - 1]);
         let picked = match (&*decider, p, score) {
             (Decider::Policy(policy), Some(p), _) => {
                 chosen.is_none() && stops(p, policy.threshold())
@@ -109,6 +126,7 @@ fn estimate_heldout(
     params: &ContextModelParams,
     ho: &crate::heldout::HeldOut,
     kmax: usize,
+    on_point: &mut dyn FnMut(&TracePoint),
 ) -> Result<Estimate> {
     let mut kept: Option<KeptWalk> = None;
     for &alpha in &ho.alphas {
@@ -123,6 +141,7 @@ fn estimate_heldout(
                 score,
                 entropy,
             });
+            on_point(&trace[trace.len() - 1]);
             models.push(model.clone());
         })?;
         let top = points.iter().map(|p| p.score).fold(f64::NEG_INFINITY, f64::max);

@@ -34,18 +34,20 @@ pub fn balanced_class_weights(pairs: &[&Pair]) -> [f32; 2] {
 }
 
 /// Trains a network of `config` on the training pairs, stopping early on the
-/// validation pairs.
+/// validation pairs; `on_epoch` sees each epoch's figures as it ends.
 pub fn train(
     config: NetworkConfig,
     train: &TrainConfig,
     design: Design,
     train_pairs: &[&Pair],
     validation_pairs: &[&Pair],
+    on_epoch: &mut dyn FnMut(&cinet_nn::EpochStats),
 ) -> Result<(Network, TrainReport), cinet_nn::Error> {
     let tr = sequences(train_pairs, design);
     let va = sequences(validation_pairs, design);
     let mut net = Network::new(NetworkConfig { input: tr.input(), ..config }, train.seed)?;
-    let report = cinet_nn::train(&mut net, train, &tr, (!va.is_empty()).then_some(&va))?;
+    let va = (!va.is_empty()).then_some(&va);
+    let report = cinet_nn::train_observed(&mut net, train, &tr, va, on_epoch)?;
     Ok((net, report))
 }
 
@@ -281,7 +283,7 @@ mod tests {
             class_weights: Some(balanced_class_weights(&tr)),
             ..TrainConfig::default()
         };
-        let (net, _) = train(config, &tc, Design::Stats, &tr, &va).unwrap();
+        let (net, _) = train(config, &tc, Design::Stats, &tr, &va, &mut |_| {}).unwrap();
         let s = score(&te, &predict(&net, &te, Design::Stats, 0), 0.5);
         assert!(s.balanced_accuracy > 0.85, "{s:?}");
         // The objects-seen baseline fits and predicts probabilities.
