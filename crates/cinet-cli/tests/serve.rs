@@ -211,6 +211,11 @@ fn serve_refuses_bad_settings_before_it_listens() {
         (vec!["--out", "m.json", "--snapshot-every", "0"], "snapshot-every"),
         (vec!["--out", "m.json", "--resume", "nope.json"], "nope.json"),
         (vec!["--out", "m.json", "--resume", "lda.json"], "not a cinet context model file"),
+        (vec!["--out", "m.json", "--zenoh-answers", "a/b"], "--zenoh <KEYEXPR>"),
+        #[cfg(not(feature = "zenoh"))]
+        (vec!["--out", "m.json", "--zenoh", "a/b"], "built without zenoh"),
+        #[cfg(feature = "zenoh")]
+        (vec!["--out", "m.json", "--zenoh", "a/b", "--zenoh-config", "no.json5"], "no.json5"),
     ] {
         let out = d.run(&[&["serve", "--listen", "127.0.0.1:0"][..], &args].concat(), "");
         assert!(!out.status.success(), "{args:?}");

@@ -455,6 +455,26 @@ pub struct ServeArgs {
     /// Print the address served on as one JSON object on standard output.
     #[arg(long)]
     pub json: bool,
+    /// The zenoh bridge.
+    #[command(flatten)]
+    pub zenoh: ZenohArgs,
+}
+
+/// `serve`'s zenoh bridge (ROS 2 speaks zenoh through rmw_zenoh): scenes in
+/// on a key expression, answers out on a key. Needs a build with `--features zenoh`.
+#[derive(Args, Debug, Clone)]
+pub struct ZenohArgs {
+    /// Also learn from the samples published on this zenoh key expression, each one
+    /// scene read as a POSTed scene is (e.g. a vision_msgs Detection2DArray as JSON).
+    #[arg(long, value_name = "KEYEXPR")]
+    pub zenoh: Option<String>,
+    /// The key each answer (the scene's `run` line, or {"error": ...}) is published on.
+    #[arg(long, value_name = "KEY", default_value = "cinet/contexts", requires = "zenoh")]
+    pub zenoh_answers: String,
+    /// A zenoh configuration file (JSON5): mode, endpoints to connect to or listen on,
+    /// scouting. Without it, zenoh's defaults (a peer that scouts by multicast).
+    #[arg(long, value_name = "FILE", requires = "zenoh")]
+    pub zenoh_config: Option<PathBuf>,
 }
 
 /// How one scene is read, where no file is (`serve`): the line format flags of [`ScenesArgs`].

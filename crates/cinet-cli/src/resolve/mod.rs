@@ -532,6 +532,35 @@ pub struct Serve {
     pub fold_in: FoldInMethod,
     /// `--json`.
     pub json: bool,
+    /// The zenoh bridge, if asked for.
+    pub zenoh: Option<Zenoh>,
+}
+
+/// `serve --zenoh`: where scenes come from and answers go.
+#[derive(Debug, Clone)]
+pub struct Zenoh {
+    /// The key expression subscribed to.
+    pub scenes: String,
+    /// The key answers are published on.
+    pub answers: String,
+    /// The zenoh configuration file, if any.
+    pub config: Option<PathBuf>,
+}
+
+/// Checks `--zenoh` against the build.
+fn zenoh(a: crate::args::ZenohArgs) -> Result<Option<Zenoh>> {
+    let Some(scenes) = a.zenoh else { return Ok(None) };
+    if !cfg!(feature = "zenoh") {
+        anyhow::bail!(
+            "--zenoh: this cinet was built without zenoh; build it with `cargo install --path \
+             crates/cinet-cli --features zenoh`"
+        );
+    }
+    if let Some(path) = &a.zenoh_config {
+        std::fs::metadata(path)
+            .map_err(|e| anyhow::anyhow!("{}: the zenoh configuration: {e}", path.display()))?;
+    }
+    Ok(Some(Zenoh { scenes, answers: a.zenoh_answers, config: a.zenoh_config }))
 }
 
 /// Resolves `cinet serve`.
@@ -562,5 +591,6 @@ pub fn serve(a: ServeArgs) -> Result<Serve> {
         cleanup: cinet_lda::Cleanup { min_scenes: 0, drop },
         fold_in: a.fold_in,
         json: a.json,
+        zenoh: zenoh(a.zenoh)?,
     })
 }

@@ -33,6 +33,9 @@ use tokio::sync::oneshot;
 
 use crate::resolve::{Serve, Start};
 
+#[cfg(feature = "zenoh")]
+mod zenoh;
+
 /// What queries read: the model as of the last learning batch.
 struct Snapshot {
     reasoner: Reasoner,
@@ -162,7 +165,7 @@ pub fn run(s: Serve) -> Result<()> {
             })
             .context("starting the learner")?
     };
-    let served = runtime.block_on(serve(Arc::clone(&app), s.listen, s.json));
+    let served = runtime.block_on(serve(Arc::clone(&app), s.listen, s.json, s.zenoh));
     // Whatever stopped the server, the learner saves and stops.
     let _ = app.jobs.send(Job::Stop);
     let saved = learner.join().map_err(|_| anyhow::anyhow!("the learner panicked"))?;
@@ -170,12 +173,25 @@ pub fn run(s: Serve) -> Result<()> {
     saved
 }
 
-/// Serves until SIGINT or SIGTERM.
-async fn serve(app: Arc<App>, listen: std::net::SocketAddr, json: bool) -> Result<()> {
+/// Serves until SIGINT or SIGTERM, with the zenoh bridge beside the routes if asked for.
+async fn serve(
+    app: Arc<App>,
+    listen: std::net::SocketAddr,
+    json: bool,
+    bridge: Option<crate::resolve::Zenoh>,
+) -> Result<()> {
     let listener = tokio::net::TcpListener::bind(listen)
         .await
         .with_context(|| format!("listening on {listen}"))?;
     let addr = listener.local_addr().context("the address served")?;
+    // Opened before the address is announced, so a bad configuration stops the start.
+    #[cfg(feature = "zenoh")]
+    let _bridge = match bridge {
+        Some(z) => Some(zenoh::Bridge::open(&z).await?.spawn(Arc::clone(&app))),
+        None => None,
+    };
+    #[cfg(not(feature = "zenoh"))]
+    debug_assert!(bridge.is_none(), "resolve::serve refuses --zenoh without the feature");
     if json {
         crate::print_json(&json!({ "listen": addr.to_string() }));
     }
@@ -217,7 +233,12 @@ async fn shutdown() {
 
 /// `POST /scenes`: learn from the scene; the answer is its `run` line.
 async fn learn(State(app): State<Arc<App>>, body: String) -> Answer {
-    let raw = app.scene(&body)?;
+    learn_scene(&app, &body).await
+}
+
+/// Queues one scene (a request body, a zenoh sample) for the learner; its `run` line.
+async fn learn_scene(app: &App, body: &str) -> Answer {
+    let raw = app.scene(body)?;
     let (tx, rx) = oneshot::channel();
     let unavailable =
         || (StatusCode::SERVICE_UNAVAILABLE, Json(json!({ "error": "the learner has stopped" })));
