@@ -538,6 +538,8 @@ pub struct Serve {
 
 /// `serve --zenoh`: where scenes come from and answers go.
 #[derive(Debug, Clone)]
+// Read only by the bridge, which a build without the feature lacks.
+#[cfg_attr(not(feature = "zenoh"), allow(dead_code))]
 pub struct Zenoh {
     /// The key expression subscribed to.
     pub scenes: String,
