@@ -2,6 +2,7 @@
 //! processes at once, as a Kubernetes Indexed Job or a Slurm array runs them
 //! (`deploy/`), then merged, give the one-process build byte for byte.
 
+#[allow(dead_code)] // This test needs only `Dir`'s `new`, `path` and `run`.
 mod util;
 
 use std::process::Command;
