@@ -198,11 +198,6 @@ fn walk_folds(
     with_full: bool,
     mut visit: impl FnMut(Option<&ContextModel>, &HeldOutPoint),
 ) -> Result<Vec<HeldOutPoint>> {
-    ho.check()?;
-    if corpus.len() < ho.folds {
-        let reason = format!("need at least as many scenes as folds ({})", ho.folds);
-        return Err(Error::param("scenes", corpus.len(), reason));
-    }
     let sweeps = ho.sweeps_for(corpus.tokens());
     let fit_params = |seed| ContextModelParams {
         fit_sweeps: sweeps,
@@ -210,16 +205,10 @@ fn walk_folds(
         seed,
         ..params.clone()
     };
-    let mut folds: Vec<Fold> = (0..ho.folds)
-        .map(|f| {
-            let (mut held, train): (Vec<usize>, Vec<usize>) =
-                (0..corpus.len()).partition(|d| d % ho.folds == f);
-            // A seeded choice of the held-out scenes to score, whatever the file's order.
-            cinet_lda::rng::Rng::new(derive_seed(params.seed, 77 + f as u64)).shuffle(&mut held);
-            held.truncate(ho.scored.div_ceil(ho.folds));
-            held.sort_unstable();
-            let scenes: Vec<Scene> = train.iter().map(|&d| corpus.scenes()[d].clone()).collect();
-            let train = Corpus::from_parts(corpus.vocabulary().clone(), scenes)?;
+    let mut folds: Vec<Fold> = deal(corpus, params, ho)?
+        .into_iter()
+        .enumerate()
+        .map(|(f, (held, train))| {
             let model =
                 ContextModel::fit(&train, fit_params(derive_seed(params.seed, f as u64 + 1)))?;
             Ok(Fold { model, held })
@@ -231,27 +220,10 @@ fn walk_folds(
     let (mut points, mut best) = (Vec::<HeldOutPoint>::new(), 0usize);
     loop {
         let k = folds[0].model.contexts();
-        let scored: Vec<(usize, Vec<(usize, f64)>)> = folds
-            .par_iter()
-            .enumerate()
-            .map(|(f, fold)| {
-                let mut lda = fold.model.lda().clone();
-                let phi = mean_phi(&mut lda, ho.average);
-                let scenes: Vec<&[u32]> =
-                    fold.held.iter().map(|&d| corpus.scenes()[d].objects.as_slice()).collect();
-                let seed = derive_seed(params.seed ^ 0x4E1D_u64, (k * 1000 + f) as u64);
-                let (total, by) = leave_one_out(&phi, k, lda.alpha(), &scenes, presence, seed);
-                (total.objects, fold.held.iter().copied().zip(by).collect::<Vec<_>>())
-            })
-            .collect();
-        let objects: usize = scored.iter().map(|s| s.0).sum();
-        let mut scored: Vec<(usize, f64)> = scored.into_iter().flat_map(|s| s.1).collect();
-        scored.sort_unstable_by_key(|&(d, _)| d);
-        let by_scene: Vec<f64> = scored.iter().map(|&(_, ll)| ll).collect();
-        let score = by_scene.iter().sum::<f64>() / objects.max(1) as f64;
-        let point = HeldOutPoint { contexts: k, score, by_scene };
+        let models: Vec<_> = folds.iter().map(|f| (f.model.lda(), &f.held[..])).collect();
+        let point = score_folds(corpus, params, ho, k, presence, &models);
         visit(full.as_ref(), &point);
-        if points.is_empty() || score > points[best].score {
+        if points.is_empty() || point.score > points[best].score {
             best = points.len();
         }
         points.push(point);
@@ -268,6 +240,108 @@ fn walk_folds(
         }
     }
     Ok(points)
+}
+
+/// Deals `corpus` into `ho.folds` folds: scene d is held out in fold d mod
+/// folds, and a seeded choice of each fold's held-out scenes (the same for
+/// every K and every fit) is scored. Each fold's held-out scenes and the
+/// corpus of its other scenes.
+fn deal(
+    corpus: &Corpus,
+    params: &ContextModelParams,
+    ho: &HeldOut,
+) -> Result<Vec<(Vec<usize>, Corpus)>> {
+    ho.check()?;
+    if corpus.len() < ho.folds {
+        let reason = format!("need at least as many scenes as folds ({})", ho.folds);
+        return Err(Error::param("scenes", corpus.len(), reason));
+    }
+    (0..ho.folds)
+        .map(|f| {
+            let (mut held, train): (Vec<usize>, Vec<usize>) =
+                (0..corpus.len()).partition(|d| d % ho.folds == f);
+            // A seeded choice of the held-out scenes to score, whatever the file's order.
+            cinet_lda::rng::Rng::new(derive_seed(params.seed, 77 + f as u64)).shuffle(&mut held);
+            held.truncate(ho.scored.div_ceil(ho.folds));
+            held.sort_unstable();
+            let scenes: Vec<Scene> = train.iter().map(|&d| corpus.scenes()[d].clone()).collect();
+            Ok((held, Corpus::from_parts(corpus.vocabulary().clone(), scenes)?))
+        })
+        .collect()
+}
+
+/// Scores every fold's model at `k` contexts on its held-out scenes, in
+/// parallel: phi averaged over `ho.average` states of each fold's chain, and
+/// each held-out scene's objects predicted from the rest of the scene.
+fn score_folds(
+    corpus: &Corpus,
+    params: &ContextModelParams,
+    ho: &HeldOut,
+    k: usize,
+    presence: bool,
+    folds: &[(&cinet_lda::LdaModel, &[usize])],
+) -> HeldOutPoint {
+    let scored: Vec<(usize, Vec<(usize, f64)>)> = folds
+        .par_iter()
+        .enumerate()
+        .map(|(f, &(lda, held))| {
+            let mut lda = lda.clone();
+            let phi = mean_phi(&mut lda, ho.average);
+            let scenes: Vec<&[u32]> =
+                held.iter().map(|&d| corpus.scenes()[d].objects.as_slice()).collect();
+            let seed = derive_seed(params.seed ^ 0x4E1D_u64, (k * 1000 + f) as u64);
+            let (total, by) = leave_one_out(&phi, k, lda.alpha(), &scenes, presence, seed);
+            (total.objects, held.iter().copied().zip(by).collect::<Vec<_>>())
+        })
+        .collect();
+    let objects: usize = scored.iter().map(|s| s.0).sum();
+    let mut scored: Vec<(usize, f64)> = scored.into_iter().flat_map(|s| s.1).collect();
+    scored.sort_unstable_by_key(|&(d, _)| d);
+    let by_scene: Vec<f64> = scored.iter().map(|&(_, ll)| ll).collect();
+    let score = by_scene.iter().sum::<f64>() / objects.max(1) as f64;
+    HeldOutPoint { contexts: k, score, by_scene }
+}
+
+/// The yardstick that needs no categories: the held-out score of a plain
+/// fixed-K LDA at each K of `ks`, on the folds and held-out scenes that
+/// [`walk`] scores, each fold fitted from a random start with K contexts and
+/// the sweeps `walk` gives a fit. A count is good if its score is close to
+/// the best of these.
+///
+/// # Errors
+/// As [`walk`], and for K = 0.
+pub fn fixed(
+    corpus: &Corpus,
+    params: &ContextModelParams,
+    ho: &HeldOut,
+    ks: &[usize],
+) -> Result<Vec<HeldOutPoint>> {
+    let sweeps = ho.sweeps_for(corpus.tokens());
+    let dealt = deal(corpus, params, ho)?;
+    let presence = presence_only(corpus);
+    ks.iter()
+        .map(|&k| {
+            if k == 0 {
+                return Err(Error::param("contexts", 0, "must be at least 1"));
+            }
+            let fits: Vec<cinet_lda::LdaModel> = dealt
+                .par_iter()
+                .enumerate()
+                .map(|(f, (_, train))| {
+                    let lp = cinet_lda::LdaParams {
+                        alpha: params.alpha,
+                        beta: params.beta,
+                        sweeps,
+                        seed: derive_seed(params.seed ^ 0xF1_u64, (k * 1000 + f) as u64),
+                        ..cinet_lda::LdaParams::new(k)
+                    };
+                    Ok(cinet_lda::LdaModel::fit(train, &lp.check()?))
+                })
+                .collect::<Result<_>>()?;
+            let folds: Vec<_> = fits.iter().zip(&dealt).map(|(m, (h, _))| (m, &h[..])).collect();
+            Ok(score_folds(corpus, params, ho, k, presence, &folds))
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -344,5 +418,10 @@ mod tests {
         assert_eq!(pts.len(), 5);
         assert_eq!(sizes, vec![1, 2, 3, 4, 5]);
         assert_eq!(run(1).0, pts);
+        // The fixed-K yardstick scores the same scenes, and the true K beats one context.
+        let yard = fixed(&w.corpus, &ContextModelParams::default(), &ho, &[1, 3]).unwrap();
+        assert_eq!(yard[0].by_scene.len(), pts[0].by_scene.len());
+        assert!(yard[1].score > yard[0].score + 0.1, "{} {}", yard[1].score, yard[0].score);
+        assert!(fixed(&w.corpus, &ContextModelParams::default(), &ho, &[0]).is_err());
     }
 }
