@@ -140,6 +140,7 @@ fn reproduce_name(w: &args::ReproduceWhat) -> &'static str {
         args::ReproduceWhat::Estimate(_) => "estimate",
         args::ReproduceWhat::Fig4(_) => "fig4",
         args::ReproduceWhat::Fig5(_) => "fig5",
+        args::ReproduceWhat::Real(_) => "real",
     }
 }
 

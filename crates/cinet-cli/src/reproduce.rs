@@ -15,7 +15,7 @@ use cinet_lda::scenes::ReadOptions;
 use serde_json::json;
 
 use crate::args::values::Shard;
-use crate::resolve::{EstimateExperiment, Fig4, Fig5, Reasoning, Reproduce, Scenes, Table1};
+use crate::resolve::{EstimateExperiment, Fig4, Fig5, Real, Reasoning, Reproduce, Scenes, Table1};
 
 pub fn run(r: Reproduce) -> Result<()> {
     match r {
@@ -24,6 +24,7 @@ pub fn run(r: Reproduce) -> Result<()> {
         Reproduce::Estimate(e) => run_estimate(e),
         Reproduce::Fig4(f) => run_fig4(f),
         Reproduce::Fig5(f) => run_fig5(f),
+        Reproduce::Real(r) => run_real(r),
     }
 }
 
@@ -174,4 +175,98 @@ fn run_fig5(a: Fig5) -> Result<()> {
     create_dir(&a.out)?;
     let start = Instant::now();
     write_figure(&fig5::run(&a.params, &progress)?, &a.out, "fig5", a.json, start)
+}
+
+/// (labels, `field`) per scene of the JSON Lines file `path`.
+fn read_categories(path: &Path, field: &str) -> Result<Vec<(Vec<String>, Option<String>)>> {
+    let options = ReadOptions::new("objects").with_category(field);
+    let scenes = Scenes { path: path.to_owned(), options, cleanup: Default::default() };
+    let (report, _) = crate::input::read(&scenes)?;
+    let v = report.corpus.vocabulary();
+    Ok(report
+        .corpus
+        .scenes()
+        .iter()
+        .map(|s| (s.objects.iter().map(|&o| v.label(o).to_owned()).collect(), s.category.clone()))
+        .collect())
+}
+
+fn run_real(r: Real) -> Result<()> {
+    use cinet_experiments::real::{self, RealParams, RealSet};
+    let a = r.args;
+    let start = Instant::now();
+    let (mut sun, mut sets) = (None, vec![]);
+    for name in &a.sets {
+        let set = if name == "ai2" {
+            let path = a.data.join("ai2thor/floorplans.jsonl");
+            let source = format!("{} (room_type)", path.display());
+            RealSet { name: name.clone(), source, scenes: read_categories(&path, "room_type")? }
+        } else {
+            if sun.is_none() {
+                let path = a.data.join("sunrgbd/scenes.jsonl");
+                let source = format!("{} (scene_type)", path.display());
+                let scenes = read_categories(&path, "scene_type")?;
+                sun = Some(RealSet { name: "sun".into(), source, scenes });
+            }
+            let all = sun.as_ref().expect("read above");
+            match name.as_str() {
+                "sun8" => RealSet::subset(name, all, 8, 110, a.seed),
+                "sun25" => RealSet::subset(name, all, 25, 35, a.seed),
+                _ => all.clone(),
+            }
+        };
+        sets.push(set);
+    }
+    let params = RealParams {
+        sets,
+        policies: a.policies.clone(),
+        net: r.net,
+        min_scenes: a.min_scenes,
+        fixed_kmax: a.fixed_kmax,
+        fig7_kmax: a.fig7_kmax,
+        heldout: Default::default(),
+        schedule: Default::default(),
+        seed: a.seed,
+    };
+    let reports = real::run(&params, &progress)?;
+    create_dir(&a.out)?;
+    let command: Vec<String> = std::env::args().collect();
+    let command = format!("cinet {}", command[1..].join(" "));
+    let md = a.out.join("real.md");
+    write(&md, &real::markdown(&reports, &command))?;
+    write(&a.out.join("real.csv"), &real::csv(&reports))?;
+    let figure = real::figure(&reports)?;
+    write(&a.out.join("real-figures.csv"), &figure.data.csv())?;
+    plot::write_panels(&figure.panels, figure.columns, &a.out.join("real-figures"))?;
+    let seconds = start.elapsed().as_secs_f64();
+    eprintln!(
+        "cinet: wrote real.md, real.csv and real-figures.* in {} ({seconds:.0} s)",
+        a.out.display()
+    );
+    if a.json {
+        let sets: Vec<_> = reports
+            .iter()
+            .map(|s| {
+                let rows: Vec<_> = s
+                    .rows
+                    .iter()
+                    .map(|r| json!({
+                        "policy": r.policy, "estimate": r.estimate, "run": r.run, "alpha": r.alpha,
+                        "nmi": r.nmi, "purity": r.purity, "heldout": r.heldout,
+                        "gap_percent": s.gap(r.heldout),
+                    }))
+                    .collect();
+                json!({ "set": s.name, "scenes": s.scenes, "categories": s.categories,
+                        "best_fixed_k": s.best_fixed().0, "rows": rows })
+            })
+            .collect();
+        let files =
+            ["real.md", "real.csv", "real-figures.csv", "real-figures.svg", "real-figures.png"]
+                .map(|f| a.out.join(f));
+        crate::print_json(&json!({ "files": files, "seconds": seconds, "sets": sets }));
+    } else {
+        let text = real::markdown(&reports, &command);
+        crate::outln!("{}", text.strip_suffix('\n').unwrap_or(&text));
+    }
+    Ok(())
 }

@@ -30,6 +30,7 @@ pub mod estimate;
 pub mod fig4;
 pub mod fig5;
 pub mod plot;
+pub mod real;
 pub mod reasoning;
 pub mod sweep;
 pub mod table;

@@ -17,7 +17,7 @@ use clap::{Args, Parser, Subcommand};
 
 pub use net::{BuildArgs, DatasetArgs, EvaluateArgs, NetSpecArgs, TrainArgs};
 pub use reproduce::{
-    EstimateExperimentArgs, Fig4Args, Fig5Args, ReproduceArgs, ReproduceReasoningArgs,
+    EstimateExperimentArgs, Fig4Args, Fig5Args, RealArgs, ReproduceArgs, ReproduceReasoningArgs,
     ReproduceWhat, Table1Args,
 };
 use values::NotHere;

@@ -29,6 +29,9 @@ pub enum ReproduceWhat {
     Fig4(Fig4Args),
     /// Figure 5: system entropy and contexts as scenes arrive, per policy.
     Fig5(Fig5Args),
+    /// Real detections (SUN RGB-D, AI2-THOR): each policy's count by estimate and run, NMI and
+    /// purity, the fixed-K held-out yardstick, Figures 7 and 8.
+    Real(RealArgs),
 }
 
 /// `cinet reproduce table1`.
@@ -168,6 +171,47 @@ pub struct ReproduceReasoningArgs {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Print one JSON object (where the report went) on standard output.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `cinet reproduce real`.
+#[derive(Args, Debug)]
+pub struct RealArgs {
+    /// Where real.md, real.csv and real-figures.{csv,svg,png} go.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// The data folder: sunrgbd/scenes.jsonl (scene_type) and ai2thor/floorplans.jsonl (room_type).
+    #[arg(long, value_name = "DIR", default_value = "../shared/data")]
+    pub data: PathBuf,
+    /// The sets, comma-separated: ai2, sun8 (the 8 largest scene types, 110 scenes each), sun25
+    /// (the 25 largest, 35 each), sun (all of SUN RGB-D).
+    #[arg(long, value_name = "SETS", value_delimiter = ',', default_value = "ai2,sun8,sun25,sun")]
+    pub sets: Vec<String>,
+    /// The policies compared, comma-separated (as --policy takes them).
+    #[arg(
+        long,
+        value_name = "POLICIES",
+        value_delimiter = ',',
+        default_value = "heldout,cinet,rule-split,metric:deveaud2014"
+    )]
+    pub policies: Vec<String>,
+    /// The network of the cinet policy and of Figure 7; without it, the default network.
+    #[arg(long, value_name = "NET")]
+    pub net: Option<PathBuf>,
+    /// The yardstick's largest fixed K.
+    #[arg(long, value_name = "K", default_value_t = 40, value_parser = values::at_least(1))]
+    pub fixed_kmax: usize,
+    /// Figure 7's largest k0.
+    #[arg(long, value_name = "K", default_value_t = 30, value_parser = values::at_least(1))]
+    pub fig7_kmax: usize,
+    /// Objects seen in fewer scenes of a set are removed.
+    #[arg(long, value_name = "N", default_value_t = 3)]
+    pub min_scenes: usize,
+    /// Seed of the subsets and of every fit.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Print one JSON object on standard output (the files written, each set's counts).
     #[arg(long)]
     pub json: bool,
 }

@@ -23,7 +23,9 @@ use cinet_lda::synth::{SceneSize, WorldParams};
 use cinet_lda::{LdaParams, LdaValidParams};
 
 pub use net::{dataset, evaluate, train, Dataset, DatasetJob, Evaluate, Train};
-pub use reproduce::{reproduce, EstimateExperiment, Fig4, Fig5, Reasoning, Reproduce, Table1};
+pub use reproduce::{
+    reproduce, EstimateExperiment, Fig4, Fig5, Real, Reasoning, Reproduce, Table1,
+};
 
 use crate::args::{
     DemoArgs, EstimateArgs, FitArgs, InferArgs, InspectArgs, MissingArgs, ModelArgs, OutlierArgs,

@@ -14,7 +14,7 @@ use cinet_experiments::table1::Table1Params;
 
 use super::{load_net, net_or_default};
 use crate::args::{
-    EstimateExperimentArgs, Fig4Args, Fig5Args, ReproduceArgs, ReproduceReasoningArgs,
+    EstimateExperimentArgs, Fig4Args, Fig5Args, RealArgs, ReproduceArgs, ReproduceReasoningArgs,
     ReproduceWhat, Table1Args,
 };
 
@@ -30,6 +30,8 @@ pub enum Reproduce {
     Fig4(Fig4),
     /// Figure 5.
     Fig5(Fig5),
+    /// Real detections.
+    Real(Real),
 }
 
 /// Resolves `cinet reproduce ...`.
@@ -40,6 +42,7 @@ pub fn reproduce(a: ReproduceArgs) -> Result<Reproduce> {
         ReproduceWhat::Estimate(e) => Reproduce::Estimate(estimate(e)?),
         ReproduceWhat::Fig4(f) => Reproduce::Fig4(fig4(f)?),
         ReproduceWhat::Fig5(f) => Reproduce::Fig5(fig5(f)?),
+        ReproduceWhat::Real(r) => Reproduce::Real(real(r)?),
     })
 }
 
@@ -198,4 +201,24 @@ fn fig5(a: Fig5Args) -> Result<Fig5> {
         schedule: super::schedule(a.warmup, a.decide_every)?,
     };
     Ok(Fig5 { params, out: a.out, json: a.json })
+}
+
+/// `reproduce real`, resolved: the network loaded, the sets checked by name.
+pub struct Real {
+    /// The arguments as given.
+    pub args: RealArgs,
+    /// The network of the cinet policy.
+    pub net: cinet::IncrementNet,
+}
+
+fn real(a: RealArgs) -> Result<Real> {
+    for s in &a.sets {
+        if !["ai2", "sun8", "sun25", "sun"].contains(&s.as_str()) {
+            anyhow::bail!("--sets: unknown set {s:?}; the sets are ai2, sun8, sun25 and sun");
+        }
+    }
+    for p in &a.policies {
+        p.parse::<cinet::PolicySpec>()?;
+    }
+    Ok(Real { net: net_or_default(a.net.as_deref())?, args: a })
 }

@@ -1,0 +1,530 @@
+//! The `reproduce real` experiment: the number of contexts each policy
+//! settles on in real detections, by `estimate` and by `run` over the same
+//! scenes, how well its contexts match the data's categories (NMI, purity),
+//! and how well a plain fixed-K LDA at that count predicts held-out objects
+//! against every fixed K from 1 up (the yardstick that needs no
+//! categories). With the paper's Figure 7 (the network's p of adding against
+//! k0) and Figure 8 (system entropy as scenes arrive) on each set.
+//!
+//! Owns the protocol and its report. Not for: reading the data files (the
+//! CLI reads them and hands over labels and categories), nor scene reasoning
+//! on these sets (`reproduce reasoning`, which has the grown models' rows).
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::time::Instant;
+
+use cinet::context_model::{ContextModel, ContextModelParams};
+use cinet::heldout::{self, HeldOut};
+use cinet::policy::{Decider, FixedPolicy, HeldOutPolicy};
+use cinet::{online, IncrementNet, PolicySpec, Schedule};
+use cinet_lda::rng::{derive_seed, Rng};
+use cinet_lda::{Cleanup, Corpus};
+
+use crate::plot::{Plot, Series};
+use crate::table::Table;
+use crate::{Error, Figure, Progress, Result};
+
+/// One data set: each scene's labels and category.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RealSet {
+    /// Its name in the report (`ai2`, `sun8`, ...).
+    pub name: String,
+    /// Where it came from, for the report.
+    pub source: String,
+    /// Labels and category of each scene, in file order.
+    pub scenes: Vec<(Vec<String>, Option<String>)>,
+}
+
+impl RealSet {
+    /// The `types` largest categories of `scenes` (ties by name), `each`
+    /// scenes of each drawn at random (all of a smaller one), shuffled: the
+    /// paper's kind of subset. Scenes without a category are left out.
+    pub fn subset(name: &str, from: &RealSet, types: usize, each: usize, seed: u64) -> RealSet {
+        let mut by: BTreeMap<&str, Vec<&(Vec<String>, Option<String>)>> = BTreeMap::new();
+        for s in &from.scenes {
+            if let Some(c) = s.1.as_deref().filter(|c| !c.is_empty()) {
+                by.entry(c).or_default().push(s);
+            }
+        }
+        let mut order: Vec<&str> = by.keys().copied().collect();
+        order.sort_by_key(|c| (std::cmp::Reverse(by[c].len()), *c));
+        let mut rng = Rng::new(derive_seed(seed, (types * 1000 + each) as u64));
+        let mut picked = vec![];
+        for c in order.into_iter().take(types) {
+            let mut group = by[c].clone();
+            rng.shuffle(&mut group);
+            picked.extend(group.into_iter().take(each).cloned());
+        }
+        rng.shuffle(&mut picked);
+        let source = format!(
+            "{}: the {types} largest categories, {each} scenes each drawn with seed {seed}",
+            from.source
+        );
+        RealSet { name: name.into(), source, scenes: picked }
+    }
+}
+
+/// Settings of the experiment.
+///
+/// | name | default | purpose |
+/// |---|---|---|
+/// | `policies` | heldout, cinet, rule-split, metric:deveaud2014 | the policies compared (metrics have no `run`) |
+/// | `min_scenes` | 3 | objects kept if seen in at least this many scenes of the set |
+/// | `fixed_kmax` | 40 | the yardstick's fixed K = 1..40 |
+/// | `fig7_kmax` | 30 | Figure 7's k0 = 1..30 |
+/// | `heldout` | `HeldOut::default()` | the held-out criterion's settings, for its policy and the yardstick |
+/// | `schedule` | `Schedule::default()` | when `run` asks its policy |
+/// | `seed` | 0 | every fit follows from it |
+#[derive(Debug, Clone)]
+pub struct RealParams {
+    /// The data sets.
+    pub sets: Vec<RealSet>,
+    /// Policy names, as `--policy` takes them.
+    pub policies: Vec<String>,
+    /// The network of the `cinet` policy and of Figure 7.
+    pub net: IncrementNet,
+    /// Objects seen in fewer scenes are removed.
+    pub min_scenes: usize,
+    /// The yardstick's largest K.
+    pub fixed_kmax: usize,
+    /// Figure 7's largest k0.
+    pub fig7_kmax: usize,
+    /// The held-out criterion's settings.
+    pub heldout: HeldOut,
+    /// `run`'s schedule.
+    pub schedule: Schedule,
+    /// Seed of every fit.
+    pub seed: u64,
+}
+
+/// The default policies compared.
+pub const POLICIES: [&str; 4] = ["heldout", "cinet", "rule-split", "metric:deveaud2014"];
+
+/// One policy (or fixed K) on one set.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// The policy, or `fixed:K alpha A`.
+    pub policy: String,
+    /// The count `estimate` settled on.
+    pub estimate: usize,
+    /// The alpha of its model.
+    pub alpha: f64,
+    /// NMI of the scenes' most probable contexts with the categories.
+    pub nmi: f64,
+    /// Purity of the same.
+    pub purity: f64,
+    /// The count `run` settled on over the scenes in file order (`None`: a metric, no `run`).
+    pub run: Option<usize>,
+    /// The fixed-K yardstick's score at the estimate's count.
+    pub heldout: f64,
+    /// Seconds of `estimate` and of `run`.
+    pub seconds: (f64, Option<f64>),
+}
+
+/// What one set gave.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SetReport {
+    /// The set's name and source.
+    pub name: String,
+    /// Where it came from.
+    pub source: String,
+    /// Scenes, categories and objects kept.
+    pub scenes: usize,
+    /// Distinct categories.
+    pub categories: usize,
+    /// Objects kept by the clean-up (and removed).
+    pub objects: (usize, usize),
+    /// One row per policy, then the fixed-K rows.
+    pub rows: Vec<Row>,
+    /// The yardstick's alpha (the held-out criterion's choice, else 0.1).
+    pub yard_alpha: f64,
+    /// The yardstick: held-out log-likelihood per object of fixed K = 1..fixed_kmax.
+    pub yard: Vec<(usize, f64)>,
+    /// Figure 7: the network's p of adding at k0 = 1..fig7_kmax.
+    pub fig7: Vec<(usize, f64)>,
+    /// Figure 8: each policy's (scene, entropy, contexts) as `run` took the scenes in.
+    pub fig8: Vec<(String, Vec<(usize, f64, usize)>)>,
+}
+
+impl SetReport {
+    /// The best fixed K of the yardstick and its score.
+    pub fn best_fixed(&self) -> (usize, f64) {
+        self.yard.iter().copied().fold((0, f64::NEG_INFINITY), |b, p| if p.1 > b.1 { p } else { b })
+    }
+
+    /// How far `score` falls short of the best fixed K's, in percent of its magnitude.
+    pub fn gap(&self, score: f64) -> f64 {
+        let best = self.best_fixed().1;
+        100.0 * (best - score) / best.abs()
+    }
+}
+
+/// Runs the experiment on every set, in order.
+///
+/// # Errors
+/// A set with fewer scenes than the held-out folds, a policy that does not
+/// parse, or settings out of range.
+pub fn run(p: &RealParams, progress: Progress) -> Result<Vec<SetReport>> {
+    p.sets.iter().map(|set| run_set(set, p, progress)).collect()
+}
+
+fn run_set(set: &RealSet, p: &RealParams, progress: Progress) -> Result<SetReport> {
+    let mut raw = Corpus::new();
+    for (labels, c) in &set.scenes {
+        raw.push_labels(labels, c.clone().filter(|c| !c.is_empty()));
+    }
+    let (corpus, cleanup) = raw.cleaned(&Cleanup { min_scenes: p.min_scenes, drop: vec![] });
+    let cats: Vec<Option<String>> = corpus.scenes().iter().map(|s| s.category.clone()).collect();
+    let categories = cats.iter().flatten().collect::<std::collections::BTreeSet<_>>().len();
+    let labels: Vec<Vec<String>> = corpus
+        .scenes()
+        .iter()
+        .map(|s| s.objects.iter().map(|&o| corpus.vocabulary().label(o).to_owned()).collect())
+        .collect();
+    let base = ContextModelParams { seed: p.seed, ..ContextModelParams::default() };
+    progress(&format!("{}: {} scenes, {categories} categories", set.name, corpus.len()));
+    let mut rows = vec![];
+    let mut fig8 = vec![];
+    let mut yard_alpha = 0.1;
+    for name in &p.policies {
+        let spec: PolicySpec = name.parse()?;
+        let mut decider = spec.clone().build(Some(p.net.clone()), 0.5)?;
+        if let Decider::HeldOut(ho) = &mut decider {
+            *ho = HeldOut { alphas: ho.alphas.clone(), ..p.heldout.clone() };
+        }
+        let t = Instant::now();
+        let e = online::estimate(&corpus, base.clone(), &mut decider, None)?;
+        let est_seconds = t.elapsed().as_secs_f64();
+        let alpha = e.model.params().alpha;
+        if matches!(decider, Decider::HeldOut(_)) {
+            yard_alpha = alpha;
+        }
+        let (nmi, purity) = agreement(&e.model.lda().scene_contexts(), &cats);
+        // `run` over the same scenes from an empty model, with the alpha `estimate` chose.
+        let online_policy: Option<Box<dyn cinet::Policy>> =
+            match spec.clone().build(Some(p.net.clone()), 0.5)? {
+                Decider::Policy(policy) => Some(policy),
+                Decider::HeldOut(_) => Some(Box::new(HeldOutPolicy::new(p.heldout.clone()))),
+                Decider::Metric(_) => None,
+            };
+        let (run, run_seconds) = match online_policy {
+            Some(mut policy) => {
+                let t = Instant::now();
+                let mut m = ContextModel::new(ContextModelParams { alpha, ..base.clone() })?;
+                let steps: Vec<(usize, f64, usize)> = labels
+                    .iter()
+                    .map(|l| {
+                        let s = online::scheduled_step(&mut m, l, policy.as_mut(), &p.schedule);
+                        (s.scene + 1, s.entropy, s.contexts)
+                    })
+                    .collect();
+                fig8.push((name.clone(), steps));
+                (Some(m.contexts()), Some(t.elapsed().as_secs_f64()))
+            }
+            None => (None, None),
+        };
+        progress(&format!(
+            "{}: {name}: estimate {} (alpha {alpha}), run {}",
+            set.name,
+            e.contexts,
+            run.map_or("-".into(), |k| k.to_string())
+        ));
+        let seconds = (est_seconds, run_seconds);
+        rows.push(Row {
+            policy: name.clone(),
+            estimate: e.contexts,
+            alpha,
+            nmi,
+            purity,
+            run,
+            heldout: f64::NAN,
+            seconds,
+        });
+    }
+    let k = categories.max(1);
+    for alpha in [0.9, yard_alpha] {
+        let params = ContextModelParams { alpha, ..base.clone() };
+        let mut d = Decider::Policy(Box::new(FixedPolicy(k)));
+        let t = Instant::now();
+        let e = online::estimate(&corpus, params, &mut d, None)?;
+        let (nmi, purity) = agreement(&e.model.lda().scene_contexts(), &cats);
+        let policy = format!("fixed:{k} alpha {alpha}");
+        let seconds = (t.elapsed().as_secs_f64(), None);
+        rows.push(Row {
+            policy,
+            estimate: k,
+            alpha,
+            nmi,
+            purity,
+            run: None,
+            heldout: f64::NAN,
+            seconds,
+        });
+        if yard_alpha == 0.9 {
+            break;
+        }
+    }
+    // The yardstick at the held-out criterion's alpha, plus any count past its range.
+    let yard_params = ContextModelParams { alpha: yard_alpha, ..base.clone() };
+    let mut ks: Vec<usize> = (1..=p.fixed_kmax).collect();
+    ks.extend(rows.iter().map(|r| r.estimate).filter(|&k| k > p.fixed_kmax));
+    ks.sort_unstable();
+    ks.dedup();
+    let t = Instant::now();
+    let points = heldout::fixed(&corpus, &yard_params, &p.heldout, &ks)?;
+    progress(&format!("{}: the fixed-K yardstick in {:.0} s", set.name, t.elapsed().as_secs_f64()));
+    let score: BTreeMap<usize, f64> = points.iter().map(|q| (q.contexts, q.score)).collect();
+    for r in &mut rows {
+        r.heldout = score[&r.estimate];
+    }
+    let yard = points.iter().filter(|q| q.contexts <= p.fixed_kmax).map(|q| (q.contexts, q.score));
+    // Figure 7: the network asked at every k0 of one growing model.
+    let mut d = PolicySpec::Cinet.build(Some(p.net.clone()), 0.5)?;
+    let e = online::estimate(&corpus, base.clone(), &mut d, Some(p.fig7_kmax))?;
+    let fig7 = e.trace.iter().filter_map(|t| Some((t.contexts, t.p_increment?))).collect();
+    Ok(SetReport {
+        name: set.name.clone(),
+        source: set.source.clone(),
+        scenes: corpus.len(),
+        categories,
+        objects: (cleanup.objects, cleanup.rare_objects),
+        rows,
+        yard_alpha,
+        yard: yard.collect(),
+        fig7,
+        fig8,
+    })
+}
+
+/// NMI (arithmetic normalisation) and purity of `assigned` against the
+/// categories, over the scenes that have one; (0, 0) without any.
+pub fn agreement(assigned: &[usize], categories: &[Option<String>]) -> (f64, f64) {
+    let pairs: Vec<(usize, &str)> =
+        assigned.iter().zip(categories).filter_map(|(&a, c)| Some((a, c.as_deref()?))).collect();
+    let n = pairs.len() as f64;
+    if pairs.is_empty() {
+        return (0.0, 0.0);
+    }
+    let mut joint: BTreeMap<(usize, &str), f64> = BTreeMap::new();
+    let (mut a, mut b): (BTreeMap<usize, f64>, BTreeMap<&str, f64>) = Default::default();
+    for &(x, c) in &pairs {
+        *joint.entry((x, c)).or_default() += 1.0;
+        *a.entry(x).or_default() += 1.0;
+        *b.entry(c).or_default() += 1.0;
+    }
+    let mi: f64 = joint.iter().map(|(&(x, c), &m)| m / n * (m * n / (a[&x] * b[c])).ln()).sum();
+    let h = |m: &dyn Fn() -> Vec<f64>| -> f64 {
+        -m().iter().map(|&v| v / n * (v / n).ln()).sum::<f64>()
+    };
+    let (ha, hb) = (h(&|| a.values().copied().collect()), h(&|| b.values().copied().collect()));
+    let nmi = if ha + hb > 0.0 { 2.0 * mi / (ha + hb) } else { 0.0 };
+    let mut best: BTreeMap<usize, f64> = BTreeMap::new();
+    for (&(x, _), &m) in &joint {
+        let e = best.entry(x).or_default();
+        *e = e.max(m);
+    }
+    (nmi, best.values().sum::<f64>() / n)
+}
+
+/// The report: one Markdown table per set, the command that made it.
+pub fn markdown(reports: &[SetReport], command: &str) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "# The number of contexts in real detections\n\n`{command}`\n");
+    let _ = writeln!(
+        s,
+        "Each policy's count by `estimate` and by `run` (the scenes in file order, from an empty \
+         model, with the alpha `estimate` chose), the NMI and purity of the scenes' most probable \
+         contexts against the categories, and the held-out log-likelihood per object of a plain \
+         fixed-K LDA at that count (five folds, each held-out scene's objects predicted from the \
+         rest of it), against the best fixed K from 1 up at the same alpha.\n"
+    );
+    for r in reports {
+        let (bk, bs) = r.best_fixed();
+        let _ = writeln!(s, "## {}\n\n{}; {} scenes, {} categories, {} objects kept ({} seen in fewer scenes removed). Yardstick at alpha {}: best fixed K = {bk}, {bs:.4} nats an object.\n", r.name, r.source, r.scenes, r.categories, r.objects.0, r.objects.1, r.yard_alpha);
+        let _ = writeln!(s, "| policy | estimate | run | alpha | NMI | purity | held-out LL, fixed K = the count | short of the best fixed K | seconds (estimate, run) |");
+        let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|---|");
+        for row in &r.rows {
+            let run = row.run.map_or("-".into(), |k| k.to_string());
+            let secs = match row.seconds.1 {
+                Some(t) => format!("{:.0}, {t:.0}", row.seconds.0),
+                None => format!("{:.0}", row.seconds.0),
+            };
+            let _ = writeln!(
+                s,
+                "| {} | {} | {run} | {} | {:.3} | {:.3} | {:.4} | {:.2}% | {secs} |",
+                row.policy,
+                row.estimate,
+                row.alpha,
+                row.nmi,
+                row.purity,
+                row.heldout,
+                r.gap(row.heldout)
+            );
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// The rows of every set as CSV.
+pub fn csv(reports: &[SetReport]) -> String {
+    let mut t = Table::new([
+        "set",
+        "policy",
+        "estimate",
+        "run",
+        "alpha",
+        "nmi",
+        "purity",
+        "heldout_ll",
+        "gap_percent",
+        "best_fixed_k",
+        "estimate_seconds",
+        "run_seconds",
+    ]);
+    for r in reports {
+        for row in &r.rows {
+            t.push([
+                r.name.clone(),
+                row.policy.clone(),
+                row.estimate.to_string(),
+                row.run.map_or(String::new(), |k| k.to_string()),
+                row.alpha.to_string(),
+                format!("{:.4}", row.nmi),
+                format!("{:.4}", row.purity),
+                format!("{:.5}", row.heldout),
+                format!("{:.3}", r.gap(row.heldout)),
+                r.best_fixed().0.to_string(),
+                format!("{:.1}", row.seconds.0),
+                row.seconds.1.map_or(String::new(), |t| format!("{t:.1}")),
+            ]);
+        }
+    }
+    t.csv()
+}
+
+/// The yardstick (held-out score against fixed K, each policy's count marked),
+/// Figure 7 and Figure 8, one row of panels per set.
+pub fn figure(reports: &[SetReport]) -> Result<Figure> {
+    if reports.is_empty() {
+        return Err(Error::Msg("no set to plot".into()));
+    }
+    let mut data = Table::new(["set", "panel", "series", "x", "y"]);
+    let mut panels = vec![];
+    for r in reports {
+        let yard = Series {
+            name: format!("fixed K, alpha {}", r.yard_alpha),
+            points: r.yard.iter().map(|&(k, s)| (k as f64, s)).collect(),
+            band: vec![],
+        };
+        let vlines = r
+            .rows
+            .iter()
+            .filter(|row| !row.policy.starts_with("fixed"))
+            .map(|row| (row.estimate as f64, row.policy.clone()))
+            .collect();
+        panels.push(Plot {
+            title: format!("{}: held-out log-likelihood per object", r.name),
+            x_label: "K".into(),
+            y_label: "nats".into(),
+            series: vec![yard],
+            vlines,
+            ..Plot::default()
+        });
+        let p7 = Series {
+            name: "cinet".into(),
+            points: r.fig7.iter().map(|&(k, p)| (k as f64, p)).collect(),
+            band: vec![],
+        };
+        panels.push(Plot {
+            title: format!("{}: p(add a context) against k0 (Figure 7)", r.name),
+            x_label: "k0".into(),
+            y_label: "p".into(),
+            series: vec![p7],
+            y_range: Some((0.0, 1.0)),
+            ..Plot::default()
+        });
+        let p8 = r
+            .fig8
+            .iter()
+            .map(|(name, steps)| Series {
+                name: name.clone(),
+                points: steps.iter().map(|&(n, h, _)| (n as f64, h)).collect(),
+                band: vec![],
+            })
+            .collect();
+        panels.push(Plot {
+            title: format!("{}: system entropy as scenes arrive (Figure 8)", r.name),
+            x_label: "scenes seen".into(),
+            y_label: "nats".into(),
+            series: p8,
+            ..Plot::default()
+        });
+        for &(k, s) in &r.yard {
+            data.push([
+                r.name.clone(),
+                "yardstick".into(),
+                "fixed".into(),
+                k.to_string(),
+                format!("{s:.5}"),
+            ]);
+        }
+        for &(k, p) in &r.fig7 {
+            data.push([
+                r.name.clone(),
+                "fig7".into(),
+                "cinet".into(),
+                k.to_string(),
+                format!("{p:.5}"),
+            ]);
+        }
+        for (name, steps) in &r.fig8 {
+            for &(n, h, c) in steps {
+                data.push([
+                    r.name.clone(),
+                    "fig8".into(),
+                    name.clone(),
+                    n.to_string(),
+                    format!("{h:.5}"),
+                ]);
+                let _ = c;
+            }
+        }
+    }
+    Ok(Figure { data, panels, columns: 3 })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nmi_and_purity_of_a_perfect_and_of_a_useless_partition() {
+        let cats: Vec<Option<String>> =
+            ["a", "a", "b", "b"].iter().map(|c| Some(c.to_string())).collect();
+        let (nmi, purity) = agreement(&[3, 3, 1, 1], &cats);
+        assert!((nmi - 1.0).abs() < 1e-12 && (purity - 1.0).abs() < 1e-12);
+        let (nmi, purity) = agreement(&[0, 0, 0, 0], &cats);
+        assert_eq!((nmi, purity), (0.0, 0.5));
+        // Scenes without a category are left out.
+        let mut some = cats.clone();
+        some.push(None);
+        assert_eq!(agreement(&[3, 3, 1, 1, 3], &some), agreement(&[3, 3, 1, 1], &cats));
+    }
+
+    #[test]
+    fn a_subset_takes_the_largest_categories_evenly() {
+        let s = |c: &str| (vec!["x".to_string()], Some(c.to_string()));
+        let mut scenes: Vec<_> = (0..10).map(|_| s("big")).collect();
+        scenes.extend((0..6).map(|_| s("mid")));
+        scenes.extend((0..2).map(|_| s("small")));
+        scenes.push((vec!["y".into()], None));
+        let all = RealSet { name: "all".into(), source: "test".into(), scenes };
+        let sub = RealSet::subset("two", &all, 2, 4, 7);
+        assert_eq!(sub.scenes.len(), 8);
+        let big = sub.scenes.iter().filter(|s| s.1.as_deref() == Some("big")).count();
+        assert_eq!(big, 4);
+        assert_eq!(sub, RealSet::subset("two", &all, 2, 4, 7));
+    }
+}
