@@ -67,3 +67,46 @@ fn run_with_the_held_out_criterion_settles_near_estimate_on_ai2thor() {
     let k = s["contexts"].as_u64().unwrap();
     assert!((3..=5).contains(&k), "{s}");
 }
+
+#[test]
+fn reproduce_real_measures_counts_against_the_fixed_k_yardstick_on_ai2thor() {
+    let Some(data) = ai2thor() else { return };
+    let d = Dir::new("real");
+    let folder = data.parent().unwrap().parent().unwrap().to_str().unwrap().to_owned();
+    let args = [
+        "reproduce",
+        "real",
+        "--data",
+        &folder,
+        "--sets",
+        "ai2",
+        "--policies",
+        "fixed:3",
+        "--fixed-kmax",
+        "7",
+        "--fig7-kmax",
+        "3",
+        "--out",
+        "out",
+        "--json",
+    ];
+    let v = one_json(&d.run(&args, ""));
+    let set = &v["sets"][0];
+    assert_eq!((set["set"].as_str(), set["categories"].as_u64()), (Some("ai2"), Some(4)));
+    // Held-out prediction alone, no categories, puts the best plain LDA at about the 4 room types.
+    let best = set["best_fixed_k"].as_u64().unwrap();
+    assert!((3..=5).contains(&best), "best fixed K {best}");
+    let rows = set["rows"].as_array().unwrap();
+    let row =
+        |name: &str| rows.iter().find(|r| r["policy"] == name).unwrap_or_else(|| panic!("{v}"));
+    assert_eq!(
+        (row("fixed:3")["estimate"].as_u64(), row("fixed:3")["run"].as_u64()),
+        (Some(3), Some(3))
+    );
+    // At the number of room types and a low alpha, the contexts are the room types.
+    assert!(row("fixed:4 alpha 0.1")["nmi"].as_f64().unwrap() > 0.9, "{v}");
+    assert!(rows.iter().all(|r| r["gap_percent"].as_f64().unwrap() >= 0.0));
+    for f in ["real.md", "real.csv", "real-figures.csv", "real-figures.svg", "real-figures.png"] {
+        assert!(d.path(&format!("out/{f}")).exists(), "{f}");
+    }
+}
