@@ -342,7 +342,7 @@ pub fn markdown(reports: &[SetReport], command: &str) -> String {
     for r in reports {
         let (bk, bs) = r.best_fixed();
         let _ = writeln!(s, "## {}\n\n{}; {} scenes, {} categories, {} objects kept ({} seen in fewer scenes removed). Yardstick at alpha {}: best fixed K = {bk}, {bs:.4} nats an object.\n", r.name, r.source, r.scenes, r.categories, r.objects.0, r.objects.1, r.yard_alpha);
-        let _ = writeln!(s, "| policy | estimate | run | alpha | NMI | purity | held-out LL, fixed K = the count | short of the best fixed K | seconds (estimate, run) |");
+        let _ = writeln!(s, "| policy | estimate | run | alpha | NMI | purity | held-out LL at the count | short of the best fixed K | seconds (estimate, run) |");
         let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|---|");
         for row in &r.rows {
             let run = row.run.map_or("-".into(), |k| k.to_string());
