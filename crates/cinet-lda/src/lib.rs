@@ -9,6 +9,7 @@
 //! networks or of the incremental loop built on it.
 #![deny(missing_docs)]
 
+pub mod calibrate;
 pub mod context_stats;
 pub mod corpus;
 pub mod error;

@@ -184,7 +184,7 @@ pub fn dirichlet(rng: &mut Rng, concentration: f64, n: usize) -> Vec<f64> {
 }
 
 /// Cumulative sums, for inverse-CDF draws.
-fn cumulative(p: &[f64]) -> Vec<f64> {
+pub(crate) fn cumulative(p: &[f64]) -> Vec<f64> {
     p.iter()
         .scan(0.0, |acc, &x| {
             *acc += x;
@@ -194,7 +194,7 @@ fn cumulative(p: &[f64]) -> Vec<f64> {
 }
 
 /// Index of a draw from the distribution with cumulative sums `cdf`.
-fn draw(rng: &mut Rng, cdf: &[f64]) -> usize {
+pub(crate) fn draw(rng: &mut Rng, cdf: &[f64]) -> usize {
     let u = rng.uniform() * cdf[cdf.len() - 1];
     cdf.partition_point(|&c| c <= u).min(cdf.len() - 1)
 }
