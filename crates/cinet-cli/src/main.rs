@@ -141,6 +141,7 @@ fn reproduce_name(w: &args::ReproduceWhat) -> &'static str {
         args::ReproduceWhat::Fig4(_) => "fig4",
         args::ReproduceWhat::Fig5(_) => "fig5",
         args::ReproduceWhat::Real(_) => "real",
+        args::ReproduceWhat::Like(_) => "like",
     }
 }
 

@@ -25,6 +25,7 @@ pub fn run(r: Reproduce) -> Result<()> {
         Reproduce::Fig4(f) => run_fig4(f),
         Reproduce::Fig5(f) => run_fig5(f),
         Reproduce::Real(r) => run_real(r),
+        Reproduce::Like(l) => run_like(l),
     }
 }
 
@@ -266,6 +267,44 @@ fn run_real(r: Real) -> Result<()> {
         crate::print_json(&json!({ "files": files, "seconds": seconds, "sets": sets }));
     } else {
         let text = real::markdown(&reports, &command);
+        crate::outln!("{}", text.strip_suffix('\n').unwrap_or(&text));
+    }
+    Ok(())
+}
+
+/// A corpus of `path`'s scenes, with the categories under `category`.
+fn read_corpus(path: &Path, category: &str) -> Result<cinet_lda::Corpus> {
+    let mut c = cinet_lda::Corpus::new();
+    for (labels, c_) in read_categories(path, category)? {
+        c.push_labels(&labels, c_);
+    }
+    Ok(c)
+}
+
+fn run_like(a: crate::args::LikeArgs) -> Result<()> {
+    use cinet_experiments::like::{self, LikeParams};
+    let start = Instant::now();
+    let sets = vec![
+        (
+            "sun".to_owned(),
+            read_corpus(&a.data.join("sunrgbd/scenes.jsonl"), "scene_type")?,
+            a.sun_contexts,
+        ),
+        (
+            "ai2".to_owned(),
+            read_corpus(&a.data.join("ai2thor/floorplans.jsonl"), "room_type")?,
+            a.ai2_contexts,
+        ),
+    ];
+    let reports = like::run(&LikeParams { sets, sweeps: a.sweeps, seed: a.seed }, &progress)?;
+    create_dir(&a.out)?;
+    let command: Vec<String> = std::env::args().collect();
+    let command = format!("cinet {}", command[1..].join(" "));
+    let md = a.out.join("like.md");
+    write(&md, &like::markdown(&reports, &command))?;
+    write_figure(&like::figure(&reports), &a.out, "like", a.json, start)?;
+    if !a.json {
+        let text = like::markdown(&reports, &command);
         crate::outln!("{}", text.strip_suffix('\n').unwrap_or(&text));
     }
     Ok(())

@@ -110,3 +110,33 @@ fn reproduce_real_measures_counts_against_the_fixed_k_yardstick_on_ai2thor() {
         assert!(d.path(&format!("out/{f}")).exists(), "{f}");
     }
 }
+
+#[test]
+fn reproduce_like_puts_the_calibrated_world_nearer_the_real_one_than_the_paper_generator() {
+    let Some(data) = ai2thor() else { return };
+    let d = Dir::new("like");
+    let folder = data.parent().unwrap().parent().unwrap().to_str().unwrap().to_owned();
+    let args = ["reproduce", "like", "--data", &folder, "--sweeps", "100", "--out", "out"];
+    let out = d.run(&args, "");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let md = std::fs::read_to_string(d.path("out/like.md")).unwrap();
+    // Each world's row: real, calibrated, paper generator.
+    let rows: Vec<Vec<f64>> = md
+        .lines()
+        .filter(|l| {
+            ["| real |", "| calibrated |", "| paper generator |"].iter().any(|p| l.starts_with(p))
+        })
+        .map(|l| l.split('|').skip(2).filter_map(|x| x.trim().parse().ok()).collect())
+        .collect();
+    assert_eq!(rows.len(), 6, "{md}");
+    for set in rows.chunks(3) {
+        let (real, like, paper) = (&set[0], &set[1], &set[2]);
+        // Sizes drawn from the real ones.
+        assert!((like[1] - real[1]).abs() < 0.1 * real[1], "{md}");
+        // The few objects in most scenes: the paper's generator has no such objects.
+        assert!((like[3] - real[3]).abs() < (paper[3] - real[3]).abs(), "{md}");
+    }
+    for f in ["like.md", "like.csv", "like.svg", "like.png"] {
+        assert!(d.path(&format!("out/{f}")).exists(), "{f}");
+    }
+}

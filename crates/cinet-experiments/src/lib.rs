@@ -29,6 +29,7 @@ pub mod error;
 pub mod estimate;
 pub mod fig4;
 pub mod fig5;
+pub mod like;
 pub mod plot;
 pub mod real;
 pub mod reasoning;

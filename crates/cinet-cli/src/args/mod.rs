@@ -17,8 +17,8 @@ use clap::{Args, Parser, Subcommand};
 
 pub use net::{BuildArgs, DatasetArgs, EvaluateArgs, NetSpecArgs, TrainArgs};
 pub use reproduce::{
-    EstimateExperimentArgs, Fig4Args, Fig5Args, RealArgs, ReproduceArgs, ReproduceReasoningArgs,
-    ReproduceWhat, Table1Args,
+    EstimateExperimentArgs, Fig4Args, Fig5Args, LikeArgs, RealArgs, ReproduceArgs,
+    ReproduceReasoningArgs, ReproduceWhat, Table1Args,
 };
 use values::NotHere;
 

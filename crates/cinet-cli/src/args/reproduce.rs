@@ -32,6 +32,9 @@ pub enum ReproduceWhat {
     /// Real detections (SUN RGB-D, AI2-THOR): each policy's count by estimate and run, NMI and
     /// purity, the fixed-K held-out yardstick, Figures 7 and 8.
     Real(RealArgs),
+    /// Worlds calibrated to real detections (synth --like) and the paper's generator against
+    /// SUN RGB-D and AI2-THOR: sizes, rank-frequency, co-occurrence, Figure 2.
+    Like(LikeArgs),
 }
 
 /// `cinet reproduce table1`.
@@ -212,6 +215,33 @@ pub struct RealArgs {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Print one JSON object on standard output (the files written, each set's counts).
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `cinet reproduce like`.
+#[derive(Args, Debug)]
+pub struct LikeArgs {
+    /// Where like.md and like.{csv,svg,png} go.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// The data folder: sunrgbd/scenes.jsonl and ai2thor/floorplans.jsonl.
+    #[arg(long, value_name = "DIR", default_value = "../shared/data")]
+    pub data: PathBuf,
+    /// Contexts calibrated to SUN RGB-D (default: the best fixed K of `reproduce real`'s
+    /// held-out yardstick on all of SUN RGB-D).
+    #[arg(long, value_name = "K", default_value_t = 25, value_parser = values::at_least(1))]
+    pub sun_contexts: usize,
+    /// Contexts calibrated to AI2-THOR (default: its 4 room types, where the yardstick is best too).
+    #[arg(long, value_name = "K", default_value_t = 4, value_parser = values::at_least(1))]
+    pub ai2_contexts: usize,
+    /// Gibbs sweeps of every fit.
+    #[arg(long, value_name = "N", default_value_t = 300, value_parser = values::at_least(1))]
+    pub sweeps: usize,
+    /// Seed of every fit and draw.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Print one JSON object on standard output (the files written).
     #[arg(long)]
     pub json: bool,
 }

@@ -14,8 +14,8 @@ use cinet_experiments::table1::Table1Params;
 
 use super::{load_net, net_or_default};
 use crate::args::{
-    EstimateExperimentArgs, Fig4Args, Fig5Args, RealArgs, ReproduceArgs, ReproduceReasoningArgs,
-    ReproduceWhat, Table1Args,
+    EstimateExperimentArgs, Fig4Args, Fig5Args, LikeArgs, RealArgs, ReproduceArgs,
+    ReproduceReasoningArgs, ReproduceWhat, Table1Args,
 };
 
 /// `cinet reproduce ...`, resolved.
@@ -32,6 +32,8 @@ pub enum Reproduce {
     Fig5(Fig5),
     /// Real detections.
     Real(Real),
+    /// Calibrated worlds against real ones.
+    Like(LikeArgs),
 }
 
 /// Resolves `cinet reproduce ...`.
@@ -43,6 +45,7 @@ pub fn reproduce(a: ReproduceArgs) -> Result<Reproduce> {
         ReproduceWhat::Fig4(f) => Reproduce::Fig4(fig4(f)?),
         ReproduceWhat::Fig5(f) => Reproduce::Fig5(fig5(f)?),
         ReproduceWhat::Real(r) => Reproduce::Real(real(r)?),
+        ReproduceWhat::Like(l) => Reproduce::Like(l),
     })
 }
 
