@@ -197,7 +197,7 @@ pub fn synth(a: SynthArgs) -> Result<Synth> {
         seed: a.seed,
     };
     check_out(&a.out)?;
-    check_out(&crate::synth::truth_path(&a.out))?;
+    check_out(&cinet_lda::synth::truth_path(&a.out))?;
     Ok(Synth { world, out: a.out, json: a.json })
 }
 
@@ -520,7 +520,7 @@ pub struct Serve {
     /// Between snapshots.
     pub snapshot_every: std::time::Duration,
     /// The policy's name, network and threshold: the policy is built on the
-    /// learning thread (a policy is not `Send`); it was built once here to check them.
+    /// learning thread; it was built once here to check them.
     pub policy: (PolicySpec, Option<IncrementNet>, f64),
     /// When the policy is asked.
     pub schedule: cinet::Schedule,

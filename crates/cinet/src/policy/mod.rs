@@ -31,8 +31,10 @@ pub use split::{SplitRule, RULE_SPLIT_TAU};
 
 use crate::context_model::ContextModel;
 
-/// Decides whether to add a context.
-pub trait Policy {
+/// Decides whether to add a context. `Send`, so that a model and its policy
+/// can move to another thread (the Python bindings run them with the GIL
+/// released).
+pub trait Policy: Send {
     /// The policy's name, as the command line spells it.
     fn name(&self) -> String;
     /// p(add a context) for `model` as it is now; `scene` is the scene just
