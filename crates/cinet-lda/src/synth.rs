@@ -2,7 +2,7 @@
 //! with a known number of contexts, for training and testing. A world is its
 //! truth (phi, theta) and the corpus drawn from it. Fitting is elsewhere.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use rand_distr::{Distribution, Gamma, Poisson};
 use serde::{Deserialize, Serialize};
@@ -94,6 +94,37 @@ pub struct World {
     pub truth: Truth,
     /// The scenes.
     pub corpus: Corpus,
+}
+
+impl World {
+    /// Writes the corpus to `out` as JSON Lines, one `{"objects": [labels]}`
+    /// per scene (the input format `crate::scenes` reads), and the truth
+    /// beside it at [`truth_path`]`(out)`; each file atomically. Returns the
+    /// truth's path.
+    ///
+    /// # Errors
+    /// [`Error::Io`] naming the file that could not be written.
+    pub fn save(&self, out: &Path) -> Result<PathBuf> {
+        let vocab = self.corpus.vocabulary();
+        cinet_bits::save::write_atomic(out, |w| {
+            for scene in self.corpus.scenes() {
+                let labels: Vec<&str> = scene.objects.iter().map(|&o| vocab.label(o)).collect();
+                writeln!(w, "{}", serde_json::json!({ "objects": labels }))?;
+            }
+            Ok(())
+        })
+        .map_err(|e| Error::io(out, e))?;
+        let truth = truth_path(out);
+        self.truth.save(&truth)?;
+        Ok(truth)
+    }
+}
+
+/// Where [`World::save`] puts the truth of the corpus file `out`: `out` + `.truth.json`.
+pub fn truth_path(out: &Path) -> PathBuf {
+    let mut s = out.as_os_str().to_owned();
+    s.push(".truth.json");
+    s.into()
 }
 
 /// What generated a synthetic corpus: written as `FILE.truth.json`.
