@@ -1,0 +1,38 @@
+//! Python bindings of cinet: `import cinet`. A thin layer over the `cinet`
+//! and `cinet-lda` library APIs, with the CLI's meaning and files:
+//! `cinet.LDA` (`cinet fit`), `cinet.ContextModel` (`estimate`, `run`,
+//! `inspect`, `missing`, `outlier`), `cinet.synth` and `cinet.read_scenes`.
+//! Sampling runs with the GIL released; the core's errors become Python
+//! exceptions carrying its message ([`errors`]). Built with maturin
+//! (`pip install ./crates/cinet-py`); the stubs are `cinet.pyi`.
+
+mod arrays;
+mod context_model;
+mod errors;
+mod lda;
+mod scenes;
+mod synth;
+
+use pyo3::prelude::*;
+
+/// A JSON value (the CLI's `--json` objects) as Python dicts, lists and numbers.
+fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    py.import("json")?.call_method1("loads", (v.to_string(),))
+}
+
+/// Incremental context modeling for robots: LDA topic models over detected
+/// object labels, and a small recurrent network that decides when to add a
+/// context. The Rust core of the `cinet` command line, from Python.
+#[pymodule]
+#[pyo3(name = "cinet")]
+fn cinet_py(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<lda::Lda>()?;
+    m.add_class::<context_model::PyContextModel>()?;
+    m.add_function(wrap_pyfunction!(synth::synth, m)?)?;
+    m.add_function(wrap_pyfunction!(scenes::read_scenes, m)?)?;
+    m.add("Error", py.get_type::<errors::Error>())?;
+    m.add("SceneError", py.get_type::<errors::SceneError>())?;
+    Ok(())
+}

@@ -1,0 +1,136 @@
+"""cinet.ContextModel against `cinet estimate`, `run`, `inspect`, `missing`
+and `outlier`: the same answers and the same files, both ways."""
+
+import json
+
+import numpy as np
+import pytest
+
+import cinet
+from conftest import json_lines
+
+
+def test_estimate_is_the_clis(cli, corpus, tmp_path):
+    out = tmp_path / "cli.context.json"
+    want = json.loads(cli("estimate", "--scenes", corpus, "--json", "--out", out))
+    model = cinet.ContextModel()
+    got = model.estimate(corpus)
+    for field in ("contexts", "alpha", "trace", "assignments"):
+        assert got[field] == want[field], field
+    assert model.contexts == want["contexts"] and model.scenes == 300
+    mine = tmp_path / "py.context.json"
+    model.save(mine)
+    assert mine.read_bytes() == out.read_bytes()
+    # The scenes as Python lists are the same corpus as the file.
+    again = cinet.ContextModel()
+    assert again.estimate(cinet.read_scenes(corpus)) == got
+
+
+def test_the_online_loop_is_cinet_run(cli, corpus, tmp_path):
+    out = tmp_path / "cli.run.json"
+    lines = json_lines(cli("run", "--scenes", corpus, "--warmup", 20, "--json", "--out", out))
+    want, summary = lines[:-1], lines[-1]["summary"]
+    model = cinet.ContextModel(warmup=20)
+    added = []
+    for i, scene in enumerate(cinet.read_scenes(corpus)):
+        grew, p, theta = model.step(scene)
+        assert p == want[i]["p_increment"], i
+        assert np.array_equal(theta, np.array(want[i]["theta"])), i
+        assert model.contexts == want[i]["contexts"], i
+        if grew:
+            added.append(i)
+    assert added == summary["increments"] and model.contexts == summary["contexts"]
+    mine = tmp_path / "py.run.json"
+    model.save(mine)
+    assert mine.read_bytes() == out.read_bytes()
+
+
+def test_a_model_saved_from_python_resumes_in_the_cli(cli, corpus, tmp_path):
+    scenes = cinet.read_scenes(corpus)
+    first, rest = tmp_path / "first.jsonl", tmp_path / "rest.jsonl"
+    first.write_text("".join(json.dumps({"objects": s}) + "\n" for s in scenes[:150]))
+    rest.write_text("".join(json.dumps({"objects": s}) + "\n" for s in scenes[150:]))
+    whole = tmp_path / "whole.json"
+    cli("run", "--scenes", corpus, "--warmup", 20, "--out", whole)
+
+    model = cinet.ContextModel(warmup=20)
+    for scene in scenes[:150]:
+        model.step(scene)
+    half = tmp_path / "half.json"
+    model.save(half)
+    resumed = tmp_path / "resumed.json"
+    cli("run", "--scenes", rest, "--resume", half, "--warmup", 20, "--out", resumed)
+    assert resumed.read_bytes() == whole.read_bytes()
+
+    # And the other way: the CLI's half, resumed in Python.
+    cli_half = tmp_path / "cli_half.json"
+    cli("run", "--scenes", first, "--warmup", 20, "--out", cli_half)
+    back = cinet.ContextModel.load(cli_half, warmup=20)
+    for scene in scenes[150:]:
+        back.step(scene)
+    mine = tmp_path / "py_resumed.json"
+    back.save(mine)
+    assert mine.read_bytes() == whole.read_bytes()
+
+
+@pytest.fixture(scope="module")
+def estimated(cli, corpus, tmp_path_factory):
+    """A context model file written by `cinet estimate`, and that model loaded in Python."""
+    path = tmp_path_factory.mktemp("model") / "context.json"
+    cli("estimate", "--scenes", corpus, "--out", path)
+    return path, cinet.ContextModel.load(path)
+
+
+def test_inspect_is_the_clis(cli, estimated):
+    path, model = estimated
+    want = json.loads(cli("inspect", "--model", path, "--top", 4, "--json"))
+    got = model.inspect(top=4)
+    assert got["contexts"] == want["contexts"]
+    assert (got["scenes"], got["objects"], got["tokens"]) == (
+        want["scenes"], want["objects"], want["tokens"])
+
+
+def test_missing_and_outlier_are_the_clis(cli, corpus, estimated):
+    path, model = estimated
+    missing = json_lines(cli("missing", "--model", path, "--scenes", corpus, "--top", 3,
+                             "--json"))
+    outlier = json_lines(cli("outlier", "--model", path, "--scenes", corpus, "--json"))
+    for i, scene in enumerate(cinet.read_scenes(corpus)[:50]):
+        got = model.missing(scene, 3)
+        assert got == [(m["object"], m["p"]) for m in missing[i]["missing"]], i
+        label, scores = model.outlier(scene)
+        assert label == outlier[i]["outlier"], i
+        assert dict(scores) == outlier[i]["scores"], i
+
+
+def test_the_lda_state_is_an_lda(estimated):
+    _, model = estimated
+    lda = model.lda
+    assert lda.phi.shape == (model.contexts, len(lda.objects))
+    assert lda.theta.shape == (model.scenes, model.contexts)
+    assert np.array_equal(model.infer(["o001", "o002"]), lda.infer(["o001", "o002"]))
+
+
+def test_policies_and_errors(corpus, tmp_path):
+    fixed = cinet.ContextModel("fixed:2")
+    assert fixed.estimate(corpus)["contexts"] == 2
+    assert fixed.policy == "fixed:2"
+    metric = cinet.ContextModel("metric:caojuan2009", max_contexts=4)
+    assert 1 <= metric.estimate(corpus)["contexts"] <= 4
+    with pytest.raises(cinet.Error, match="use `cinet estimate`"):
+        metric.step(["o001"])
+    with pytest.raises(cinet.Error, match='unknown policy "nope"'):
+        cinet.ContextModel("nope")
+    with pytest.raises(cinet.Error, match="threshold"):
+        cinet.ContextModel(threshold=2.0)
+    with pytest.raises(cinet.Error, match="max-contexts"):
+        cinet.ContextModel(max_contexts=0)
+    with pytest.raises(cinet.Error, match="no objects"):
+        cinet.ContextModel().estimate([[], []])
+    lda_file = tmp_path / "lda.json"
+    lda = cinet.LDA(2)
+    lda.add_scenes(corpus)
+    lda.fit(5)
+    lda.save(lda_file)
+    with pytest.raises(cinet.Error, match="not a cinet context model"):
+        cinet.ContextModel.load(lda_file)
