@@ -242,10 +242,7 @@ impl PyContextModel {
     /// The object of a scene least explained by the rest (`cinet outlier`):
     /// `(label, scores)`, with `scores` p(o | the rest) for each distinct
     /// known object; the label is None with fewer than two known objects.
-    fn outlier(
-        &mut self,
-        scene: &Bound<'_, PyAny>,
-    ) -> PyResult<(Option<String>, Scores)> {
+    fn outlier(&mut self, scene: &Bound<'_, PyAny>) -> PyResult<(Option<String>, Scores)> {
         let labels = scenes::labels(scene)?;
         let o = self.reasoner().outlier(&labels, 0);
         Ok((o.outlier, o.scores))
