@@ -1,16 +1,17 @@
 """Type stubs of `cinet`, the Python bindings of the cinet Rust core."""
 
 import os
-from typing import Any, Iterable, Optional, Sequence, Tuple, Union
+from typing import Any, Iterable, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
 
 __version__: str
+__all__ = ["__version__", "LDA", "ContextModel", "synth", "read_scenes", "Error", "SceneError"]
 
-Scene = Sequence[str]
+_Scene = Sequence[str]
 """A scene: its object labels (a label twice counts twice)."""
-Scenes = Union[str, os.PathLike, Iterable[Scene]]
+_Scenes = Union[str, os.PathLike, Iterable[_Scene]]
 """Scenes: the path of a JSON Lines file, or an iterable of scenes."""
 
 class Error(ValueError):
@@ -23,15 +24,16 @@ class SceneError(Error):
     line: int
     problem: str
 
+@final
 class LDA:
     """LDA with `k` contexts fitted by collapsed Gibbs sampling (`cinet fit`)."""
 
-    def __init__(self, k: int, alpha: float = 0.9, beta: float = 0.01, seed: int = 0) -> None: ...
-    def add_scene(self, scene: Scene) -> int:
+    def __new__(cls, k: int, alpha: float = 0.9, beta: float = 0.01, seed: int = 0) -> "LDA": ...
+    def add_scene(self, scene: _Scene) -> int:
         """Adds one scene before the first fit; returns its index."""
     def add_scenes(
         self,
-        scenes: Scenes,
+        scenes: _Scenes,
         objects_field: Optional[str] = None,
         format: str = "auto",
         min_score: Optional[float] = None,
@@ -64,7 +66,7 @@ class LDA:
     def log_likelihood(self) -> float: ...
     def top_objects(self, c: int, n: int = 10) -> list[Tuple[str, float]]:
         """The `n` most probable objects of context `c`, with p(object | c)."""
-    def infer(self, scene: Scene) -> npt.NDArray[np.float64]:
+    def infer(self, scene: _Scene) -> npt.NDArray[np.float64]:
         """p(context | scene) of a new scene, contexts held fixed."""
     def save(self, path: Union[str, os.PathLike]) -> None:
         """Writes the model file (`cinet fit --out`'s format)."""
@@ -72,11 +74,12 @@ class LDA:
     def load(path: Union[str, os.PathLike]) -> "LDA":
         """Reads an LDA model file, or a context model file's LDA state."""
 
+@final
 class ContextModel:
     """A context model whose number of contexts grows when its policy says so."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         policy: str = "cinet",
         *,
         alpha: Optional[float] = None,
@@ -87,17 +90,17 @@ class ContextModel:
         net: Optional[Union[str, os.PathLike]] = None,
         warmup: int = 100,
         decide_every: int = 1,
-    ) -> None: ...
+    ) -> "ContextModel": ...
     def estimate(
         self,
-        scenes: Scenes,
+        scenes: _Scenes,
         sweep: Optional[int] = None,
         objects_field: Optional[str] = None,
         format: str = "auto",
         min_score: Optional[float] = None,
     ) -> dict[str, Any]:
         """Grows the model over a whole corpus (`cinet estimate`); returns its `--json` fields."""
-    def step(self, scene: Scene) -> Tuple[bool, Optional[float], npt.NDArray[np.float64]]:
+    def step(self, scene: _Scene) -> Tuple[bool, Optional[float], npt.NDArray[np.float64]]:
         """Learns one scene (`cinet run`): (context added, p(add) or None, the scene's theta)."""
     @property
     def contexts(self) -> int: ...
@@ -110,11 +113,11 @@ class ContextModel:
         """A copy of the model's LDA state."""
     def inspect(self, top: int = 10) -> dict[str, Any]:
         """What each context is (`cinet inspect --json`)."""
-    def infer(self, scene: Scene) -> npt.NDArray[np.float64]:
+    def infer(self, scene: _Scene) -> npt.NDArray[np.float64]:
         """p(context | scene) of a scene, contexts held fixed (`cinet infer`)."""
-    def missing(self, scene: Scene, top: int = 10) -> list[Tuple[str, float]]:
+    def missing(self, scene: _Scene, top: int = 10) -> list[Tuple[str, float]]:
         """The objects most likely missing from a scene (`cinet missing`)."""
-    def outlier(self, scene: Scene) -> Tuple[Optional[str], list[Tuple[str, float]]]:
+    def outlier(self, scene: _Scene) -> Tuple[Optional[str], list[Tuple[str, float]]]:
         """The object least explained by the rest (`cinet outlier`), and every score."""
     def save(self, path: Union[str, os.PathLike]) -> None:
         """Writes the context model file (`cinet estimate/run --out`'s format)."""
@@ -135,7 +138,7 @@ def synth(
     scenes: int,
     *,
     objects: int = 1000,
-    scene_size: float = 100,
+    scene_size: float = 100.0,
     poisson: bool = False,
     presence_only: bool = False,
     alpha: float = 0.9,

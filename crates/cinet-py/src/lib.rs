@@ -3,7 +3,7 @@
 //! `cinet.LDA` (`cinet fit`), `cinet.ContextModel` (`estimate`, `run`,
 //! `inspect`, `missing`, `outlier`), `cinet.synth` and `cinet.read_scenes`.
 //! Sampling runs with the GIL released; the core's errors become Python
-//! exceptions carrying its message ([`errors`]). Built with maturin
+//! exceptions carrying its message (`errors.rs`). Built with maturin
 //! (`pip install ./crates/cinet-py`); the stubs are `cinet.pyi`.
 
 mod arrays;
