@@ -18,6 +18,13 @@ pub enum SceneSize {
     Poisson(f64),
 }
 
+/// The largest truth [`WorldParams::check_sizes`] lets through: phi is
+/// contexts x objects numbers (800 MB at the limit).
+pub const MAX_PHI: usize = 100_000_000;
+/// The most objects one synthetic scene may hold ([`WorldParams::check_sizes`]):
+/// a scene is held whole.
+pub const MAX_SCENE_SIZE: f64 = 1e6;
+
 /// Parameters of a synthetic world.
 ///
 /// | name | default | purpose | range |
@@ -63,6 +70,33 @@ impl WorldParams {
             presence_only: false,
             seed: 0,
         }
+    }
+
+    /// Refuses sizes that would exhaust memory before sampling starts, for
+    /// callers that take them from a user (`cinet synth`, the Python
+    /// `cinet.synth`): more than [`crate::MAX_CONTEXTS`] contexts, a truth's
+    /// phi above [`MAX_PHI`] numbers, scenes above [`MAX_SCENE_SIZE`] objects.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParam`] naming the size at fault.
+    pub fn check_sizes(&self) -> Result<()> {
+        let max_k = crate::MAX_CONTEXTS;
+        if self.contexts > max_k {
+            return Err(Error::param("contexts", self.contexts, format!("at most {max_k}")));
+        }
+        if self.contexts.saturating_mul(self.objects) > MAX_PHI {
+            let reason = format!("contexts x objects must be at most {MAX_PHI} (the truth's phi)");
+            return Err(Error::param("objects", self.objects, reason));
+        }
+        let size = match self.scene_size {
+            SceneSize::Fixed(n) => n as f64,
+            SceneSize::Poisson(mean) => mean,
+        };
+        if size.is_nan() || size > MAX_SCENE_SIZE {
+            let reason = format!("at most {MAX_SCENE_SIZE} objects a scene");
+            return Err(Error::param("scene-size", size, reason));
+        }
+        Ok(())
     }
 
     fn check(&self) -> Result<()> {
@@ -311,6 +345,20 @@ fn draw_scene(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sizes_that_would_exhaust_memory_are_refused_before_sampling() {
+        let ok = WorldParams::new(10, 5);
+        assert!(ok.check_sizes().is_ok());
+        let too_many = |p: WorldParams, what: &str| {
+            let e = p.check_sizes().unwrap_err().to_string();
+            assert!(e.contains(what), "{e}");
+        };
+        too_many(WorldParams { contexts: crate::MAX_CONTEXTS + 1, ..ok.clone() }, "contexts");
+        too_many(WorldParams { objects: MAX_PHI / 10 + 1, ..ok.clone() }, "contexts x objects");
+        too_many(WorldParams { scene_size: SceneSize::Fixed(2_000_000), ..ok.clone() }, "scene");
+        too_many(WorldParams { scene_size: SceneSize::Poisson(f64::NAN), ..ok }, "scene-size");
+    }
 
     #[test]
     fn dirichlet_sums_to_one_and_has_the_right_mean_and_sparsity() {

@@ -9,11 +9,6 @@ use pyo3::types::PyDict;
 use crate::arrays;
 use crate::errors::{refused, IntoPy};
 
-/// The largest contexts x objects of a truth's phi (`cinet synth`'s limit: 800 MB).
-const MAX_PHI: usize = 100_000_000;
-/// The most objects a synthetic scene may hold (`cinet synth`'s limit).
-const MAX_SCENE_SIZE: f64 = 1e6;
-
 /// Samples `scenes` scenes from `contexts` contexts over `objects` objects
 /// (labels `o000`, ...), as `cinet synth` does: each context a
 /// Dirichlet(`beta`) draw over the objects, each scene a Dirichlet(`alpha`)
@@ -52,9 +47,9 @@ pub fn synth<'py>(
             "invalid parameter scene-size = {scene_size}: must be a whole number unless poisson=True"
         )));
     };
-    check_sizes(contexts, objects, scene_size)?;
     let params =
         WorldParams { contexts, scenes, objects, scene_size, alpha, beta, presence_only, seed };
+    params.check_sizes().py_err(py)?;
     let world = py.detach(|| sample_world(&params)).py_err(py)?;
     if let Some(out) = out {
         py.detach(|| world.save(&out)).py_err(py)?;
@@ -76,28 +71,4 @@ pub fn synth<'py>(
     truth.set_item("phi", arrays::matrix(py, t.phi, width)?)?;
     truth.set_item("theta", arrays::matrix(py, t.theta, t.k)?)?;
     Ok((labels, truth))
-}
-
-/// Refuses sizes that would exhaust memory before sampling starts, as `cinet synth` does.
-fn check_sizes(contexts: usize, objects: usize, scene_size: SceneSize) -> PyResult<()> {
-    let max_k = cinet_lda::MAX_CONTEXTS;
-    if contexts > max_k {
-        return Err(refused(format!("invalid parameter contexts = {contexts}: at most {max_k}")));
-    }
-    if contexts.saturating_mul(objects) > MAX_PHI {
-        return Err(refused(format!(
-            "invalid parameter objects = {objects}: contexts x objects must be at most {MAX_PHI} \
-             (the truth's phi)"
-        )));
-    }
-    let size = match scene_size {
-        SceneSize::Fixed(n) => n as f64,
-        SceneSize::Poisson(m) => m,
-    };
-    if size.is_nan() || size > MAX_SCENE_SIZE {
-        return Err(refused(format!(
-            "invalid parameter scene-size = {size}: at most {MAX_SCENE_SIZE} objects a scene"
-        )));
-    }
-    Ok(())
 }

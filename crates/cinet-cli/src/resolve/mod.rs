@@ -185,7 +185,6 @@ pub fn synth(a: SynthArgs) -> Result<Synth> {
         let reason = "must be a whole number unless --poisson is given";
         return Err(cinet_lda::Error::param("scene-size", a.scene_size, reason).into());
     };
-    synth_sizes(&a)?;
     let world = WorldParams {
         contexts: a.contexts,
         scenes: a.scenes,
@@ -196,34 +195,10 @@ pub fn synth(a: SynthArgs) -> Result<Synth> {
         presence_only: a.presence_only,
         seed: a.seed,
     };
+    world.check_sizes()?;
     check_out(&a.out)?;
     check_out(&cinet_lda::synth::truth_path(&a.out))?;
     Ok(Synth { world, out: a.out, json: a.json })
-}
-
-/// The largest world `synth` samples: the truth's phi is contexts x objects
-/// numbers (800 MB at the limit), and one scene is held whole.
-pub const SYNTH_MAX_PHI: usize = 100_000_000;
-/// The most objects one synthetic scene may hold.
-pub const SYNTH_MAX_SCENE_SIZE: f64 = 1e6;
-
-/// Refuses `synth` sizes that would exhaust memory, before sampling starts.
-fn synth_sizes(a: &SynthArgs) -> Result<()> {
-    let max_k = cinet_lda::MAX_CONTEXTS;
-    if a.contexts > max_k {
-        let reason = format!("at most {max_k}");
-        return Err(cinet_lda::Error::param("contexts", a.contexts, reason).into());
-    }
-    if a.contexts.saturating_mul(a.objects) > SYNTH_MAX_PHI {
-        let reason =
-            format!("contexts x objects must be at most {SYNTH_MAX_PHI} (the truth's phi)");
-        return Err(cinet_lda::Error::param("objects", a.objects, reason).into());
-    }
-    if a.scene_size.is_nan() || a.scene_size > SYNTH_MAX_SCENE_SIZE {
-        let reason = format!("at most {SYNTH_MAX_SCENE_SIZE} objects a scene");
-        return Err(cinet_lda::Error::param("scene-size", a.scene_size, reason).into());
-    }
-    Ok(())
 }
 
 /// `cinet fit`, resolved.
