@@ -12,6 +12,9 @@ use pyo3::prelude::*;
 use crate::errors::{refused, IntoPy};
 use crate::{arrays, scenes};
 
+/// Sweeps `LDA.fit` runs between two looks for a signal (Ctrl-C).
+const FIT_CHUNK: usize = 10;
+
 /// LDA(k, alpha=0.9, beta=0.01, seed=0)
 ///
 /// LDA with `k` contexts (topics) over object labels, fitted by collapsed
@@ -100,26 +103,30 @@ impl Lda {
     /// Runs `sweeps` Gibbs sweeps over every token, with the GIL released.
     /// The first call starts the chain from the seed's random assignments;
     /// later calls continue it (`fit(100); fit(100)` is `fit(200)`, and is
-    /// `cinet fit --sweeps 200`).
+    /// `cinet fit --sweeps 200`). Ctrl-C (KeyboardInterrupt) stops it after
+    /// the current ten sweeps, the model whole; `fit` again goes on from there.
     #[pyo3(signature = (sweeps = 200))]
     fn fit(&mut self, py: Python<'_>, sweeps: usize) -> PyResult<()> {
         self.reasoner = None;
-        if let Some(model) = self.model.as_mut() {
-            py.detach(|| model.run_sweeps(sweeps));
-            return Ok(());
+        if self.model.is_none() {
+            if self.corpus.tokens() == 0 {
+                let why = format!(
+                    "no objects in the {} scene(s) added: nothing to model",
+                    self.corpus.len()
+                );
+                return Err(refused(why));
+            }
+            let params = self.params.clone().check().py_err(py)?;
+            let corpus = std::mem::take(&mut self.corpus);
+            self.model = Some(py.detach(|| LdaModel::init(&corpus, &params)));
         }
-        if self.corpus.tokens() == 0 {
-            let why =
-                format!("no objects in the {} scene(s) added: nothing to model", self.corpus.len());
-            return Err(refused(why));
+        let model = self.model.as_mut().expect("initialised above");
+        // Ten sweeps at a time, as `cinet fit` runs them (the same chain as
+        // one run of all of them), so that a signal is answered between.
+        for done in (0..sweeps).step_by(FIT_CHUNK) {
+            py.detach(|| model.run_sweeps(FIT_CHUNK.min(sweeps - done)));
+            py.check_signals()?;
         }
-        let params = self.params.clone().check().py_err(py)?;
-        let corpus = std::mem::take(&mut self.corpus);
-        self.model = Some(py.detach(|| {
-            let mut model = LdaModel::init(&corpus, &params);
-            model.run_sweeps(sweeps);
-            model
-        }));
         Ok(())
     }
 

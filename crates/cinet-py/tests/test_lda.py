@@ -1,6 +1,7 @@
 """cinet.LDA against `cinet fit`: the same corpus, seed and sweeps give the
 same model, bit for bit, and the files go both ways."""
 
+import _thread
 import json
 import threading
 import time
@@ -132,3 +133,20 @@ def test_the_gil_is_released_while_sampling(corpus):
     assert lda.sweeps == 3000
     # With the GIL held, this thread would not run at all until the fit returned.
     assert seconds > 0.1 and ticks > 20, (seconds, ticks)
+
+
+def test_ctrl_c_stops_a_fit_between_sweeps_and_the_model_goes_on(corpus):
+    lda = cinet.LDA(20, seed=1)
+    lda.add_scenes(corpus)
+    timer = threading.Timer(0.2, _thread.interrupt_main)
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        lda.fit(10**6)
+    timer.join()
+    done = lda.sweeps
+    assert 0 < done < 10**6 and done % 10 == 0
+    lda.fit(50 - done % 50)
+    whole = cinet.LDA(20, seed=1)
+    whole.add_scenes(corpus)
+    whole.fit(lda.sweeps)
+    assert np.array_equal(lda.phi, whole.phi)
