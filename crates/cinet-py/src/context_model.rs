@@ -15,9 +15,6 @@ use pyo3::prelude::*;
 use crate::errors::IntoPy;
 use crate::{arrays, scenes};
 
-/// ContextModel(policy="cinet", *, alpha=None, beta=None, max_contexts=None,
-/// seed=None, threshold=0.5, net=None, warmup=100, decide_every=1)
-///
 /// A context model: LDA whose number of contexts grows from 1 when `policy`
 /// says so. `estimate(scenes)` grows it over a whole corpus (`cinet
 /// estimate`); `step(scene)` learns one scene of the online loop (`cinet

@@ -15,8 +15,6 @@ use crate::{arrays, scenes};
 /// Sweeps `LDA.fit` runs between two looks for a signal (Ctrl-C).
 const FIT_CHUNK: usize = 10;
 
-/// LDA(k, alpha=0.9, beta=0.01, seed=0)
-///
 /// LDA with `k` contexts (topics) over object labels, fitted by collapsed
 /// Gibbs sampling: the sampler of `cinet fit`. Add scenes with `add_scene`
 /// or `add_scenes`, then `fit(sweeps)`; for the same scenes, seed and
