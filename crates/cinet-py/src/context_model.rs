@@ -121,7 +121,7 @@ impl PyContextModel {
     /// Grows a model over a whole corpus, from 1 context until the policy
     /// says stop (`cinet estimate`), with the GIL released; the model becomes
     /// the one chosen. `scenes`: an iterable of label sequences or the path
-    /// of a JSON Lines file (keyword arguments as `cinet.read_scenes`).
+    /// of a JSON Lines file (read with the keyword arguments of `cinet.read_scenes`).
     /// `sweep=KMAX` evaluates every k0 up to KMAX without stopping. Returns
     /// `estimate --json`'s fields: `contexts`, `alpha`, `trace` (one
     /// `{"contexts", "p_increment", "entropy"}` per k0, a `score` for a

@@ -76,8 +76,8 @@ impl Lda {
 
     /// Adds scenes before the first fit: an iterable of label sequences, or
     /// the path of a JSON Lines scene file (read as `cinet.read_scenes`
-    /// reads it, with the same keyword arguments). Returns the number of
-    /// scenes added. A bad line raises `cinet.SceneError` and adds nothing.
+    /// reads it; the keyword arguments are for a file). Returns the number
+    /// of scenes added. A bad line raises `cinet.SceneError` and adds nothing.
     #[pyo3(signature = (scenes, objects_field = None, format = "auto", min_score = None))]
     fn add_scenes(
         &mut self,
@@ -103,6 +103,8 @@ impl Lda {
     /// later calls continue it (`fit(100); fit(100)` is `fit(200)`, and is
     /// `cinet fit --sweeps 200`). Ctrl-C (KeyboardInterrupt) stops it after
     /// the current ten sweeps, the model whole; `fit` again goes on from there.
+    /// While it runs, the model's other methods called from another thread
+    /// raise RuntimeError (already borrowed) rather than wait.
     #[pyo3(signature = (sweeps = 200))]
     fn fit(&mut self, py: Python<'_>, sweeps: usize) -> PyResult<()> {
         self.reasoner = None;

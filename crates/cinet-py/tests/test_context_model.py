@@ -109,6 +109,8 @@ def test_the_lda_state_is_an_lda(estimated):
     assert lda.phi.shape == (model.contexts, len(lda.objects))
     assert lda.theta.shape == (model.scenes, model.contexts)
     assert np.array_equal(model.infer(["o001", "o002"]), lda.infer(["o001", "o002"]))
+    path, _ = estimated
+    assert np.array_equal(cinet.LDA.load(path).phi, lda.phi)
 
 
 def test_policies_and_errors(corpus, tmp_path):

@@ -135,6 +135,25 @@ def test_the_gil_is_released_while_sampling(corpus):
     assert seconds > 0.1 and ticks > 20, (seconds, ticks)
 
 
+def test_a_model_busy_in_another_thread_says_so(corpus):
+    lda = cinet.LDA(20, seed=1)
+    lda.add_scenes(corpus)
+    worker = threading.Thread(target=lda.fit, args=(3000,))
+    worker.start()
+    busy = False
+    while worker.is_alive() and not busy:
+        try:
+            lda.phi
+        except RuntimeError as e:
+            busy = "borrowed" in str(e)
+        except cinet.Error:
+            pass  # the fit has not started: not fitted yet
+        time.sleep(0.001)
+    worker.join()
+    assert busy
+    assert lda.phi.shape[0] == 20
+
+
 def test_ctrl_c_stops_a_fit_between_sweeps_and_the_model_goes_on(corpus):
     lda = cinet.LDA(20, seed=1)
     lda.add_scenes(corpus)
