@@ -6,6 +6,8 @@
 //! exceptions carrying its message (`errors.rs`). Built with maturin
 //! (`pip install ./crates/cinet-py`); the stubs are `cinet.pyi`.
 
+#![deny(missing_docs)]
+
 mod arrays;
 mod context_model;
 mod errors;
