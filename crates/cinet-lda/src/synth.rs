@@ -2,7 +2,7 @@
 //! with a known number of contexts, for training and testing. A world is its
 //! truth (phi, theta) and the corpus drawn from it. Fitting is elsewhere.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use rand_distr::{Distribution, Gamma, Poisson};
 use serde::{Deserialize, Serialize};
@@ -17,6 +17,13 @@ pub enum SceneSize {
     /// Poisson with this mean (a scene may come out empty).
     Poisson(f64),
 }
+
+/// The largest truth [`WorldParams::check_sizes`] lets through: phi is
+/// contexts x objects numbers (800 MB at the limit).
+pub const MAX_PHI: usize = 100_000_000;
+/// The most objects one synthetic scene may hold ([`WorldParams::check_sizes`]):
+/// a scene is held whole.
+pub const MAX_SCENE_SIZE: f64 = 1e6;
 
 /// Parameters of a synthetic world.
 ///
@@ -65,6 +72,33 @@ impl WorldParams {
         }
     }
 
+    /// Refuses sizes that would exhaust memory before sampling starts, for
+    /// callers that take them from a user (`cinet synth`, the Python
+    /// `cinet.synth`): more than [`crate::MAX_CONTEXTS`] contexts, a truth's
+    /// phi above [`MAX_PHI`] numbers, scenes above [`MAX_SCENE_SIZE`] objects.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParam`] naming the size at fault.
+    pub fn check_sizes(&self) -> Result<()> {
+        let max_k = crate::MAX_CONTEXTS;
+        if self.contexts > max_k {
+            return Err(Error::param("contexts", self.contexts, format!("at most {max_k}")));
+        }
+        if self.contexts.saturating_mul(self.objects) > MAX_PHI {
+            let reason = format!("contexts x objects must be at most {MAX_PHI} (the truth's phi)");
+            return Err(Error::param("objects", self.objects, reason));
+        }
+        let size = match self.scene_size {
+            SceneSize::Fixed(n) => n as f64,
+            SceneSize::Poisson(mean) => mean,
+        };
+        if size.is_nan() || size > MAX_SCENE_SIZE {
+            let reason = format!("at most {MAX_SCENE_SIZE} objects a scene");
+            return Err(Error::param("scene-size", size, reason));
+        }
+        Ok(())
+    }
+
     fn check(&self) -> Result<()> {
         if self.contexts == 0 {
             return Err(Error::param("contexts", self.contexts, "must be at least 1"));
@@ -94,6 +128,37 @@ pub struct World {
     pub truth: Truth,
     /// The scenes.
     pub corpus: Corpus,
+}
+
+impl World {
+    /// Writes the corpus to `out` as JSON Lines, one `{"objects": [labels]}`
+    /// per scene (the input format `crate::scenes` reads), and the truth
+    /// beside it at [`truth_path`]`(out)`; each file atomically. Returns the
+    /// truth's path.
+    ///
+    /// # Errors
+    /// [`Error::Io`] naming the file that could not be written.
+    pub fn save(&self, out: &Path) -> Result<PathBuf> {
+        let vocab = self.corpus.vocabulary();
+        cinet_bits::save::write_atomic(out, |w| {
+            for scene in self.corpus.scenes() {
+                let labels: Vec<&str> = scene.objects.iter().map(|&o| vocab.label(o)).collect();
+                writeln!(w, "{}", serde_json::json!({ "objects": labels }))?;
+            }
+            Ok(())
+        })
+        .map_err(|e| Error::io(out, e))?;
+        let truth = truth_path(out);
+        self.truth.save(&truth)?;
+        Ok(truth)
+    }
+}
+
+/// Where [`World::save`] puts the truth of the corpus file `out`: `out` + `.truth.json`.
+pub fn truth_path(out: &Path) -> PathBuf {
+    let mut s = out.as_os_str().to_owned();
+    s.push(".truth.json");
+    s.into()
 }
 
 /// What generated a synthetic corpus: written as `FILE.truth.json`.
@@ -280,6 +345,20 @@ fn draw_scene(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sizes_that_would_exhaust_memory_are_refused_before_sampling() {
+        let ok = WorldParams::new(10, 5);
+        assert!(ok.check_sizes().is_ok());
+        let too_many = |p: WorldParams, what: &str| {
+            let e = p.check_sizes().unwrap_err().to_string();
+            assert!(e.contains(what), "{e}");
+        };
+        too_many(WorldParams { contexts: crate::MAX_CONTEXTS + 1, ..ok.clone() }, "contexts");
+        too_many(WorldParams { objects: MAX_PHI / 10 + 1, ..ok.clone() }, "contexts x objects");
+        too_many(WorldParams { scene_size: SceneSize::Fixed(2_000_000), ..ok.clone() }, "scene");
+        too_many(WorldParams { scene_size: SceneSize::Poisson(f64::NAN), ..ok }, "scene-size");
+    }
 
     #[test]
     fn dirichlet_sums_to_one_and_has_the_right_mean_and_sparsity() {
