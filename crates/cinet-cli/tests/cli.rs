@@ -61,6 +61,51 @@ fn synth_writes_the_corpus_and_its_truth() {
 }
 
 #[test]
+fn synth_like_samples_scenes_that_look_like_the_file_given() {
+    let d = Dir::new("synth-like");
+    let real = d.write(
+        "real.jsonl",
+        &(0..60)
+            .map(|i| match i % 3 {
+                0 => r#"{"objects": ["cup", "plate", "sink", "wall"]}"#,
+                1 => r#"{"objects": ["bed", "pillow", "lamp", "wall"]}"#,
+                _ => r#"{"objects": ["desk", "monitor", "chair"]}"#,
+            })
+            .collect::<Vec<_>>()
+            .join("\n"),
+    );
+    let real = real.to_str().unwrap();
+    let args = ["synth", "--like", real, "--contexts", "3", "--scenes", "200", "--seed", "2"];
+    let v = one_json(&d.run(&[&args[..], &["--out", "like.jsonl", "--json"]].concat(), ""));
+    assert_eq!((v["contexts"].as_u64(), v["scenes"].as_u64()), (Some(3), Some(200)));
+    // One context a scene in the real file: the fitted concentration is low.
+    assert!(v["calibration"]["alpha"].as_f64().unwrap() < 0.5, "{v}");
+    let text = std::fs::read_to_string(d.path("like.jsonl")).unwrap();
+    let scenes: Vec<serde_json::Value> =
+        text.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(scenes.len(), 200);
+    for s in &scenes {
+        let o: Vec<&str> =
+            s["objects"].as_array().unwrap().iter().map(|x| x.as_str().unwrap()).collect();
+        // The real sizes (3 or 4) and the real labels, each once.
+        assert!((3..=4).contains(&o.len()), "{o:?}");
+        let mut u = o.clone();
+        u.sort_unstable();
+        u.dedup();
+        assert_eq!(u.len(), o.len());
+    }
+    let truth = cinet_lda::synth::Truth::load(&d.path("like.jsonl.truth.json")).unwrap();
+    assert_eq!((truth.k, truth.objects.len(), truth.theta.len()), (3, 10, 200));
+    // Without --scenes, as many scenes as the file; --alpha does not go with --like.
+    let v = one_json(&d.run(&["synth", "--like", real, "--out", "all.jsonl", "--json"], ""));
+    assert_eq!((v["scenes"].as_u64(), v["contexts"].as_u64()), (Some(60), Some(25)));
+    let out = d.run(&["synth", "--like", real, "--alpha", "0.5", "--out", "x.jsonl"], "");
+    assert!(!out.status.success());
+    let out = d.run(&["synth", "--like", "nope.jsonl", "--out", "x.jsonl"], "");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("nope.jsonl"));
+}
+
+#[test]
 fn fit_json_follows_the_contract() {
     let d = Dir::new("fit");
     d.run(

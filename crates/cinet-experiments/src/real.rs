@@ -25,6 +25,12 @@ use crate::plot::{Plot, Series};
 use crate::table::Table;
 use crate::{Error, Figure, Progress, Result};
 
+/// A scene's labels and category.
+type LabeledScene = (Vec<String>, Option<String>);
+
+/// One policy's `run`: (scenes seen, system entropy, contexts) after each scene.
+pub type RunTrace = Vec<(usize, f64, usize)>;
+
 /// One data set: each scene's labels and category.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RealSet {
@@ -33,7 +39,7 @@ pub struct RealSet {
     /// Where it came from, for the report.
     pub source: String,
     /// Labels and category of each scene, in file order.
-    pub scenes: Vec<(Vec<String>, Option<String>)>,
+    pub scenes: Vec<LabeledScene>,
 }
 
 impl RealSet {
@@ -41,7 +47,7 @@ impl RealSet {
     /// scenes of each drawn at random (all of a smaller one), shuffled: the
     /// paper's kind of subset. Scenes without a category are left out.
     pub fn subset(name: &str, from: &RealSet, types: usize, each: usize, seed: u64) -> RealSet {
-        let mut by: BTreeMap<&str, Vec<&(Vec<String>, Option<String>)>> = BTreeMap::new();
+        let mut by: BTreeMap<&str, Vec<&LabeledScene>> = BTreeMap::new();
         for s in &from.scenes {
             if let Some(c) = s.1.as_deref().filter(|c| !c.is_empty()) {
                 by.entry(c).or_default().push(s);
@@ -144,7 +150,7 @@ pub struct SetReport {
     /// Figure 7: the network's p of adding at k0 = 1..fig7_kmax.
     pub fig7: Vec<(usize, f64)>,
     /// Figure 8: each policy's (scene, entropy, contexts) as `run` took the scenes in.
-    pub fig8: Vec<(String, Vec<(usize, f64, usize)>)>,
+    pub fig8: Vec<(String, RunTrace)>,
 }
 
 impl SetReport {
@@ -189,7 +195,7 @@ fn run_set(set: &RealSet, p: &RealParams, progress: Progress) -> Result<SetRepor
     let mut yard_alpha = 0.1;
     for name in &p.policies {
         let spec: PolicySpec = name.parse()?;
-        let mut decider = spec.clone().build(Some(p.net.clone()), 0.5)?;
+        let mut decider = spec.build(Some(p.net.clone()), 0.5)?;
         if let Decider::HeldOut(ho) = &mut decider {
             *ho = HeldOut { alphas: ho.alphas.clone(), ..p.heldout.clone() };
         }
@@ -203,7 +209,7 @@ fn run_set(set: &RealSet, p: &RealParams, progress: Progress) -> Result<SetRepor
         let (nmi, purity) = agreement(&e.model.lda().scene_contexts(), &cats);
         // `run` over the same scenes from an empty model, with the alpha `estimate` chose.
         let online_policy: Option<Box<dyn cinet::Policy>> =
-            match spec.clone().build(Some(p.net.clone()), 0.5)? {
+            match spec.build(Some(p.net.clone()), 0.5)? {
                 Decider::Policy(policy) => Some(policy),
                 Decider::HeldOut(_) => Some(Box::new(HeldOutPolicy::new(p.heldout.clone()))),
                 Decider::Metric(_) => None,

@@ -247,12 +247,25 @@ pub struct RunArgs {
 /// `cinet synth`.
 #[derive(Args, Debug)]
 pub struct SynthArgs {
-    /// The true number of contexts k.
-    #[arg(long, value_name = "K", value_parser = values::at_least(1))]
-    pub contexts: usize,
-    /// Number of scenes.
-    #[arg(long, value_name = "N")]
-    pub scenes: usize,
+    /// The true number of contexts k (with --like: the contexts fitted to the real scenes,
+    /// default 25).
+    #[arg(long, value_name = "K", value_parser = values::at_least(1),
+          required_unless_present = "like")]
+    pub contexts: Option<usize>,
+    /// Number of scenes (with --like: as many as the real file has, by default).
+    #[arg(long, value_name = "N", required_unless_present = "like")]
+    pub scenes: Option<usize>,
+    /// Sample scenes that look like these real ones (JSON Lines, labels under `objects`): an
+    /// LDA of --contexts contexts is fitted to them (alpha and beta learned), and scenes are
+    /// drawn with the real scene sizes, each object once, and false detections at the share the
+    /// fit finds (`cinet reproduce like` shows how close they come).
+    #[arg(long, value_name = "FILE",
+          conflicts_with_all = ["objects", "scene_size", "poisson", "presence_only", "alpha", "beta"])]
+    pub like: Option<PathBuf>,
+    /// Gibbs sweeps of the --like fit.
+    #[arg(long, value_name = "N", default_value_t = 300, value_parser = values::at_least(1),
+          requires = "like")]
+    pub like_sweeps: usize,
     /// Vocabulary size.
     #[arg(long, value_name = "N", default_value_t = 1000, value_parser = values::at_least(1))]
     pub objects: usize,

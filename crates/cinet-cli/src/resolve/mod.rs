@@ -170,15 +170,56 @@ pub struct Checkpoints {
 /// `cinet synth`, resolved.
 pub struct Synth {
     /// The world to sample.
-    pub world: WorldParams,
+    pub world: SynthWorld,
     /// The corpus file; the truth goes beside it.
     pub out: PathBuf,
     /// `--json`.
     pub json: bool,
 }
 
+/// What `synth` samples from.
+pub enum SynthWorld {
+    /// The LDA generative model with these parameters.
+    Params(WorldParams),
+    /// A model calibrated to the real scenes of a file (`--like`).
+    Like {
+        /// The real scenes.
+        scenes: Scenes,
+        /// Contexts to fit.
+        contexts: usize,
+        /// Scenes to sample; `None`: as many as the file has.
+        count: Option<usize>,
+        /// Sweeps of the fit.
+        sweeps: usize,
+        /// Seed of the fit and of the sample.
+        seed: u64,
+    },
+}
+
+/// Contexts `synth --like` fits when `--contexts` is not given: about where
+/// the held-out yardstick of `cinet reproduce real` is best on SUN RGB-D.
+pub const LIKE_CONTEXTS: usize = 25;
+
 /// Resolves `cinet synth`.
 pub fn synth(a: SynthArgs) -> Result<Synth> {
+    if let Some(path) = a.like {
+        check_out(&a.out)?;
+        check_out(&cinet_lda::synth::truth_path(&a.out))?;
+        let scenes =
+            Scenes { path, options: ReadOptions::new("objects"), cleanup: Default::default() };
+        let world = SynthWorld::Like {
+            scenes,
+            contexts: a.contexts.unwrap_or(LIKE_CONTEXTS),
+            count: a.scenes,
+            sweeps: a.like_sweeps,
+            seed: a.seed,
+        };
+        return Ok(Synth { world, out: a.out, json: a.json });
+    }
+    // clap requires both without --like.
+    let (Some(contexts), Some(scenes)) = (a.contexts, a.scenes) else {
+        anyhow::bail!("--contexts and --scenes are required (or --like FILE)");
+    };
     let scene_size = if a.poisson {
         SceneSize::Poisson(a.scene_size)
     } else if a.scene_size >= 0.0 && a.scene_size.fract() == 0.0 {
@@ -188,8 +229,8 @@ pub fn synth(a: SynthArgs) -> Result<Synth> {
         return Err(cinet_lda::Error::param("scene-size", a.scene_size, reason).into());
     };
     let world = WorldParams {
-        contexts: a.contexts,
-        scenes: a.scenes,
+        contexts,
+        scenes,
         objects: a.objects,
         scene_size,
         alpha: a.alpha,
@@ -200,7 +241,7 @@ pub fn synth(a: SynthArgs) -> Result<Synth> {
     world.check_sizes()?;
     check_out(&a.out)?;
     check_out(&cinet_lda::synth::truth_path(&a.out))?;
-    Ok(Synth { world, out: a.out, json: a.json })
+    Ok(Synth { world: SynthWorld::Params(world), out: a.out, json: a.json })
 }
 
 /// `cinet fit`, resolved.
