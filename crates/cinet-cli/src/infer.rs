@@ -17,7 +17,7 @@ pub fn run(a: Infer) -> Result<()> {
     let (seed, json) = (q.seed, q.json);
     let opts = &q.scenes.options;
     let source = crate::input::name(&q.scenes);
-    query::each_scene(q, |i, raw| {
+    query::each_scene(q, "infer", |i, raw| {
         let ctx = if a.weigh_scores {
             let w: Vec<f64> = raw.scores.iter().map(|s| s.unwrap_or(1.0)).collect();
             r.context_weighted(&raw.labels, &w).map_err(|at| {

@@ -10,7 +10,7 @@ pub fn run(a: Missing) -> Result<()> {
     let r = query::reasoner(&a.query)?;
     let (seed, json) = (a.query.seed, a.query.json);
     let opts = &a.query.scenes.options;
-    query::each_scene(&a.query, |i, raw| {
+    query::each_scene(&a.query, "missing", |i, raw| {
         let m = r.missing(&raw.labels, a.top, query::scene_seed(seed, i));
         if json {
             let missing: Vec<_> =

@@ -10,7 +10,7 @@ pub fn run(q: Query) -> Result<()> {
     let r = query::reasoner(&q)?;
     let (seed, json) = (q.seed, q.json);
     let opts = &q.scenes.options;
-    query::each_scene(&q, |i, raw| {
+    query::each_scene(&q, "outlier", |i, raw| {
         let o = r.outlier(&raw.labels, query::scene_seed(seed, i));
         if json {
             let scores: serde_json::Map<String, serde_json::Value> =

@@ -25,11 +25,13 @@ pub fn reasoner(q: &Query) -> Result<Reasoner> {
 /// error stops the command, after the lines before it are printed)
 /// (i 0-based over the scenes read, `scene.line` 1-based in the input),
 /// printing each returned line on standard output as it comes; skipped
-/// lines are listed on standard error.
+/// lines are listed on standard error, and so is progress (`what`: the command).
 pub fn each_scene(
     q: &Query,
+    what: &str,
     mut answer: impl FnMut(usize, &RawScene) -> Result<String>,
 ) -> Result<()> {
+    let progress = crate::progress::Progress::new(what, 0, "scenes");
     let mut scenes = crate::input::scenes(&q.scenes)?;
     let stdout = io::stdout();
     let mut out = io::BufWriter::new(stdout.lock());
@@ -44,8 +46,10 @@ pub fn each_scene(
         let line = answer(i, &raw)?;
         writeln!(out, "{line}").context("writing standard output")?;
         i += 1;
+        progress.set(i as u64);
     }
     out.flush().context("writing standard output")?;
+    progress.finish();
     crate::input::report_skipped(&crate::input::name(&q.scenes), scenes.skipped());
     Ok(())
 }

@@ -146,7 +146,12 @@ fn progress_lines_go_to_standard_error_unless_quiet() {
         ["train", "--dataset", "ds.bin", "--max-epochs", "3", "--hidden", "8", "--out", "n"];
     let err = String::from_utf8_lossy(&with_progress(&d, &train).stderr).into_owned();
     assert!(err.contains("cinet: train: 1/3 epochs (33%)"), "{err}");
-    for args in [&fit[..], &run[..], &est[..], &train[..]] {
+    let fitted = ["fit", "--scenes", "c.jsonl", "--contexts", "2", "--out", "m.json", "--quiet"];
+    assert!(d.run(&fitted, "").status.success());
+    let infer = ["infer", "--model", "m.json", "--scenes", "c.jsonl"];
+    let err = String::from_utf8_lossy(&with_progress(&d, &infer).stderr).into_owned();
+    assert!(err.contains("cinet: infer: 120 scenes"), "{err}");
+    for args in [&fit[..], &run[..], &est[..], &train[..], &infer[..]] {
         let out = with_progress(&d, &[args, &["--quiet"]].concat());
         assert!(out.status.success());
         assert_eq!(String::from_utf8_lossy(&out.stderr), "", "quiet");
