@@ -79,16 +79,7 @@ fn run_table1(a: Table1) -> Result<()> {
 
 /// (labels, value of `field`) per scene of `a.data`, in file order.
 fn read_with(a: &Reasoning, field: &str) -> Result<Vec<(Vec<String>, Option<String>)>> {
-    let options = ReadOptions::new(a.objects_field.as_str()).with_category(field);
-    let scenes = Scenes { path: a.data.clone(), options, cleanup: Default::default() };
-    let (report, _) = crate::input::read(&scenes)?;
-    let v = &report.corpus.vocabulary();
-    Ok(report
-        .corpus
-        .scenes()
-        .iter()
-        .map(|s| (s.objects.iter().map(|&o| v.label(o).to_owned()).collect(), s.category.clone()))
-        .collect())
+    read_categories(&a.data, &a.objects_field, field)
 }
 
 /// The scenes of `a.data` with their categories and split tags.
@@ -178,9 +169,13 @@ fn run_fig5(a: Fig5) -> Result<()> {
     write_figure(&fig5::run(&a.params, &progress)?, &a.out, "fig5", a.json, start)
 }
 
-/// (labels, `field`) per scene of the JSON Lines file `path`.
-fn read_categories(path: &Path, field: &str) -> Result<Vec<(Vec<String>, Option<String>)>> {
-    let options = ReadOptions::new("objects").with_category(field);
+/// (labels under `objects`, value of `field`) per scene of the JSON Lines file `path`.
+fn read_categories(
+    path: &Path,
+    objects: &str,
+    field: &str,
+) -> Result<Vec<(Vec<String>, Option<String>)>> {
+    let options = ReadOptions::new(objects).with_category(field);
     let scenes = Scenes { path: path.to_owned(), options, cleanup: Default::default() };
     let (report, _) = crate::input::read(&scenes)?;
     let v = report.corpus.vocabulary();
@@ -201,12 +196,16 @@ fn run_real(r: Real) -> Result<()> {
         let set = if name == "ai2" {
             let path = a.data.join("ai2thor/floorplans.jsonl");
             let source = format!("{} (room_type)", path.display());
-            RealSet { name: name.clone(), source, scenes: read_categories(&path, "room_type")? }
+            RealSet {
+                name: name.clone(),
+                source,
+                scenes: read_categories(&path, "objects", "room_type")?,
+            }
         } else {
             if sun.is_none() {
                 let path = a.data.join("sunrgbd/scenes.jsonl");
                 let source = format!("{} (scene_type)", path.display());
-                let scenes = read_categories(&path, "scene_type")?;
+                let scenes = read_categories(&path, "objects", "scene_type")?;
                 sun = Some(RealSet { name: "sun".into(), source, scenes });
             }
             let all = sun.as_ref().expect("read above");
@@ -275,7 +274,7 @@ fn run_real(r: Real) -> Result<()> {
 /// A corpus of `path`'s scenes, with the categories under `category`.
 fn read_corpus(path: &Path, category: &str) -> Result<cinet_lda::Corpus> {
     let mut c = cinet_lda::Corpus::new();
-    for (labels, c_) in read_categories(path, category)? {
+    for (labels, c_) in read_categories(path, "objects", category)? {
         c.push_labels(&labels, c_);
     }
     Ok(c)
