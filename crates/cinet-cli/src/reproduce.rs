@@ -217,6 +217,17 @@ fn run_real(r: Real) -> Result<()> {
         };
         sets.push(set);
     }
+    if a.write_sets {
+        create_dir(&a.out)?;
+        for set in &sets {
+            let text: String = set
+                .scenes
+                .iter()
+                .map(|(labels, c)| json!({ "objects": labels, "category": c }).to_string() + "\n")
+                .collect();
+            write(&a.out.join(format!("{}.jsonl", set.name)), &text)?;
+        }
+    }
     let params = RealParams {
         sets,
         policies: a.policies.clone(),

@@ -214,6 +214,9 @@ pub struct RealArgs {
     /// Seed of the subsets and of every fit.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Also write each set's scenes (JSON Lines: objects, category), to run other tools on them.
+    #[arg(long)]
+    pub write_sets: bool,
     /// Print one JSON object on standard output (the files written, each set's counts).
     #[arg(long)]
     pub json: bool,
