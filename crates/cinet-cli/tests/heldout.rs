@@ -89,6 +89,7 @@ fn reproduce_real_measures_counts_against_the_fixed_k_yardstick_on_ai2thor() {
         "--out",
         "out",
         "--json",
+        "--write-sets",
     ];
     let v = one_json(&d.run(&args, ""));
     let set = &v["sets"][0];
@@ -106,6 +107,8 @@ fn reproduce_real_measures_counts_against_the_fixed_k_yardstick_on_ai2thor() {
     // At the number of room types and a low alpha, the contexts are the room types.
     assert!(row("fixed:4 alpha 0.1")["nmi"].as_f64().unwrap() > 0.9, "{v}");
     assert!(rows.iter().all(|r| r["gap_percent"].as_f64().unwrap() >= 0.0));
+    let scenes = std::fs::read_to_string(d.path("out/ai2.jsonl")).unwrap();
+    assert_eq!(scenes.lines().count(), 120);
     for f in ["real.md", "real.csv", "real-figures.csv", "real-figures.svg", "real-figures.png"] {
         assert!(d.path(&format!("out/{f}")).exists(), "{f}");
     }
