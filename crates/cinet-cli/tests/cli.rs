@@ -106,6 +106,32 @@ fn synth_like_samples_scenes_that_look_like_the_file_given() {
 }
 
 #[test]
+fn estimate_by_hdp_reports_the_live_contexts_of_a_well_separated_world() {
+    let d = Dir::new("hdp");
+    let synth = ["synth", "--contexts", "3", "--scenes", "300", "--objects", "200", "--seed", "1"];
+    let small = ["--scene-size", "40", "--alpha", "0.2", "--out", "c.jsonl"];
+    assert!(d.run(&[&synth[..], &small[..]].concat(), "").status.success());
+    let est = ["estimate", "--scenes", "c.jsonl", "--policy", "hdp", "--out", "m.json", "--json"];
+    let v = one_json(&d.run(&est, ""));
+    let k = v["contexts"].as_u64().unwrap();
+    assert_eq!(v["assignments"].as_array().unwrap().len(), 300);
+    // Every context found, and a few small ones that an HDP at eta 0.01 keeps alive.
+    assert!((3..=7).contains(&k), "{k} live contexts for 3");
+    let ins = one_json(&d.run(&["inspect", "--model", "m.json", "--json"], ""));
+    let mut shares: Vec<f64> = ins["contexts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["p_context"].as_f64().unwrap())
+        .collect();
+    shares.sort_by(|a, b| b.total_cmp(a));
+    assert!(shares[..3].iter().sum::<f64>() > 0.95, "the 3 largest hold the mass: {shares:?}");
+    let out = d.run(&["run", "--scenes", "c.jsonl", "--policy", "hdp"], "");
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("use `cinet estimate`"));
+}
+
+#[test]
 fn fit_json_follows_the_contract() {
     let d = Dir::new("fit");
     d.run(

@@ -75,7 +75,7 @@ impl RealSet {
 ///
 /// | name | default | purpose |
 /// |---|---|---|
-/// | `policies` | heldout, cinet, rule-split, metric:deveaud2014 | the policies compared (metrics have no `run`) |
+/// | `policies` | heldout, cinet, rule-split, metric:deveaud2014, hdp | the policies compared (metrics and the HDP have no `run`) |
 /// | `min_scenes` | 3 | objects kept if seen in at least this many scenes of the set |
 /// | `fixed_kmax` | 40 | the yardstick's fixed K = 1..40 |
 /// | `fig7_kmax` | 30 | Figure 7's k0 = 1..30 |
@@ -103,9 +103,6 @@ pub struct RealParams {
     /// Seed of every fit.
     pub seed: u64,
 }
-
-/// The default policies compared.
-pub const POLICIES: [&str; 4] = ["heldout", "cinet", "rule-split", "metric:deveaud2014"];
 
 /// One policy (or fixed K) on one set.
 #[derive(Debug, Clone, PartialEq)]
@@ -212,7 +209,7 @@ fn run_set(set: &RealSet, p: &RealParams, progress: Progress) -> Result<SetRepor
             match spec.build(Some(p.net.clone()), 0.5)? {
                 Decider::Policy(policy) => Some(policy),
                 Decider::HeldOut(_) => Some(Box::new(HeldOutPolicy::new(p.heldout.clone()))),
-                Decider::Metric(_) => None,
+                Decider::Metric(_) | Decider::Hdp(_) => None,
             };
         let (run, run_seconds) = match online_policy {
             Some(mut policy) => {

@@ -14,6 +14,7 @@ pub mod context_stats;
 pub mod corpus;
 pub mod error;
 mod gibbs;
+pub mod hdp;
 pub mod heldout;
 pub mod incremental;
 pub mod metrics;

@@ -140,7 +140,15 @@ impl ContextModel {
             seed: params.seed,
             ..LdaParams::new(1)
         };
-        let lda = LdaModel::fit(corpus, &lp.check()?);
+        Self::from_lda(LdaModel::fit(corpus, &lp.check()?), params)
+    }
+
+    /// A model holding `lda` as it is (its contexts, assignments and priors).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParam`] for parameters out of range.
+    pub fn from_lda(lda: LdaModel, params: ContextModelParams) -> Result<Self> {
+        params.check()?;
         let cache = SceneCache::build(&lda);
         let (gains, policy) = (vec![], None);
         let names = BTreeMap::new();

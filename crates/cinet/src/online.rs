@@ -80,6 +80,9 @@ pub fn estimate_observed(
     if let Decider::HeldOut(ho) = decider {
         return estimate_heldout(corpus, &params, ho, kmax, on_point);
     }
+    if let Decider::Hdp(hp) = decider {
+        return estimate_hdp(corpus, params, hp, on_point);
+    }
     let mut model = ContextModel::fit(corpus, params)?;
     let mut trace = vec![];
     // Only the model that the stop rule picks is kept, not one per k0.
@@ -89,6 +92,7 @@ pub fn estimate_observed(
             Decider::Policy(policy) => (Some(policy.p_increment(&model, None)), None),
             Decider::Metric(metric) => (None, Some(metric.score(&model))),
             Decider::HeldOut(_) => unreachable!("walked by estimate_heldout"),
+            Decider::Hdp(_) => unreachable!("sampled by estimate_hdp"),
         };
         let entropy = model.entropy();
         trace.push(TracePoint { contexts: model.contexts(), p_increment: p, score, entropy });
@@ -154,6 +158,30 @@ fn estimate_heldout(
     let chosen = crate::heldout::choose(&points).expect("a walk of one point at least");
     let model = models.swap_remove(chosen);
     Ok(Estimate { contexts: model.contexts(), trace, model })
+}
+
+/// [`estimate`] by a hierarchical Dirichlet process: one chain over the
+/// corpus (`cinet_lda::hdp`, seeded by `params.seed`, eta = `params.beta`), its live contexts the
+/// count, and its assignments the model handed on (at `params.alpha`).
+/// The trace is the one point of the live count.
+fn estimate_hdp(
+    corpus: &cinet_lda::Corpus,
+    params: ContextModelParams,
+    hp: &cinet_lda::hdp::HdpParams,
+    on_point: &mut dyn FnMut(&TracePoint),
+) -> Result<Estimate> {
+    let hp = cinet_lda::hdp::HdpParams { seed: params.seed, eta: params.beta, ..hp.clone() };
+    let hdp = cinet_lda::hdp::Hdp::fit(corpus, &hp)?;
+    let lda = hdp.to_lda(corpus, params.alpha, params.seed)?;
+    let model = ContextModel::from_lda(lda, params)?;
+    let point = TracePoint {
+        contexts: model.contexts(),
+        p_increment: None,
+        score: None,
+        entropy: model.entropy(),
+    };
+    on_point(&point);
+    Ok(Estimate { contexts: model.contexts(), trace: vec![point], model })
 }
 
 /// When the online loop asks its policy: after `warmup` scenes, at every

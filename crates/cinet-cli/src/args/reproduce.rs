@@ -196,7 +196,7 @@ pub struct RealArgs {
         long,
         value_name = "POLICIES",
         value_delimiter = ',',
-        default_value = "heldout,cinet,rule-split,metric:deveaud2014"
+        default_value = "heldout,cinet,rule-split,metric:deveaud2014,hdp"
     )]
     pub policies: Vec<String>,
     /// The network of the cinet policy and of Figure 7; without it, the default network.

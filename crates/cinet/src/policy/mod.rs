@@ -67,6 +67,8 @@ pub enum Decider {
     Metric(Metric),
     /// Cross-validated held-out likelihood at every K (batch only).
     HeldOut(crate::heldout::HeldOut),
+    /// A hierarchical Dirichlet process's live contexts (batch only).
+    Hdp(cinet_lda::hdp::HdpParams),
 }
 
 /// The stop rule of every policy: add a context only when p exceeds

@@ -27,9 +27,11 @@ pub enum PolicySpec {
     Metric(Metric),
     /// Cross-validated held-out likelihood (`heldout`).
     HeldOut,
+    /// A hierarchical Dirichlet process's live contexts (`hdp`); `estimate` only.
+    Hdp,
 }
 
-const KNOWN: &str = "cinet, heldout, rule-split, rule-ambiguity, rule-entropy, fixed:K, \
+const KNOWN: &str = "cinet, heldout, hdp, rule-split, rule-ambiguity, rule-entropy, fixed:K, \
                      metric:caojuan2009 or metric:deveaud2014";
 
 impl FromStr for PolicySpec {
@@ -42,6 +44,7 @@ impl FromStr for PolicySpec {
             "rule-entropy" => PolicySpec::RuleEntropy,
             "rule-split" => PolicySpec::RuleSplit,
             "heldout" => PolicySpec::HeldOut,
+            "hdp" => PolicySpec::Hdp,
             "metric:caojuan2009" => PolicySpec::Metric(Metric::CaoJuan2009),
             "metric:deveaud2014" => PolicySpec::Metric(Metric::Deveaud2014),
             _ => match name.strip_prefix("fixed:").map(str::parse::<usize>) {
@@ -68,6 +71,7 @@ impl fmt::Display for PolicySpec {
             PolicySpec::Fixed(k) => write!(f, "fixed:{k}"),
             PolicySpec::Metric(m) => f.write_str(m.name()),
             PolicySpec::HeldOut => f.write_str("heldout"),
+            PolicySpec::Hdp => f.write_str("hdp"),
         }
     }
 }
@@ -97,6 +101,10 @@ impl PolicySpec {
                     "a metric needs fits at every K of the whole corpus; use `cinet estimate`";
                 Err(Error::param("policy", self, reason))
             }
+            Decider::Hdp(_) => {
+                let reason = "the HDP samples the whole corpus; use `cinet estimate`";
+                Err(Error::param("policy", self, reason))
+            }
         }
     }
 
@@ -121,6 +129,7 @@ impl PolicySpec {
             PolicySpec::Fixed(k) => Box::new(FixedPolicy(k)),
             PolicySpec::Metric(m) => return Ok(Decider::Metric(m)),
             PolicySpec::HeldOut => return Ok(Decider::HeldOut(Default::default())),
+            PolicySpec::Hdp => return Ok(Decider::Hdp(Default::default())),
         };
         Ok(Decider::Policy(policy))
     }

@@ -1,0 +1,373 @@
+//! A hierarchical Dirichlet process topic model (Teh, Jordan, Beal and Blei
+//! 2006, "Hierarchical Dirichlet processes", JASA), the nonparametric
+//! alternative a user would reach for to choose the number of contexts:
+//! contexts are born and die while sampling, and the answer is the number of
+//! live ones, never a truncation level.
+//!
+//! The sampler is the paper's collapsed Gibbs sampler by direct assignment
+//! (section 5.3): each token's context is drawn with the global weights beta
+//! held, p(k) ∝ (n_dk + α β_k) f_k(w) for a live context and α β_u / V for a
+//! new one, with f_k(w) = (n_kw + η) / (n_k + V η); after each sweep the
+//! tables m_dk are drawn (Antoniak: a Chinese restaurant with n_dk customers
+//! and concentration α β_k), then beta ~ Dir(m_·1, ..., m_·K, γ). It samples
+//! the same posterior as the Chinese-restaurant-franchise sampler, with the
+//! exact new-context weight (tomotopy drops Σ_k m_k f_k(w) from its
+//! new-table weight; `../shared/docs/baselines.md`). The concentrations α
+//! and γ are resampled each sweep with the auxiliary variables of Teh et al.'s
+//! appendix A (Escobar and West 1995), under Gamma(1, 1) priors, unless fixed.
+//!
+//! Not for: the online loop (a policy grows the LDA model there).
+
+use rand_distr::{Beta, Distribution, Gamma};
+
+use crate::rng::Rng;
+use crate::{Corpus, Error, LdaModel, LdaParams, Result};
+
+/// Settings of the sampler.
+///
+/// | name | default | purpose |
+/// |---|---|---|
+/// | `eta` | 0.01 | the contexts' Dirichlet prior over objects (the LDA's beta) |
+/// | `alpha`, `gamma` | 1, 1 | the scene-level and corpus-level concentrations (their start when resampled) |
+/// | `resample` | true | resample alpha and gamma every sweep (Gamma(1, 1) priors) |
+/// | `sweeps` | 500 | Gibbs sweeps |
+/// | `initial` | 1 | contexts at the start (tokens dealt at random) |
+/// | `seed` | 0 | the chain follows from it |
+#[derive(Debug, Clone, PartialEq)]
+pub struct HdpParams {
+    /// The contexts' prior over objects.
+    pub eta: f64,
+    /// Scene-level concentration.
+    pub alpha: f64,
+    /// Corpus-level concentration.
+    pub gamma: f64,
+    /// Resample alpha and gamma.
+    pub resample: bool,
+    /// Sweeps.
+    pub sweeps: usize,
+    /// Contexts at the start.
+    pub initial: usize,
+    /// Seed.
+    pub seed: u64,
+}
+
+impl Default for HdpParams {
+    fn default() -> Self {
+        HdpParams {
+            eta: 0.01,
+            alpha: 1.0,
+            gamma: 1.0,
+            resample: true,
+            sweeps: 500,
+            initial: 1,
+            seed: 0,
+        }
+    }
+}
+
+/// The sampler's state over one corpus.
+#[derive(Debug, Clone)]
+pub struct Hdp {
+    params: HdpParams,
+    v: usize,
+    /// Tokens, scene by scene, and where each scene starts.
+    objects: Vec<u32>,
+    starts: Vec<usize>,
+    /// Each token's context (an index into the live contexts).
+    z: Vec<u32>,
+    /// n_dk: one map per scene, as (context, count) pairs (scenes are short).
+    nd: Vec<Vec<(u32, u32)>>,
+    /// n_kw: per context, a dense row over objects; n_k.
+    nw: Vec<Vec<u32>>,
+    nk: Vec<u32>,
+    /// Global weights of the live contexts, and of the unseen rest (last).
+    beta: Vec<f64>,
+    alpha: f64,
+    gamma: f64,
+    rng: Rng,
+}
+
+fn count(nd: &[(u32, u32)], k: u32) -> u32 {
+    nd.iter().find(|e| e.0 == k).map_or(0, |e| e.1)
+}
+
+fn add(nd: &mut Vec<(u32, u32)>, k: u32, by: i32) {
+    match nd.iter().position(|e| e.0 == k) {
+        Some(i) => {
+            nd[i].1 = (nd[i].1 as i32 + by) as u32;
+            if nd[i].1 == 0 {
+                nd.swap_remove(i);
+            }
+        }
+        None => nd.push((k, by as u32)),
+    }
+}
+
+impl Hdp {
+    /// Samples `params.sweeps` sweeps over `corpus`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParam`] for a prior or concentration that is not
+    /// positive and finite, or no initial context.
+    pub fn fit(corpus: &Corpus, params: &HdpParams) -> Result<Hdp> {
+        for (name, x) in [("eta", params.eta), ("alpha", params.alpha), ("gamma", params.gamma)] {
+            if !(x > 0.0 && x.is_finite()) {
+                return Err(Error::param(name, x, "must be a positive number"));
+            }
+        }
+        if params.initial == 0 {
+            return Err(Error::param("initial", 0, "must be at least 1"));
+        }
+        let mut rng = Rng::new(params.seed);
+        let v = corpus.vocabulary().len();
+        let mut objects = vec![];
+        let mut starts = vec![0];
+        for s in corpus.scenes() {
+            objects.extend_from_slice(&s.objects);
+            starts.push(objects.len());
+        }
+        let k0 = params.initial;
+        let mut h = Hdp {
+            v,
+            z: vec![0; objects.len()],
+            nd: vec![vec![]; corpus.len()],
+            nw: vec![vec![0; v]; k0],
+            nk: vec![0; k0],
+            beta: vec![1.0 / (k0 + 1) as f64; k0 + 1],
+            alpha: params.alpha,
+            gamma: params.gamma,
+            objects,
+            starts,
+            params: params.clone(),
+            rng: Rng::new(0),
+        };
+        for i in 0..h.objects.len() {
+            let k = rng.below(k0) as u32;
+            h.z[i] = k;
+        }
+        for d in 0..corpus.len() {
+            for i in h.starts[d]..h.starts[d + 1] {
+                let (k, w) = (h.z[i], h.objects[i] as usize);
+                add(&mut h.nd[d], k, 1);
+                h.nw[k as usize][w] += 1;
+                h.nk[k as usize] += 1;
+            }
+        }
+        h.rng = rng;
+        h.drop_empty();
+        for _ in 0..params.sweeps {
+            h.sweep();
+        }
+        Ok(h)
+    }
+
+    /// Live contexts: those holding at least one token.
+    pub fn live(&self) -> usize {
+        self.nk.len()
+    }
+
+    /// The scene-level concentration now.
+    pub fn alpha(&self) -> f64 {
+        self.alpha
+    }
+
+    /// The corpus-level concentration now.
+    pub fn gamma(&self) -> f64 {
+        self.gamma
+    }
+
+    /// Each token's live context, scene by scene.
+    pub fn assignments(&self) -> &[u32] {
+        &self.z
+    }
+
+    /// One Gibbs sweep: every token's context, then the tables, beta and
+    /// (if resampled) the concentrations.
+    pub fn sweep(&mut self) {
+        let v = self.v as f64;
+        let eta = self.params.eta;
+        let mut weights: Vec<f64> = vec![];
+        for d in 0..self.nd.len() {
+            for i in self.starts[d]..self.starts[d + 1] {
+                let (old, w) = (self.z[i], self.objects[i] as usize);
+                add(&mut self.nd[d], old, -1);
+                self.nw[old as usize][w] -= 1;
+                self.nk[old as usize] -= 1;
+                if self.nk[old as usize] == 0 {
+                    self.remove(old);
+                }
+                let k = self.nk.len();
+                weights.clear();
+                let mut total = 0.0;
+                for c in 0..k {
+                    let f = (self.nw[c][w] as f64 + eta) / (self.nk[c] as f64 + v * eta);
+                    total += (count(&self.nd[d], c as u32) as f64 + self.alpha * self.beta[c]) * f;
+                    weights.push(total);
+                }
+                total += self.alpha * self.beta[k] / v;
+                weights.push(total);
+                let u = self.rng.uniform() * total;
+                let mut c = weights.partition_point(|&x| x <= u).min(k);
+                if c == k {
+                    c = self.create();
+                }
+                self.z[i] = c as u32;
+                add(&mut self.nd[d], c as u32, 1);
+                self.nw[c][w] += 1;
+                self.nk[c] += 1;
+            }
+        }
+        self.resample_beta();
+    }
+
+    /// A new context: beta_u split by a Beta(1, gamma) stick.
+    fn create(&mut self) -> usize {
+        let b = Beta::new(1.0, self.gamma).expect("gamma > 0").sample(&mut self.rng);
+        let u = self.beta.pop().expect("beta holds the rest");
+        self.beta.push(b * u);
+        self.beta.push((1.0 - b) * u);
+        self.nw.push(vec![0; self.v]);
+        self.nk.push(0);
+        self.nk.len() - 1
+    }
+
+    /// Removes the empty context `k`: the last live one takes its index.
+    fn remove(&mut self, k: u32) {
+        let last = (self.nk.len() - 1) as u32;
+        let (ku, lu) = (k as usize, last as usize);
+        let freed = self.beta[ku];
+        self.nk.swap_remove(ku);
+        self.nw.swap_remove(ku);
+        let rest = self.beta.pop().expect("beta holds the rest") + freed;
+        self.beta.swap_remove(ku);
+        self.beta.push(rest);
+        if k != last {
+            for z in self.z.iter_mut().filter(|z| **z == last) {
+                *z = k;
+            }
+            for nd in &mut self.nd {
+                if let Some(e) = nd.iter_mut().find(|e| e.0 == last) {
+                    e.0 = k;
+                }
+            }
+        }
+        debug_assert_eq!(self.beta.len(), lu + 1);
+    }
+
+    fn drop_empty(&mut self) {
+        while let Some(k) = self.nk.iter().position(|&n| n == 0) {
+            self.remove(k as u32);
+        }
+    }
+
+    /// Tables by Antoniak draws, beta ~ Dir(m_·k, gamma), then the concentrations.
+    fn resample_beta(&mut self) {
+        let k = self.nk.len();
+        let mut m = vec![0.0f64; k];
+        let mut tables_per_scene = vec![0.0f64; self.nd.len()];
+        for (d, nd) in self.nd.iter().enumerate() {
+            for &(c, n) in nd {
+                let a = self.alpha * self.beta[c as usize];
+                let t: usize = (0..n).filter(|&l| self.rng.uniform() < a / (a + l as f64)).count();
+                m[c as usize] += t as f64;
+                tables_per_scene[d] += t as f64;
+            }
+        }
+        let mut draws: Vec<f64> =
+            m.iter().map(|&x| gamma_draw(&mut self.rng, x.max(1e-12))).collect();
+        draws.push(gamma_draw(&mut self.rng, self.gamma));
+        let s: f64 = draws.iter().sum();
+        self.beta = draws.into_iter().map(|x| x / s).collect();
+        if self.params.resample {
+            let tables: f64 = m.iter().sum();
+            self.resample_concentrations(tables);
+        }
+    }
+
+    /// Teh et al. 2006, appendix A: gamma given the tables and contexts, alpha
+    /// given the tables and the scenes' sizes, each under a Gamma(1, 1) prior.
+    fn resample_concentrations(&mut self, tables: f64) {
+        let (a, b) = (1.0, 1.0);
+        let k = self.nk.len() as f64;
+        if tables > 0.0 {
+            let eta = Beta::new(self.gamma + 1.0, tables).expect("positive").sample(&mut self.rng);
+            let odds = (a + k - 1.0) / (tables * (b - eta.ln()));
+            let shape = if self.rng.uniform() < odds / (1.0 + odds) { a + k } else { a + k - 1.0 };
+            self.gamma = gamma_draw(&mut self.rng, shape.max(1e-12)) / (b - eta.ln());
+        }
+        let mut rate = b;
+        let mut shape = a + tables;
+        for d in 0..self.nd.len() {
+            let n = (self.starts[d + 1] - self.starts[d]) as f64;
+            if n == 0.0 {
+                continue;
+            }
+            let w = Beta::new(self.alpha + 1.0, n).expect("positive").sample(&mut self.rng);
+            rate -= w.ln();
+            if self.rng.uniform() < n / (n + self.alpha) {
+                shape -= 1.0;
+            }
+        }
+        self.alpha = gamma_draw(&mut self.rng, shape.max(1e-12)) / rate;
+        self.alpha = self.alpha.clamp(1e-6, 1e6);
+        self.gamma = self.gamma.clamp(1e-6, 1e6);
+    }
+
+    /// An LDA model of `corpus` with the live contexts as its contexts and
+    /// the sampler's assignments, `alpha` its scene-context prior and eta its
+    /// beta: the state `estimate --policy hdp` hands on.
+    ///
+    /// # Errors
+    /// As [`LdaModel::from_assignments`].
+    pub fn to_lda(&self, corpus: &Corpus, alpha: f64, seed: u64) -> Result<LdaModel> {
+        let lp = LdaParams {
+            alpha,
+            beta: self.params.eta,
+            sweeps: 0,
+            seed,
+            ..LdaParams::new(self.live().max(1))
+        };
+        LdaModel::from_assignments(corpus, &lp.check()?, &self.z)
+    }
+}
+
+/// A Gamma(shape, 1) draw.
+fn gamma_draw(rng: &mut Rng, shape: f64) -> f64 {
+    Gamma::new(shape, 1.0).expect("shape > 0").sample(rng)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synth::{sample_world, WorldParams};
+
+    #[test]
+    fn the_live_contexts_of_well_separated_worlds_are_their_contexts() {
+        for (k, seed) in [(3, 1), (6, 2)] {
+            let mut p = WorldParams::new(k, 300);
+            p.seed = seed;
+            p.objects = 200;
+            p.scene_size = crate::synth::SceneSize::Fixed(40);
+            p.alpha = 0.2;
+            let w = sample_world(&p).unwrap();
+            let h = Hdp::fit(&w.corpus, &HdpParams { sweeps: 200, seed, ..HdpParams::default() })
+                .unwrap();
+            assert!(h.live().abs_diff(k) <= 1, "k = {k}: {} live", h.live());
+            assert!(h.alpha() > 0.0 && h.gamma() > 0.0);
+            let lda = h.to_lda(&w.corpus, 0.1, 0).unwrap();
+            assert_eq!(lda.contexts(), h.live());
+            assert_eq!(
+                lda.context_counts().iter().map(|&n| n as usize).sum::<usize>(),
+                w.corpus.tokens()
+            );
+        }
+        // Same seed, same chain.
+        let w = sample_world(&WorldParams { seed: 4, ..WorldParams::new(2, 50) }).unwrap();
+        let p = HdpParams { sweeps: 20, seed: 9, ..HdpParams::default() };
+        assert_eq!(
+            Hdp::fit(&w.corpus, &p).unwrap().assignments(),
+            Hdp::fit(&w.corpus, &p).unwrap().assignments()
+        );
+        assert!(Hdp::fit(&w.corpus, &HdpParams { eta: 0.0, ..p }).is_err());
+    }
+}
