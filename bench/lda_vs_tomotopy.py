@@ -1,5 +1,11 @@
 """Runs cinet fit and tomotopy's LDAModel in turns on the same corpora and
-prints tokens/s, the ratio, and topic recovery. See lda_vs_tomotopy.sh."""
+prints tokens/s, the ratio, and topic recovery. See lda_vs_tomotopy.sh.
+
+--sunrgbd [FILE]: instead of the synthetic corpora, all of SUN RGB-D's scenes
+(the `objects` of each line of FILE, read in place) at K = 25 (--contexts),
+500 sweeps by default. cinet is timed by its own `sampling_seconds` (the
+sweeps only, as `cinet fit --json` reports them), tomotopy by `train()` alone;
+there is no truth there, so no recovery column."""
 import argparse, json, platform, statistics, subprocess, time
 from pathlib import Path
 
@@ -20,16 +26,21 @@ def recovery(phi, labels, truth):
     return cost[r, c].mean(), cost[r, c].max()
 
 
-def run_cinet(exe, corpus, sweeps, seed):
-    out = subprocess.run([exe, "fit", "--scenes", corpus, "--contexts", "10", "--sweeps",
+DEFAULT_SUN = Path(__file__).resolve().parents[2] / "shared/data/sunrgbd/scenes.jsonl"
+
+
+def run_cinet(exe, corpus, sweeps, seed, k=10):
+    out = subprocess.run([exe, "fit", "--scenes", corpus, "--contexts", str(k), "--sweeps",
                           str(sweeps), "--seed", str(seed), "--json"],
                          check=True, capture_output=True, text=True).stdout
     v = json.loads(out)
-    return v["tokens_per_second"], v["objects"], v["p_object_given_context"]
+    # tokens_per_second is sweeps * tokens / sampling_seconds: the sweeps alone.
+    assert abs(v["tokens_per_second"] * v["sampling_seconds"] - v["sweeps"] * v["tokens"]) < 1e-6 * v["sweeps"] * v["tokens"]
+    return v["tokens_per_second"], v["objects"], v["p_object_given_context"], v["tokens"]
 
 
-def run_tomotopy(scenes, sweeps, seed):
-    mdl = tp.LDAModel(k=10, alpha=0.9, eta=0.01, seed=seed, min_cf=0, rm_top=0)
+def run_tomotopy(scenes, sweeps, seed, k=10):
+    mdl = tp.LDAModel(k=k, alpha=0.9, eta=0.01, seed=seed, min_cf=0, rm_top=0)
     mdl.optim_interval = 0  # keep alpha and beta fixed, as cinet does
     for s in scenes:
         mdl.add_doc(s)
@@ -39,8 +50,29 @@ def run_tomotopy(scenes, sweeps, seed):
     secs = time.perf_counter() - start
     tokens = sum(len(s) for s in scenes)
     labels = list(mdl.used_vocabs)
-    phi = [mdl.get_topic_word_dist(k) for k in range(10)]
+    phi = [mdl.get_topic_word_dist(t) for t in range(k)]
     return sweeps * tokens / secs, labels, phi
+
+
+def sunrgbd(a):
+    scenes = [json.loads(l)["objects"] for l in open(a.sunrgbd)]
+    scenes = [s for s in scenes if s]
+    tokens = sum(len(s) for s in scenes)
+    sweeps = int(a.sweeps) if a.sweeps != "200,500" else 500
+    print(f"# cinet fit vs tomotopy {tp.__version__} LDAModel, one thread, SUN RGB-D "
+          f"({len(scenes)} scenes, {tokens} objects), K = {a.contexts}, {sweeps} sweeps; "
+          f"{platform.processor() or platform.machine()}, {time.strftime('%Y-%m-%d')}")
+    print("| seed | cinet M tok/s | tomotopy M tok/s | ratio |")
+    print("|---|---|---|---|")
+    ratios = []
+    for seed in range(1, a.seeds + 1):
+        c_tps, _, _, c_tokens = run_cinet(a.cinet, str(a.sunrgbd), sweeps, seed, a.contexts)
+        assert c_tokens == tokens, (c_tokens, tokens)
+        t_tps, _, _ = run_tomotopy(scenes, sweeps, seed, a.contexts)
+        ratios.append(c_tps / t_tps)
+        print(f"| {seed} | {c_tps/1e6:.1f} | {t_tps/1e6:.1f} | {c_tps/t_tps:.2f} |", flush=True)
+    print(f"\nmedian ratio (cinet / tomotopy tokens per second): {statistics.median(ratios):.2f}"
+          f" (min {min(ratios):.2f}, max {max(ratios):.2f})")
 
 
 def main():
@@ -49,7 +81,11 @@ def main():
     ap.add_argument("--work", required=True)
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--sweeps", default="200,500")
+    ap.add_argument("--sunrgbd", nargs="?", const=DEFAULT_SUN, type=Path)
+    ap.add_argument("--contexts", type=int, default=25, help="K of the --sunrgbd mode")
     a = ap.parse_args()
+    if a.sunrgbd:
+        return sunrgbd(a)
     print(f"# cinet fit vs tomotopy {tp.__version__} LDAModel, one thread, k = 10, "
           f"1440 x 100 objects; {platform.processor() or platform.machine()}, "
           f"{time.strftime('%Y-%m-%d')}")
@@ -63,7 +99,7 @@ def main():
         truth = json.loads(Path(corpus + ".truth.json").read_text())
         scenes = [json.loads(l)["objects"] for l in open(corpus)]
         for sweeps in [int(s) for s in a.sweeps.split(",")]:
-            c_tps, c_lab, c_phi = run_cinet(a.cinet, corpus, sweeps, seed)
+            c_tps, c_lab, c_phi, _ = run_cinet(a.cinet, corpus, sweeps, seed)
             t_tps, t_lab, t_phi = run_tomotopy(scenes, sweeps, seed)
             c_tv, _ = recovery(c_phi, c_lab, truth)
             t_tv, _ = recovery(t_phi, t_lab, truth)

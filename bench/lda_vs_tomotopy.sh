@@ -6,6 +6,8 @@
 # recovery error (mean total variation after Hungarian matching).
 #
 #   bash bench/lda_vs_tomotopy.sh            # installs tomotopy into bench/.venv
+#   bash bench/lda_vs_tomotopy.sh --sunrgbd  # SUN RGB-D, K = 25, 500 sweeps (from
+#       ../shared/data/sunrgbd/scenes.jsonl, or --sunrgbd FILE; --contexts K, --sweeps N)
 #
 # Not run by CI: it installs from PyPI and takes a few minutes.
 set -euo pipefail

@@ -129,6 +129,10 @@ pub(crate) enum Path {
     /// The same kernel compiled with AVX2 (VEX encoding, POPCNT).
     #[cfg(target_arch = "x86_64")]
     Avx2,
+    /// The same kernel compiled with AVX-512F/VL (EVEX encoding: 32 vector
+    /// registers, so the blocks stay in registers at larger K).
+    #[cfg(target_arch = "x86_64")]
+    Avx512,
 }
 
 /// One sweep, fast: the same draws as [`sweep_plain`].
@@ -141,7 +145,9 @@ pub(crate) fn sweep_fast(rng: &mut Rng, pr: Priors, c: Counts, t: Tokens, first:
 fn best_path(c: &Counts, t: &Tokens) -> Path {
     #[cfg(target_arch = "x86_64")]
     if c.k <= 4 * simd::MAX_BLOCKS && t.objects.len() * 16 >= c.nw.len() && simd::fits(c.nk) {
-        return if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("popcnt") {
+        return if simd::has_avx512() {
+            Path::Avx512
+        } else if simd::has_avx2() {
             Path::Avx2
         } else {
             Path::Sse2
@@ -163,9 +169,11 @@ pub(crate) fn sweep_with(
     match path {
         Path::Scalar => sweep_scalar(rng, pr, c, t, first),
         #[cfg(target_arch = "x86_64")]
-        Path::Sse2 => simd::sweep(false, rng, pr, c, t, first),
+        Path::Sse2 => simd::sweep(simd::Isa::Sse2, rng, pr, c, t, first),
         #[cfg(target_arch = "x86_64")]
-        Path::Avx2 => simd::sweep(true, rng, pr, c, t, first),
+        Path::Avx2 => simd::sweep(simd::Isa::Avx2, rng, pr, c, t, first),
+        #[cfg(target_arch = "x86_64")]
+        Path::Avx512 => simd::sweep(simd::Isa::Avx512, rng, pr, c, t, first),
     }
 }
 
@@ -231,13 +239,34 @@ mod simd {
         nk.iter().map(|&n| n as u64).sum::<u64>() < 1 << 24
     }
 
-    /// One sweep with `k.div_ceil(4)` blocks; `avx2` only if the CPU has
-    /// AVX2 and POPCNT.
-    pub(super) fn sweep(avx2: bool, rng: &mut Rng, pr: Priors, c: Counts, t: Tokens, first: usize) {
+    /// Whether the CPU runs the AVX2 build (AVX2 and POPCNT).
+    pub(super) fn has_avx2() -> bool {
+        is_x86_feature_detected!("avx2") && is_x86_feature_detected!("popcnt")
+    }
+
+    /// Whether the CPU runs the AVX-512 build (AVX-512F and VL on top of AVX2).
+    pub(super) fn has_avx512() -> bool {
+        has_avx2() && is_x86_feature_detected!("avx512f") && is_x86_feature_detected!("avx512vl")
+    }
+
+    /// The instruction sets the kernel is compiled for.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub(super) enum Isa {
+        Sse2,
+        Avx2,
+        Avx512,
+    }
+
+    /// One sweep with `k.div_ceil(4)` blocks; `isa` must be one the CPU has.
+    pub(super) fn sweep(isa: Isa, rng: &mut Rng, pr: Priors, c: Counts, t: Tokens, first: usize) {
         let k = c.k;
         let nb = k.div_ceil(4);
         assert!((1..=MAX_BLOCKS).contains(&nb), "k = {k} out of the kernel's range");
-        assert!(!avx2 || (is_x86_feature_detected!("avx2") && is_x86_feature_detected!("popcnt")));
+        match isa {
+            Isa::Sse2 => {}
+            Isa::Avx2 => assert!(has_avx2()),
+            Isa::Avx512 => assert!(has_avx512()),
+        }
         assert!(fits(c.nk), "too many tokens for the f32 kernel");
         let kp = 4 * nb;
         // Padded copies: every row a whole number of blocks, padding zero.
@@ -251,15 +280,19 @@ mod simd {
         }
         macro_rules! dispatch {
             ($($n:literal)*) => {
-                match (nb, avx2) {
+                match (nb, isa) {
                     $(
-                        // SAFETY: avx2 is set only when AVX2 and POPCNT were
-                        // detected (asserted above).
-                        ($n, true) => unsafe {
+                        // SAFETY: the CPU has AVX-512F/VL, AVX2 and POPCNT
+                        // (asserted above).
+                        ($n, Isa::Avx512) => unsafe {
+                            kernel_avx512::<$n>(rng, pr, k, c.nd, &mut nw, &mut nk, t, first)
+                        },
+                        // SAFETY: the CPU has AVX2 and POPCNT (asserted above).
+                        ($n, Isa::Avx2) => unsafe {
                             kernel_avx2::<$n>(rng, pr, k, c.nd, &mut nw, &mut nk, t, first)
                         },
                         // SAFETY: SSE2 is part of the x86_64 baseline.
-                        ($n, false) => unsafe {
+                        ($n, Isa::Sse2) => unsafe {
                             kernel_sse2::<$n>(rng, pr, k, c.nd, &mut nw, &mut nk, t, first)
                         },
                     )*
@@ -465,6 +498,7 @@ mod simd {
 
     define_kernel!(kernel_sse2, "sse2");
     define_kernel!(kernel_avx2, "avx2,popcnt");
+    define_kernel!(kernel_avx512, "avx2,popcnt,avx512f,avx512vl");
 }
 
 #[cfg(test)]
@@ -507,8 +541,11 @@ mod tests {
         #[cfg(target_arch = "x86_64")]
         if k <= 4 * simd::MAX_BLOCKS {
             p.push(Some(Path::Sse2));
-            if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("popcnt") {
+            if simd::has_avx2() {
                 p.push(Some(Path::Avx2));
+            }
+            if simd::has_avx512() {
+                p.push(Some(Path::Avx512));
             }
         }
         p
@@ -601,6 +638,62 @@ mod tests {
         for c in 0..3 {
             let got = hits[c] as f64 / n as f64;
             assert!((got - w[c] / s).abs() < 0.005, "context {c}: {got} vs {}", w[c] / s);
+        }
+    }
+}
+
+/// An A/B harness, not a test: every path in turns on the benchmark corpus,
+/// timed by the thread's CPU time (steadier than wall time on a shared
+/// machine). `K=25 cargo test --release -p cinet-lda --lib path_timings --
+/// --ignored --nocapture`. It asserts nothing.
+#[cfg(test)]
+mod timing {
+    use super::*;
+
+    fn cpu_ns() -> u64 {
+        let s = std::fs::read_to_string("/proc/thread-self/schedstat").unwrap();
+        s.split_whitespace().next().unwrap().parse().unwrap()
+    }
+
+    #[test]
+    #[ignore]
+    fn path_timings() {
+        let k: usize = std::env::var("K").ok().and_then(|s| s.parse().ok()).unwrap_or(10);
+        let world = crate::synth::sample_world(&crate::synth::WorldParams {
+            seed: 1,
+            ..crate::synth::WorldParams::new(k, 1440)
+        })
+        .unwrap();
+        let params =
+            crate::LdaParams { sweeps: 0, seed: 1, ..crate::LdaParams::new(k) }.check().unwrap();
+        let m0 = crate::LdaModel::init(&world.corpus, &params);
+        let mut ps = vec![Path::Scalar];
+        #[cfg(target_arch = "x86_64")]
+        {
+            ps.push(Path::Sse2);
+            if simd::has_avx2() {
+                ps.push(Path::Avx2);
+            }
+            if simd::has_avx512() {
+                ps.push(Path::Avx512);
+            }
+        }
+        for round in 0..3 {
+            for &p in &ps {
+                let mut m = m0.clone();
+                let t0 = cpu_ns();
+                for _ in 0..100 {
+                    let pr = m.priors();
+                    let c = Counts { k: m.k, nd: &mut m.nd, nw: &mut m.nw, nk: &mut m.nk };
+                    let t = Tokens { objects: &m.objects, z: &mut m.z, starts: &m.starts };
+                    sweep_with(p, &mut m.rng, pr, c, t, 0);
+                }
+                let s = (cpu_ns() - t0) as f64 / 1e9;
+                println!(
+                    "round {round} k {k} {p:?}: {:.1} M tok/s (cpu)",
+                    100.0 * m.tokens() as f64 / s / 1e6
+                );
+            }
         }
     }
 }
