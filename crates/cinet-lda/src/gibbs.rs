@@ -129,8 +129,10 @@ pub(crate) enum Path {
     /// The same kernel compiled with AVX2 (VEX encoding, POPCNT).
     #[cfg(target_arch = "x86_64")]
     Avx2,
-    /// The same kernel compiled with AVX-512F/VL (EVEX encoding: 32 vector
-    /// registers, so the blocks stay in registers at larger K).
+    /// AVX-512F/VL: up to K = 12 the same kernel in EVEX encoding (32
+    /// vector registers, fewer spills), from K = 13 the 512-bit kernel
+    /// (`simd::zmm`: 16 contexts a register, 1 / (n_k + V beta) kept lane by
+    /// lane instead of divided anew each step); the same draws either way.
     #[cfg(target_arch = "x86_64")]
     Avx512,
 }
@@ -268,7 +270,11 @@ mod simd {
             Isa::Avx512 => assert!(has_avx512()),
         }
         assert!(fits(c.nk), "too many tokens for the f32 kernel");
-        let kp = 4 * nb;
+        // The 512-bit kernel holds 16 contexts a register, rows padded to
+        // match; at K <= ZMM_FROM * 4 - 4 the 128-bit one, in its AVX-512
+        // build, is faster (a shorter chain from one draw to the next).
+        let zmm = isa == Isa::Avx512 && nb >= ZMM_FROM;
+        let kp = if zmm { 16 * nb.div_ceil(4) } else { 4 * nb };
         // Padded copies: every row a whole number of blocks, padding zero.
         let mut nw = vec![0u32; c.nw.len() / k * kp];
         for (dst, src) in nw.chunks_exact_mut(kp).zip(c.nw.chunks_exact(k)) {
@@ -284,6 +290,10 @@ mod simd {
                     $(
                         // SAFETY: the CPU has AVX-512F/VL, AVX2 and POPCNT
                         // (asserted above).
+                        ($n, Isa::Avx512) if zmm => unsafe {
+                            zmm::kernel::<$n>(rng, pr, k, c.nd, &mut nw, &mut nk, t, first)
+                        },
+                        // SAFETY: as above.
                         ($n, Isa::Avx512) => unsafe {
                             kernel_avx512::<$n>(rng, pr, k, c.nd, &mut nw, &mut nk, t, first)
                         },
@@ -499,6 +509,219 @@ mod simd {
     define_kernel!(kernel_sse2, "sse2");
     define_kernel!(kernel_avx2, "avx2,popcnt");
     define_kernel!(kernel_avx512, "avx2,popcnt,avx512f,avx512vl");
+
+    /// The fewest blocks of four at which the AVX-512 path runs [`zmm`].
+    const ZMM_FROM: usize = 4;
+
+    /// The same draws with 512-bit registers: 16 contexts (four blocks) a
+    /// register for every lane-wise step (the counts, the weights, the scan
+    /// inside each block, the compare), opmasks for the one-hot updates, and
+    /// only the carry between blocks done block by block in 128-bit
+    /// registers, in the order of [`super::block_prefix`]. Lane for lane the
+    /// very operations of the 128-bit kernel, so the draws are bit-identical:
+    /// an even lane's `x + 0` of the scan is a masked-off add (x + 0 = x for
+    /// the non-negative weights), and the lanes from K - 1 up are masked out
+    /// of the compare instead of made NaN.
+    mod zmm {
+        use super::super::{Priors, Tokens};
+        use super::MAX_BLOCKS;
+        use crate::rng::Rng;
+        use std::arch::x86_64::*;
+
+        /// Block `b` (of four) of `v`.
+        #[target_feature(enable = "avx512f,avx512vl")]
+        #[inline]
+        fn block(v: __m512, b: usize) -> __m128 {
+            match b {
+                0 => _mm512_castps512_ps128(v),
+                1 => _mm512_extractf32x4_ps::<1>(v),
+                2 => _mm512_extractf32x4_ps::<2>(v),
+                _ => _mm512_extractf32x4_ps::<3>(v),
+            }
+        }
+
+        /// `v` with block `b` (1 to 3) set to `x`.
+        #[target_feature(enable = "avx512f,avx512vl")]
+        #[inline]
+        fn set_block(v: __m512, b: usize, x: __m128) -> __m512 {
+            match b {
+                1 => _mm512_insertf32x4::<1>(v, x),
+                2 => _mm512_insertf32x4::<2>(v, x),
+                _ => _mm512_insertf32x4::<3>(v, x),
+            }
+        }
+
+        /// `NB` blocks of four contexts (K <= 4 NB < K + 4), in one register
+        /// if NB <= 4, else two. `nw` rows are padded to 16 or 32 lanes.
+        #[allow(clippy::too_many_arguments)]
+        #[target_feature(enable = "avx512f,avx512vl,avx2,popcnt,bmi1")]
+        pub(super) fn kernel<const NB: usize>(
+            rng: &mut Rng,
+            pr: Priors,
+            k: usize,
+            nd: &mut [u32],
+            nw: &mut [u32],
+            nk: &mut [[u32; 4]; MAX_BLOCKS],
+            t: Tokens,
+            first: usize,
+        ) {
+            debug_assert!(k <= 4 * NB && k + 4 > 4 * NB);
+            let nz = if NB > 4 { 2 } else { 1 };
+            let kp = 16 * nz;
+            assert!(nw.len().is_multiple_of(kp));
+            // Lanes of real contexts, per register; lanes that may be drawn (below K - 1).
+            let real_bits: u32 = if k == 32 { !0 } else { (1u32 << k) - 1 };
+            let drawable: u32 = (1u32 << (k - 1)) - 1;
+            let real = [real_bits as u16, (real_bits >> 16) as u16];
+            let alpha = [
+                _mm512_maskz_mov_ps(real[0], _mm512_set1_ps(pr.alpha)),
+                _mm512_maskz_mov_ps(real[1], _mm512_set1_ps(pr.alpha)),
+            ];
+            let beta = _mm512_set1_ps(pr.beta);
+            let vbeta = _mm512_set1_ps(pr.vbeta);
+            let one = _mm512_set1_ps(1.0);
+            let ones = _mm512_set1_epi32(1);
+            let zero = _mm512_setzero_ps();
+            let mut r = rng.clone();
+            let nk_flat: &mut [u32; 4 * MAX_BLOCKS] = nk.as_flattened_mut().try_into().unwrap();
+            // `cnt` (n_k without the previous draw) as scalars, and its
+            // 1 / (n + V beta) and 1 / (n + 1 + V beta) lane by lane: a step
+            // changes two lanes, whose new values are two scalar divisions
+            // (the same correctly rounded 1 / (float(n) + V beta) as a vector
+            // division's lane) instead of four or eight 512-bit ones.
+            let cnt = nk_flat;
+            let inv = |n: u32| 1.0 / (n as f32 + pr.vbeta);
+            let inv_of = |z: usize, plus: u32| {
+                // SAFETY: 16 lanes at 0 and at 16 of a 32-lane array.
+                let n = unsafe { _mm512_loadu_epi32(cnt.as_ptr().add(16 * z).cast()) };
+                let f = _mm512_cvtepi32_ps(_mm512_add_epi32(n, _mm512_set1_epi32(plus as i32)));
+                _mm512_div_ps(one, _mm512_add_ps(f, vbeta))
+            };
+            let mut inv0v = [inv_of(0, 0), inv_of(1, 0)];
+            let mut inv1v = [inv_of(0, 1), inv_of(1, 1)];
+            // The previous draw, one bit and its index, not yet in nd_v / cnt.
+            let (mut mp, mut p): (u32, usize) = (0, 0);
+            for (i, bounds) in t.starts.windows(2).enumerate() {
+                let (lo, hi) = (bounds[0], bounds[1]);
+                if lo == hi {
+                    continue;
+                }
+                let d = first + i;
+                let row_d = &mut nd[d * k..(d + 1) * k];
+                // SAFETY: masked loads touch only the row's k lanes (lanes at
+                // 16 and up only if k > 16).
+                let mut nd_v = [
+                    unsafe { _mm512_maskz_loadu_epi32(real[0], row_d.as_ptr().cast()) },
+                    if nz == 2 {
+                        unsafe { _mm512_maskz_loadu_epi32(real[1], row_d.as_ptr().add(16).cast()) }
+                    } else {
+                        _mm512_setzero_si512()
+                    },
+                ];
+                // Whether the previous draw is in this scene (all ones once it has one).
+                let mut same: u32 = 0;
+                let mut same_f = zero;
+                for j in lo..hi {
+                    let old = t.z[j];
+                    let w = t.objects[j] as usize;
+                    let mo = 1u32 << old;
+                    let row: &mut [u32] = &mut nw[w * kp..][..kp];
+                    let mut nd0 = [_mm512_setzero_si512(); 2];
+                    let mut row0 = [_mm512_setzero_si512(); 2];
+                    let mut local = [zero; 2];
+                    // The token out of n_k: 1 / (n_k - 1 + V beta) in its lane.
+                    let c_o = _mm512_set1_ps(inv(cnt[old as usize] - 1));
+                    cnt[old as usize] -= 1;
+                    let mut inv0 = [zero; 2];
+                    let mut inv1 = [zero; 2];
+                    for z in 0..nz {
+                        let (mo_z, mp_z) = ((mo >> (16 * z)) as u16, (mp >> (16 * z)) as u16);
+                        nd0[z] = _mm512_mask_sub_epi32(nd_v[z], mo_z, nd_v[z], ones);
+                        // SAFETY: `row` has kp = 16 nz lanes.
+                        let rw = unsafe { _mm512_loadu_epi32(row.as_ptr().add(16 * z).cast()) };
+                        row0[z] = _mm512_mask_sub_epi32(rw, mo_z, rw, ones);
+                        inv0[z] = _mm512_mask_mov_ps(inv0v[z], mo_z, c_o);
+                        inv1[z] = _mm512_mask_mov_ps(inv1v[z], mo_z, inv0v[z]);
+                        let (inv0, inv1) = (inv0[z], inv1[z]);
+                        let fd = _mm512_cvtepi32_ps(nd0[z]);
+                        let a0 = _mm512_add_ps(fd, alpha[z]);
+                        let a1 = _mm512_add_ps(_mm512_add_ps(fd, same_f), alpha[z]);
+                        let bw = _mm512_add_ps(_mm512_cvtepi32_ps(row0[z]), beta);
+                        let w0 = _mm512_mul_ps(_mm512_mul_ps(a0, bw), inv0);
+                        let w1 = _mm512_mul_ps(_mm512_mul_ps(a1, bw), inv1);
+                        let x = _mm512_mask_mov_ps(w0, mp_z, w1);
+                        // [x0, x1 + x0, x2, x3 + x2], then lanes 2, 3 plus lane 1.
+                        let s = _mm512_mask_add_ps(x, 0xAAAA, x, _mm512_permute_ps::<0xA0>(x));
+                        local[z] = _mm512_mask_add_ps(s, 0xCCCC, s, _mm512_permute_ps::<0x55>(s));
+                    }
+                    // The carries, block by block: carry_b = carry_{b-1} + t_{b-1}.
+                    let lb = |b: usize| block(local[b / 4], b % 4);
+                    let mut cz = [zero; 2];
+                    let mut carry = _mm_setzero_ps();
+                    for b in 1..NB {
+                        let pb = lb(b - 1);
+                        let tb = _mm_shuffle_ps::<0xFF>(pb, pb);
+                        carry = if b == 1 { tb } else { _mm_add_ps(carry, tb) };
+                        cz[b / 4] = if b % 4 == 0 {
+                            _mm512_zextps128_ps512(carry)
+                        } else {
+                            set_block(cz[b / 4], b % 4, carry)
+                        };
+                    }
+                    // The total: the last block's last lane plus its carry.
+                    let last = lb(NB - 1);
+                    let tot = if NB == 1 { last } else { _mm_add_ps(last, carry) };
+                    let total = _mm_shuffle_ps::<0xFF>(tot, tot);
+                    let u = _mm512_broadcastss_ps(_mm_mul_ps(_mm_set1_ps(r.uniform_f32()), total));
+                    let mut bits = 0u32;
+                    for z in 0..nz {
+                        // Block 0 has no carry (local + 0 would be local).
+                        let cdf = if z == 0 && NB == 1 {
+                            local[0]
+                        } else if z == 0 {
+                            _mm512_mask_add_ps(local[0], 0xFFF0, local[0], cz[0])
+                        } else {
+                            _mm512_add_ps(local[1], cz[1])
+                        };
+                        bits |= (_mm512_cmp_ps_mask::<_CMP_LE_OQ>(cdf, u) as u32) << (16 * z);
+                    }
+                    let bits = bits & drawable;
+                    let new = bits.count_ones();
+                    debug_assert!(new < k as u32 && bits == (1 << new) - 1, "{bits:b}");
+                    let mn = (bits + 1) & !bits;
+                    // The previous draw into n_k: its lane moves up by one.
+                    let c_p = _mm512_set1_ps(inv(cnt[p] + 2));
+                    cnt[p] += (mp != 0) as u32;
+                    for z in 0..nz {
+                        let (mn_z, mp_z) = ((mn >> (16 * z)) as u16, (mp >> (16 * z)) as u16);
+                        let rw = _mm512_mask_add_epi32(row0[z], mn_z, row0[z], ones);
+                        // SAFETY: `row` has kp = 16 nz lanes.
+                        unsafe { _mm512_storeu_epi32(row.as_mut_ptr().add(16 * z).cast(), rw) };
+                        inv0v[z] = _mm512_mask_mov_ps(inv0[z], mp_z, inv1[z]);
+                        inv1v[z] = _mm512_mask_mov_ps(inv1[z], mp_z, c_p);
+                        let ms_z = mp_z & (same >> (16 * z)) as u16;
+                        nd_v[z] = _mm512_mask_add_epi32(nd0[z], ms_z, nd0[z], ones);
+                    }
+                    t.z[j] = new;
+                    mp = mn;
+                    p = new as usize;
+                    same = !0;
+                    same_f = one;
+                }
+                // The scene's last draw goes into its nd row.
+                for z in 0..nz {
+                    let mp_z = (mp >> (16 * z)) as u16;
+                    let v = _mm512_mask_add_epi32(nd_v[z], mp_z, nd_v[z], ones);
+                    // SAFETY: masked stores touch only the row's k lanes.
+                    unsafe {
+                        _mm512_mask_storeu_epi32(row_d.as_mut_ptr().add(16 * z).cast(), real[z], v)
+                    };
+                }
+            }
+            cnt[p] += (mp != 0) as u32;
+            *rng = r;
+        }
+    }
 }
 
 #[cfg(test)]
