@@ -34,8 +34,8 @@ pub use error::{Error, Result};
 pub use heldout::{leave_one_out, mean_phi, HeldOutScore};
 pub use incremental::{FoldIn, OnlineParams};
 pub use metrics::{
-    cao_juan_2009, deveaud_2014, log_likelihood, perplexity, system_entropy, EntropyOptions,
-    LogLikelihood, SystemEntropy,
+    arun_2010, cao_juan_2009, deveaud_2014, griffiths_2004, log_likelihood, perplexity,
+    system_entropy, EntropyOptions, LogLikelihood, SystemEntropy,
 };
 pub use model::{argmax, p_object, LdaModel};
 pub use params::{LdaParams, LdaValidParams, MAX_CONTEXTS};

@@ -272,6 +272,100 @@ pub fn deveaud_2014(phi: &[Vec<f64>]) -> Result<f64> {
     Ok(sum / (k * (k - 1)) as f64)
 }
 
+/// Griffiths and Steyvers 2004 (maximise), as `ldatuning` computes it: the
+/// harmonic mean of p(w | z) over samples of the chain, from their log
+/// values `lls` (`LdaModel::log_likelihood` after each sweep past burn-in),
+/// taken stably about the median m: m − ln mean(exp(m − ll_s)).
+/// `NaN` for no sample.
+pub fn griffiths_2004(lls: &[f64]) -> f64 {
+    if lls.is_empty() {
+        return f64::NAN;
+    }
+    let mut sorted = lls.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let n = sorted.len();
+    let m = if n % 2 == 1 { sorted[n / 2] } else { 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]) };
+    let mean = lls.iter().map(|&ll| (m - ll).exp()).sum::<f64>() / n as f64;
+    m - mean.ln()
+}
+
+/// Arun et al. 2010 (minimise), as `ldatuning` computes it: cm1, the singular
+/// values of phi (K x V), and cm2 = L^T theta / max(L) with L the scenes'
+/// lengths, each sorted in descending order and not renormalised; the score
+/// Σ cm1 ln(cm1 / cm2) + Σ cm2 ln(cm2 / cm1). Terms with a zero are left out.
+///
+/// # Errors
+/// [`Error::Shape`] if the rows of phi or theta differ in length, theta's
+/// rows are not K long, or `lengths` is not one per row of theta.
+pub fn arun_2010(phi: &[Vec<f64>], theta: &[Vec<f64>], lengths: &[usize]) -> Result<f64> {
+    check_rows("phi", phi)?;
+    let kt = check_rows("theta", theta)?;
+    let k = phi.len();
+    if theta.len() != lengths.len() {
+        let (expected, got) = (lengths.len(), theta.len());
+        return Err(Error::Shape { what: "theta rows (one per length)".into(), expected, got });
+    }
+    if !theta.is_empty() && kt != k {
+        return Err(Error::Shape { what: "theta row".into(), expected: k, got: kt });
+    }
+    let mut cm1 = singular_values(phi);
+    let max_l = lengths.iter().copied().max().unwrap_or(0).max(1) as f64;
+    let mut cm2 = vec![0.0; k];
+    for (row, &l) in theta.iter().zip(lengths) {
+        for (c, &t) in cm2.iter_mut().zip(row) {
+            *c += l as f64 * t / max_l;
+        }
+    }
+    cm1.sort_by(|a, b| b.total_cmp(a));
+    cm2.sort_by(|a, b| b.total_cmp(a));
+    Ok(cm1
+        .iter()
+        .zip(&cm2)
+        .filter(|(&a, &b)| a > 0.0 && b > 0.0)
+        .map(|(&a, &b)| a * (a / b).ln() + b * (b / a).ln())
+        .sum())
+}
+
+/// The singular values of the K x V matrix `m`: the square roots of the
+/// eigenvalues of m m^T (K x K), by cyclic Jacobi rotations (K is small).
+fn singular_values(m: &[Vec<f64>]) -> Vec<f64> {
+    let k = m.len();
+    let mut a: Vec<Vec<f64>> =
+        (0..k).map(|i| (0..k).map(|j| dot(&m[i], &m[j])).collect()).collect();
+    for _ in 0..100 {
+        let off: f64 = (0..k)
+            .flat_map(|i| (0..k).filter(move |&j| j != i).map(move |j| (i, j)))
+            .map(|(i, j)| a[i][j] * a[i][j])
+            .sum();
+        let scale: f64 = (0..k).map(|i| a[i][i] * a[i][i]).sum::<f64>().max(f64::MIN_POSITIVE);
+        if off <= 1e-30 * scale {
+            break;
+        }
+        for p in 0..k {
+            for q in p + 1..k {
+                if a[p][q] == 0.0 {
+                    continue;
+                }
+                let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+                let sign = if theta < 0.0 { -1.0 } else { 1.0 };
+                let t = sign / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for row in a.iter_mut() {
+                    let (arp, arq) = (row[p], row[q]);
+                    row[p] = c * arp - s * arq;
+                    row[q] = s * arp + c * arq;
+                }
+                let (head, tail) = a.split_at_mut(q);
+                for (apr, aqr) in head[p].iter_mut().zip(tail[0].iter_mut()) {
+                    (*apr, *aqr) = (c * *apr - s * *aqr, s * *apr + c * *aqr);
+                }
+            }
+        }
+    }
+    (0..k).map(|i| a[i][i].max(0.0).sqrt()).collect()
+}
+
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
@@ -288,6 +382,33 @@ fn check_rows(name: &str, rows: &[Vec<f64>]) -> Result<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn griffiths_2004_is_the_harmonic_mean_of_the_likelihoods() {
+        // Two samples of p(w|z) = e^-10 and e^-12: the harmonic mean is
+        // 2 / (e^10 + e^12), whose log is about -11.87.
+        let expected = (2.0 / (10f64.exp() + 12f64.exp())).ln();
+        assert!((griffiths_2004(&[-10.0, -12.0]) - expected).abs() < 1e-12);
+        assert!((griffiths_2004(&[-5.0; 3]) + 5.0).abs() < 1e-12);
+        assert!(griffiths_2004(&[]).is_nan());
+    }
+
+    #[test]
+    fn arun_2010_on_hand_made_cases() {
+        // phi = 2 x 2 diagonal with 0.6 and 0.8: singular values 0.8, 0.6.
+        let phi = vec![vec![0.6, 0.0], vec![0.0, 0.8]];
+        // Two scenes of lengths 10 and 5, theta (1, 0) and (0, 1): cm2 = (1.0, 0.5).
+        let theta = vec![vec![1.0, 0.0], vec![0.0, 1.0]];
+        let got = arun_2010(&phi, &theta, &[10, 5]).unwrap();
+        let term = |a: f64, b: f64| a * (a / b).ln() + b * (b / a).ln();
+        assert!((got - (term(0.8, 1.0) + term(0.6, 0.5))).abs() < 1e-12, "{got}");
+        // Equal vectors score 0; a full (non-diagonal) phi goes through the rotations.
+        let phi = vec![vec![0.5, 0.5], vec![0.5, 0.5]];
+        let sv = singular_values(&phi);
+        assert!((sv.iter().copied().fold(0.0, f64::max) - 1.0).abs() < 1e-12, "{sv:?}");
+        assert!(sv.iter().copied().fold(1.0, f64::min) < 1e-7, "{sv:?}");
+        assert!(arun_2010(&phi, &theta, &[1]).is_err());
+    }
 
     const LN2: f64 = std::f64::consts::LN_2;
 

@@ -32,7 +32,8 @@ pub enum PolicySpec {
 }
 
 const KNOWN: &str = "cinet, heldout, hdp, rule-split, rule-ambiguity, rule-entropy, fixed:K, \
-                     metric:caojuan2009 or metric:deveaud2014";
+                     metric:caojuan2009, metric:deveaud2014, metric:griffiths2004 or \
+                     metric:arun2010";
 
 impl FromStr for PolicySpec {
     type Err = Error;
@@ -47,6 +48,8 @@ impl FromStr for PolicySpec {
             "hdp" => PolicySpec::Hdp,
             "metric:caojuan2009" => PolicySpec::Metric(Metric::CaoJuan2009),
             "metric:deveaud2014" => PolicySpec::Metric(Metric::Deveaud2014),
+            "metric:griffiths2004" => PolicySpec::Metric(Metric::Griffiths2004),
+            "metric:arun2010" => PolicySpec::Metric(Metric::Arun2010),
             _ => match name.strip_prefix("fixed:").map(str::parse::<usize>) {
                 Some(Ok(k)) if k >= 1 => PolicySpec::Fixed(k),
                 Some(Ok(0)) => {
@@ -148,7 +151,10 @@ mod tests {
             "rule-entropy",
             "fixed:7",
             "metric:deveaud2014",
+            "metric:griffiths2004",
+            "metric:arun2010",
             "heldout",
+            "hdp",
         ] {
             assert_eq!(name.parse::<PolicySpec>().unwrap().to_string(), name);
         }
