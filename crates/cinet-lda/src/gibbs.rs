@@ -656,11 +656,13 @@ mod simd {
                     }
                     // The carries, block by block: carry_b = carry_{b-1} + t_{b-1}.
                     let lb = |b: usize| block(local[b / 4], b % 4);
+                    // Each block's total in all its lanes, one shuffle a register.
+                    let tz =
+                        [_mm512_permute_ps::<0xFF>(local[0]), _mm512_permute_ps::<0xFF>(local[1])];
                     let mut cz = [zero; 2];
                     let mut carry = _mm_setzero_ps();
                     for b in 1..NB {
-                        let pb = lb(b - 1);
-                        let tb = _mm_shuffle_ps::<0xFF>(pb, pb);
+                        let tb = block(tz[(b - 1) / 4], (b - 1) % 4);
                         carry = if b == 1 { tb } else { _mm_add_ps(carry, tb) };
                         cz[b / 4] = if b % 4 == 0 {
                             _mm512_zextps128_ps512(carry)
@@ -683,9 +685,10 @@ mod simd {
                         } else {
                             _mm512_add_ps(local[1], cz[1])
                         };
-                        bits |= (_mm512_cmp_ps_mask::<_CMP_LE_OQ>(cdf, u) as u32) << (16 * z);
+                        let m = (drawable >> (16 * z)) as u16;
+                        bits |=
+                            (_mm512_mask_cmp_ps_mask::<_CMP_LE_OQ>(m, cdf, u) as u32) << (16 * z);
                     }
-                    let bits = bits & drawable;
                     let new = bits.count_ones();
                     debug_assert!(new < k as u32 && bits == (1 << new) - 1, "{bits:b}");
                     let mn = (bits + 1) & !bits;
