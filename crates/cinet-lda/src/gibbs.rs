@@ -138,15 +138,25 @@ pub(crate) enum Path {
 }
 
 /// One sweep, fast: the same draws as [`sweep_plain`].
+#[cfg(test)]
 pub(crate) fn sweep_fast(rng: &mut Rng, pr: Priors, c: Counts, t: Tokens, first: usize) {
-    sweep_with(best_path(&c, &t), rng, pr, c, t, first)
+    sweeps_fast(1, rng, pr, c, t, first)
 }
 
-/// The fastest path for this sweep. The register kernel copies nw into a
+/// `n` sweeps, fast: the same draws as `n` of [`sweep_plain`]. The register
+/// kernels pad nw once for all of them.
+pub(crate) fn sweeps_fast(n: usize, rng: &mut Rng, pr: Priors, c: Counts, t: Tokens, first: usize) {
+    sweeps_with(best_path(&c, &t, n), n, rng, pr, c, t, first)
+}
+
+/// The fastest path for `n` sweeps. The register kernel copies nw into a
 /// padded layout, which a sweep of a few scenes does not repay.
-fn best_path(c: &Counts, t: &Tokens) -> Path {
+fn best_path(c: &Counts, t: &Tokens, n: usize) -> Path {
     #[cfg(target_arch = "x86_64")]
-    if c.k <= 4 * simd::MAX_BLOCKS && t.objects.len() * 16 >= c.nw.len() && simd::fits(c.nk) {
+    if c.k <= 4 * simd::MAX_BLOCKS
+        && n.saturating_mul(t.objects.len()).saturating_mul(16) >= c.nw.len()
+        && simd::fits(c.nk)
+    {
         return if simd::has_avx512() {
             Path::Avx512
         } else if simd::has_avx2() {
@@ -155,11 +165,12 @@ fn best_path(c: &Counts, t: &Tokens) -> Path {
             Path::Sse2
         };
     }
-    let _ = (c, t);
+    let _ = (c, t, n);
     Path::Scalar
 }
 
 /// One sweep on the given path.
+#[cfg(test)]
 pub(crate) fn sweep_with(
     path: Path,
     rng: &mut Rng,
@@ -168,14 +179,33 @@ pub(crate) fn sweep_with(
     t: Tokens,
     first: usize,
 ) {
+    sweeps_with(path, 1, rng, pr, c, t, first)
+}
+
+/// `n` sweeps on the given path.
+pub(crate) fn sweeps_with(
+    path: Path,
+    n: usize,
+    rng: &mut Rng,
+    pr: Priors,
+    c: Counts,
+    t: Tokens,
+    first: usize,
+) {
     match path {
-        Path::Scalar => sweep_scalar(rng, pr, c, t, first),
+        Path::Scalar => {
+            for _ in 0..n {
+                let c = Counts { k: c.k, nd: &mut *c.nd, nw: &mut *c.nw, nk: &mut *c.nk };
+                let t = Tokens { objects: t.objects, z: &mut *t.z, starts: t.starts };
+                sweep_scalar(rng, pr, c, t, first)
+            }
+        }
         #[cfg(target_arch = "x86_64")]
-        Path::Sse2 => simd::sweep(simd::Isa::Sse2, rng, pr, c, t, first),
+        Path::Sse2 => simd::sweep(simd::Isa::Sse2, n, rng, pr, c, t, first),
         #[cfg(target_arch = "x86_64")]
-        Path::Avx2 => simd::sweep(simd::Isa::Avx2, rng, pr, c, t, first),
+        Path::Avx2 => simd::sweep(simd::Isa::Avx2, n, rng, pr, c, t, first),
         #[cfg(target_arch = "x86_64")]
-        Path::Avx512 => simd::sweep(simd::Isa::Avx512, rng, pr, c, t, first),
+        Path::Avx512 => simd::sweep(simd::Isa::Avx512, n, rng, pr, c, t, first),
     }
 }
 
@@ -259,8 +289,16 @@ mod simd {
         Avx512,
     }
 
-    /// One sweep with `k.div_ceil(4)` blocks; `isa` must be one the CPU has.
-    pub(super) fn sweep(isa: Isa, rng: &mut Rng, pr: Priors, c: Counts, t: Tokens, first: usize) {
+    /// `n` sweeps with `k.div_ceil(4)` blocks; `isa` must be one the CPU has.
+    pub(super) fn sweep(
+        isa: Isa,
+        n: usize,
+        rng: &mut Rng,
+        pr: Priors,
+        c: Counts,
+        tokens: Tokens,
+        first: usize,
+    ) {
         let k = c.k;
         let nb = k.div_ceil(4);
         assert!((1..=MAX_BLOCKS).contains(&nb), "k = {k} out of the kernel's range");
@@ -284,33 +322,36 @@ mod simd {
         for (j, &n) in c.nk.iter().enumerate() {
             nk[j / 4][j % 4] = n;
         }
-        macro_rules! dispatch {
-            ($($n:literal)*) => {
-                match (nb, isa) {
-                    $(
-                        // SAFETY: the CPU has AVX-512F/VL, AVX2 and POPCNT
-                        // (asserted above).
-                        ($n, Isa::Avx512) if zmm => unsafe {
-                            zmm::kernel::<$n>(rng, pr, k, c.nd, &mut nw, &mut nk, t, first)
-                        },
-                        // SAFETY: as above.
-                        ($n, Isa::Avx512) => unsafe {
-                            kernel_avx512::<$n>(rng, pr, k, c.nd, &mut nw, &mut nk, t, first)
-                        },
-                        // SAFETY: the CPU has AVX2 and POPCNT (asserted above).
-                        ($n, Isa::Avx2) => unsafe {
-                            kernel_avx2::<$n>(rng, pr, k, c.nd, &mut nw, &mut nk, t, first)
-                        },
-                        // SAFETY: SSE2 is part of the x86_64 baseline.
-                        ($n, Isa::Sse2) => unsafe {
-                            kernel_sse2::<$n>(rng, pr, k, c.nd, &mut nw, &mut nk, t, first)
-                        },
-                    )*
-                    _ => unreachable!(),
-                }
-            };
+        for _ in 0..n {
+            let t = Tokens { objects: tokens.objects, z: &mut *tokens.z, starts: tokens.starts };
+            macro_rules! dispatch {
+                ($($n:literal)*) => {
+                    match (nb, isa) {
+                        $(
+                            // SAFETY: the CPU has AVX-512F/VL, AVX2 and POPCNT
+                            // (asserted above).
+                            ($n, Isa::Avx512) if zmm => unsafe {
+                                zmm::kernel::<$n>(rng, pr, k, c.nd, &mut nw, &mut nk, t, first)
+                            },
+                            // SAFETY: as above.
+                            ($n, Isa::Avx512) => unsafe {
+                                kernel_avx512::<$n>(rng, pr, k, c.nd, &mut nw, &mut nk, t, first)
+                            },
+                            // SAFETY: the CPU has AVX2 and POPCNT (asserted above).
+                            ($n, Isa::Avx2) => unsafe {
+                                kernel_avx2::<$n>(rng, pr, k, c.nd, &mut nw, &mut nk, t, first)
+                            },
+                            // SAFETY: SSE2 is part of the x86_64 baseline.
+                            ($n, Isa::Sse2) => unsafe {
+                                kernel_sse2::<$n>(rng, pr, k, c.nd, &mut nw, &mut nk, t, first)
+                            },
+                        )*
+                        _ => unreachable!(),
+                    }
+                };
+            }
+            dispatch!(1 2 3 4 5 6 7 8);
         }
-        dispatch!(1 2 3 4 5 6 7 8);
         for (src, dst) in nw.chunks_exact(kp).zip(c.nw.chunks_exact_mut(k)) {
             dst.copy_from_slice(&src[..k]);
         }
@@ -786,37 +827,45 @@ mod tests {
             let v = 30;
             let (objects, z0, starts) = state(k, v, &lens, seed as u64 + 1);
             let pr = Priors { alpha: 0.9, beta: 0.01, vbeta: 0.3 };
-            // Five whole sweeps, then one over scenes 2..9 only (`first` > 0).
-            let run = |path: Option<Option<Path>>| {
+            // Five whole sweeps (one call of five if `batched`), then one
+            // over scenes 2..9 only (`first` > 0).
+            let run = |path: Option<Option<Path>>, batched: bool| {
                 let mut z = z0.clone();
                 let [mut nd, mut nw, mut nk] = counts(k, v, &objects, &z, &starts);
                 let mut rng = Rng::new(99);
-                let mut sweep = |z: &mut [u32], nd: &mut [u32], a: usize, b: usize| {
+                let mut sweep = |z: &mut [u32], nd: &mut [u32], a: usize, b: usize, n: usize| {
                     let (s, e) = (starts[a], starts[b]);
                     let st: Vec<usize> = starts[a..=b].iter().map(|x| x - s).collect();
                     let c = Counts { k, nd, nw: &mut nw, nk: &mut nk };
                     let t = Tokens { objects: &objects[s..e], z: &mut z[s..e], starts: &st };
-                    match path {
-                        None => sweep_plain(&mut rng, pr, c, t, a),
-                        Some(None) => sweep_fast(&mut rng, pr, c, t, a),
-                        Some(Some(p)) => sweep_with(p, &mut rng, pr, c, t, a),
+                    match (path, n) {
+                        (None, _) => sweep_plain(&mut rng, pr, c, t, a),
+                        (Some(None), 1) => sweep_fast(&mut rng, pr, c, t, a),
+                        (Some(None), n) => sweeps_fast(n, &mut rng, pr, c, t, a),
+                        (Some(Some(p)), 1) => sweep_with(p, &mut rng, pr, c, t, a),
+                        (Some(Some(p)), n) => sweeps_with(p, n, &mut rng, pr, c, t, a),
                     }
                 };
-                for _ in 0..5 {
-                    sweep(&mut z, &mut nd, 0, lens.len());
+                if batched {
+                    sweep(&mut z, &mut nd, 0, lens.len(), 5);
+                } else {
+                    for _ in 0..5 {
+                        sweep(&mut z, &mut nd, 0, lens.len(), 1);
+                    }
                 }
-                sweep(&mut z, &mut nd, 2, 9);
+                sweep(&mut z, &mut nd, 2, 9, 1);
                 (z, nd, nw, nk)
             };
-            let want = run(None);
+            let want = run(None, false);
             if k > 1 {
                 assert_ne!(want.0, z0, "k = {k}: the sweeps moved nothing");
             }
             // The counts still describe the assignments.
             assert_eq!(counts(k, v, &objects, &want.0, &starts), [want.1.clone(), want.2, want.3]);
-            let want = run(None);
+            let want = run(None, false);
             for p in paths(k) {
-                assert_eq!(run(Some(p)), want, "k = {k}, path {p:?}");
+                assert_eq!(run(Some(p), false), want, "k = {k}, path {p:?}");
+                assert_eq!(run(Some(p), true), want, "k = {k}, path {p:?}, five sweeps a call");
             }
         }
     }

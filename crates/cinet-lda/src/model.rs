@@ -123,21 +123,28 @@ impl LdaModel {
         m
     }
 
-    /// Runs `n` Gibbs sweeps over every token.
+    /// Runs `n` Gibbs sweeps over every token (the same chain as `n` calls
+    /// of [`LdaModel::sweep`], with the kernel's set-up paid once).
     pub fn run_sweeps(&mut self, n: usize) {
-        for _ in 0..n {
-            self.sweep();
-        }
+        self.sweep_scenes_n(0..self.scenes(), n);
+        self.sweeps += n;
     }
 
     /// One Gibbs sweep over every token, scenes in order.
     pub fn sweep(&mut self) {
-        self.sweep_scenes(0..self.scenes());
-        self.sweeps += 1;
+        self.run_sweeps(1);
     }
 
     /// One Gibbs sweep over the tokens of scenes `range` only.
     pub(crate) fn sweep_scenes(&mut self, range: std::ops::Range<usize>) {
+        self.sweep_scenes_n(range, 1);
+    }
+
+    /// `n` Gibbs sweeps over the tokens of scenes `range` only.
+    fn sweep_scenes_n(&mut self, range: std::ops::Range<usize>, n: usize) {
+        if n == 0 {
+            return;
+        }
         let pr = self.priors();
         let c = Counts { k: self.k, nd: &mut self.nd, nw: &mut self.nw, nk: &mut self.nk };
         let (a, b) = (self.starts[range.start], self.starts[range.end]);
@@ -145,7 +152,7 @@ impl LdaModel {
         let starts: Vec<usize> =
             self.starts[range.start..=range.end].iter().map(|s| s - a).collect();
         let t = Tokens { objects: &self.objects[a..b], z: &mut self.z[a..b], starts: &starts };
-        gibbs::sweep_fast(&mut self.rng, pr, c, t, range.start);
+        gibbs::sweeps_fast(n, &mut self.rng, pr, c, t, range.start);
     }
 
     pub(crate) fn priors(&self) -> Priors {
