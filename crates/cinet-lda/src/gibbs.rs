@@ -494,7 +494,11 @@ mod simd {
                             carry = if b == 1 { tb } else { _mm_add_ps(carry, tb) };
                             cdf[b] = _mm_add_ps(local[b], carry);
                         }
-                        let total = _mm_shuffle_ps::<0xFF>(cdf[NB - 1], cdf[NB - 1]);
+                        // The last lane of the last block, local + carry, as
+                        // carry + its block total: both already broadcast, so
+                        // no shuffle after the last add.
+                        let tl = _mm_shuffle_ps::<0xFF>(local[NB - 1], local[NB - 1]);
+                        let total = if NB == 1 { tl } else { _mm_add_ps(carry, tl) };
                         let uni = _mm_set1_ps(r.uniform_f32());
                         // The cumulative weights never decrease, so the lanes
                         // at or below u are a prefix, and the draw is the
@@ -696,7 +700,6 @@ mod simd {
                         local[z] = _mm512_mask_add_ps(s, 0xCCCC, s, _mm512_permute_ps::<0x55>(s));
                     }
                     // The carries, block by block: carry_b = carry_{b-1} + t_{b-1}.
-                    let lb = |b: usize| block(local[b / 4], b % 4);
                     // Each block's total in all its lanes, one shuffle a register.
                     let tz =
                         [_mm512_permute_ps::<0xFF>(local[0]), _mm512_permute_ps::<0xFF>(local[1])];
@@ -711,10 +714,10 @@ mod simd {
                             set_block(cz[b / 4], b % 4, carry)
                         };
                     }
-                    // The total: the last block's last lane plus its carry.
-                    let last = lb(NB - 1);
-                    let tot = if NB == 1 { last } else { _mm_add_ps(last, carry) };
-                    let total = _mm_shuffle_ps::<0xFF>(tot, tot);
+                    // The total: the last block's last lane plus its carry
+                    // (carry + the block's total, both already broadcast).
+                    let tl = block(tz[(NB - 1) / 4], (NB - 1) % 4);
+                    let total = if NB == 1 { tl } else { _mm_add_ps(carry, tl) };
                     let u = _mm512_broadcastss_ps(_mm_mul_ps(_mm_set1_ps(r.uniform_f32()), total));
                     let mut bits = 0u32;
                     for z in 0..nz {
