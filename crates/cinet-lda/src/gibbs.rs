@@ -16,6 +16,14 @@
 //! cumulative weight is at most u. The blocks are what a 128-bit SIMD
 //! register holds, so the vector kernel and the scalar code compute the very
 //! same operations.
+//!
+//! The kernels: scalar (any K); 128-bit registers, K <= 32, built for SSE2,
+//! AVX2 and AVX-512VL (the last one only for K <= 12); and 512-bit registers
+//! with opmasks for 13 <= K <= 32 on AVX-512 (16 contexts a register, the
+//! carries between blocks still block by block, 1 / (n_k + V beta) kept per
+//! lane). [`sweeps_fast`] picks the fastest the CPU has; every one gives the
+//! draws of [`resample_plain`], which the test at the foot checks for K from
+//! 1 to 40 on every path the machine runs.
 
 use crate::rng::Rng;
 
