@@ -702,6 +702,17 @@ mod simd {
                         let bw = _mm512_add_ps(_mm512_cvtepi32_ps(row0[z]), beta);
                         let w0 = _mm512_mul_ps(_mm512_mul_ps(a0, bw), inv0);
                         let w1 = _mm512_mul_ps(_mm512_mul_ps(a1, bw), inv1);
+                        // LLVM would fold the select into w1's last multiply
+                        // (merge-masked), which then waits for the mask: 4
+                        // cycles on the chain from one draw to the next
+                        // instead of 1. The empty asm keeps them apart.
+                        let mut w1 = w1;
+                        // SAFETY: an empty asm block: no instruction, it only
+                        // names w1's register.
+                        unsafe {
+                            std::arch::asm!("/* {0} */", inout(zmm_reg) w1,
+                                options(pure, nomem, nostack, preserves_flags));
+                        }
                         let x = _mm512_mask_mov_ps(w0, mp_z, w1);
                         // [x0, x1 + x0, x2, x3 + x2], then lanes 2, 3 plus lane 1.
                         let s = _mm512_mask_add_ps(x, 0xAAAA, x, _mm512_permute_ps::<0xA0>(x));
