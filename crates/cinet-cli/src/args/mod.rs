@@ -109,26 +109,9 @@ pub struct ScenesArgs {
     /// JSON Lines scenes; `-` is standard input.
     #[arg(long, value_name = "FILE")]
     pub scenes: PathBuf,
-    /// The field holding each scene's array of objects; a dotted path
-    /// (`perception.objects`) reads a nested field. With `--format
-    /// vision-msgs` the default is `detections`.
-    #[arg(long, value_name = "FIELD", default_value = "objects")]
-    pub objects_field: String,
-    /// What an element of the objects array is: auto (a label, a {label,
-    /// score} object or a vision_msgs Detection2D, element by element; a
-    /// line without `objects` but with `detections` reads that), labels, or
-    /// vision-msgs (a Detection2DArray message per line).
-    #[arg(long, value_name = "FORMAT", default_value = "auto", value_parser = values::input_format())]
-    pub format: cinet_lda::scenes::InputFormat,
-    /// Leave out objects scored below this (objects without a score are kept).
-    /// In learning a kept object counts once whatever its score; `infer
-    /// --weigh-scores` also weighs by it.
-    #[arg(long, value_name = "S")]
-    pub min_score: Option<f64>,
-    /// The field (a dotted path) holding each scene's id or timestamp: passed
-    /// through, as written, as `id` on every output line.
-    #[arg(long, value_name = "FIELD")]
-    pub id_field: Option<String>,
+    /// How each line is read.
+    #[command(flatten)]
+    pub format: SceneFormatArgs,
     /// Skip lines that are not valid scenes (and report them) instead of stopping.
     #[arg(long)]
     pub skip_bad: bool,
@@ -136,10 +119,6 @@ pub struct ScenesArgs {
     /// what was removed is reported).
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub min_scenes: usize,
-    /// Drop this label wherever it appears (a detector's `unknown`); repeat
-    /// for several. What was removed is reported.
-    #[arg(long, value_name = "LABEL")]
-    pub drop: Vec<String>,
 }
 
 /// The policy that decides when to add a context, and its network.
@@ -490,22 +469,32 @@ pub struct ZenohArgs {
     pub zenoh_config: Option<PathBuf>,
 }
 
-/// How one scene is read, where no file is (`serve`): the line format flags of [`ScenesArgs`].
+/// How a scene line is read: the format flags shared by every command that
+/// reads scenes (flattened into [`ScenesArgs`]) and by `serve`.
 #[derive(Args, Debug, Clone)]
 pub struct SceneFormatArgs {
-    /// The field holding a scene's array of objects (a dotted path).
+    /// The field holding each scene's array of objects; a dotted path
+    /// (`perception.objects`) reads a nested field. With `--format
+    /// vision-msgs` the default is `detections`.
     #[arg(long, value_name = "FIELD", default_value = "objects")]
     pub objects_field: String,
-    /// What an element of the objects array is: auto, labels or vision-msgs.
+    /// What an element of the objects array is: auto (a label, a {label,
+    /// score} object or a vision_msgs Detection2D, element by element; a
+    /// line without `objects` but with `detections` reads that), labels, or
+    /// vision-msgs (a Detection2DArray message per line).
     #[arg(long, value_name = "FORMAT", default_value = "auto", value_parser = values::input_format())]
     pub format: cinet_lda::scenes::InputFormat,
-    /// Leave out objects scored below this.
+    /// Leave out objects scored below this (objects without a score are kept).
+    /// In learning a kept object counts once whatever its score; `infer
+    /// --weigh-scores` also weighs by it.
     #[arg(long, value_name = "S")]
     pub min_score: Option<f64>,
-    /// The field (a dotted path) holding a scene's id, passed through as `id`.
+    /// The field (a dotted path) holding each scene's id or timestamp: passed
+    /// through, as written, as `id` on every output line.
     #[arg(long, value_name = "FIELD")]
     pub id_field: Option<String>,
-    /// Drop this label wherever it appears; repeat for several.
+    /// Drop this label wherever it appears (a detector's `unknown`); repeat
+    /// for several. What was removed is reported.
     #[arg(long, value_name = "LABEL")]
     pub drop: Vec<String>,
 }

@@ -44,14 +44,7 @@ pub struct Scenes {
 }
 
 fn scenes(a: ScenesArgs) -> Result<Scenes> {
-    let format = SceneFormatArgs {
-        objects_field: a.objects_field,
-        format: a.format,
-        min_score: a.min_score,
-        id_field: a.id_field,
-        drop: a.drop,
-    };
-    let (options, drop) = read_options(format)?;
+    let (options, drop) = read_options(a.format)?;
     let options = options.skip_bad(a.skip_bad);
     let cleanup = cinet_lda::Cleanup { min_scenes: a.min_scenes, drop };
     Ok(Scenes { path: a.scenes, options, cleanup })
