@@ -15,7 +15,7 @@ use std::time::Instant;
 
 use anyhow::Result;
 use cinet::context_model::{ContextModel, PolicyState};
-use cinet::online::{self, Step};
+use cinet::online::{self, Settled, Step};
 use cinet::policy::Policy;
 use cinet_lda::scenes::RawScene;
 use serde_json::json;
@@ -66,7 +66,7 @@ pub fn run(mut a: Run) -> Result<()> {
     let events = listen(&a.scenes)?;
     let start = Instant::now();
     let mut saver = Saver::new(a.out.clone(), a.checkpoints);
-    let (mut increments, mut seen, mut failure) = (vec![], 0usize, None);
+    let (mut increments, mut removals, mut seen, mut failure) = (vec![], vec![], 0usize, None);
     // The first scene where the policy asked to grow past --max-contexts.
     let mut max_reached: Option<usize> = None;
     let progress = crate::progress::Progress::new("run", 0, "scenes");
@@ -107,6 +107,9 @@ pub fn run(mut a: Run) -> Result<()> {
         if s.grew {
             increments.push(s.scene);
         }
+        if s.shed {
+            removals.push(s.scene);
+        }
         let wanted = s.p_increment.is_some_and(|p| !cinet::policy::stops(p, a.policy.threshold()));
         if wanted && !s.grew && max_reached.is_none() {
             max_reached = Some(s.scene);
@@ -126,15 +129,28 @@ pub fn run(mut a: Run) -> Result<()> {
         saver.after_scene(&mut model, a.policy.as_ref())?;
     };
     progress.finish();
+    // The end of the input (not a signal or a bad line): a policy that counts
+    // contexts counts them on every scene once more, and the model moves there.
+    let mut settled = None;
+    if signal.is_none() && failure.is_none() && seen > 0 {
+        settled = online::settle(&mut model, a.policy.as_mut());
+        if let Some(s) = settled.as_ref().filter(|s| s.from != s.contexts) {
+            eprintln!(
+                "cinet: the input ended: {} contexts counted on its {} scenes; the model went from {} to {}",
+                s.contexts, s.scenes, s.from, s.contexts
+            );
+        }
+    }
     let at_max = max_reached;
-    let summary = |model: &ContextModel, seen, increments: &[usize], skipped: &[usize]| {
-        summary(model, seen, increments, skipped, start, a.policy.as_ref(), at_max)
+    let summary = |model: &ContextModel, seen, skipped: &[usize], settled: &Option<Settled>| {
+        let changes = Changes { increments: &increments, removals: &removals, settled };
+        summary(model, seen, &changes, skipped, start, a.policy.as_ref(), at_max)
     };
     if let Some(signal) = signal {
         let saved = saver.save(&mut model, a.policy.as_ref())?;
         if a.json {
             // The summary goes out if anyone still reads; a closed pipe changes nothing now.
-            let s = summary(&model, seen, &increments, &skipped);
+            let s = summary(&model, seen, &skipped, &settled);
             let _ = writeln!(out, "{s}");
         }
         if let Some(e) = failure {
@@ -152,13 +168,29 @@ pub fn run(mut a: Run) -> Result<()> {
         return Err(anyhow::Error::new(e).context(format!("stopped after {seen} scenes")));
     }
     if a.json {
-        let s = summary(&model, seen, &increments, &skipped);
+        let s = summary(&model, seen, &skipped, &settled);
         writeln!(out, "{s}")?;
     } else {
         let contexts = model.contexts();
-        writeln!(out, "{seen} scenes, {contexts} contexts (added at scenes {increments:?})")?;
+        let mut text =
+            format!("{seen} scenes, {contexts} contexts (added at scenes {increments:?}");
+        if !removals.is_empty() {
+            text += &format!(", removed at scenes {removals:?}");
+        }
+        if let Some(s) = settled.as_ref().filter(|s| s.from != s.contexts) {
+            text += &format!("; {} at the end of the input, counted on every scene", s.from);
+        }
+        writeln!(out, "{text})")?;
     }
     Ok(())
+}
+
+/// How the number of contexts changed over a run: the scenes where one was
+/// added and removed, and what the end of the input did.
+struct Changes<'a> {
+    increments: &'a [usize],
+    removals: &'a [usize],
+    settled: &'a Option<Settled>,
 }
 
 /// The `{"summary": ...}` line; `max_reached` is the first scene where the
@@ -166,14 +198,15 @@ pub fn run(mut a: Run) -> Result<()> {
 fn summary(
     model: &ContextModel,
     seen: usize,
-    increments: &[usize],
+    changes: &Changes,
     skipped: &[usize],
     start: Instant,
     policy: &dyn Policy,
     max_reached: Option<usize>,
 ) -> String {
     json!({"summary": {
-        "scenes": seen, "contexts": model.contexts(), "increments": increments,
+        "scenes": seen, "contexts": model.contexts(), "increments": changes.increments,
+        "removals": changes.removals, "settled": changes.settled,
         "skipped_lines": skipped, "seconds": start.elapsed().as_secs_f64(),
         "policy": policy.name(), "max_contexts_reached": max_reached,
         "format": "cinet.run", "version": crate::OUTPUT_VERSION,

@@ -23,6 +23,7 @@ pub mod model_file;
 mod params;
 pub mod priors;
 pub mod recovery;
+pub mod remove;
 pub mod rng;
 pub mod scenes;
 pub mod split_test;

@@ -107,14 +107,15 @@ pub struct ContextModel {
     gains: Vec<(f64, u32)>,
     /// Split tests run so far: each gets its own seed.
     tests: u64,
-    /// Scenes in the model when it last grew.
+    /// Scenes in the model when it last grew or shed a context.
     grown_at: Option<usize>,
     /// The online loop's policy state, saved with the model.
     policy: Option<PolicyState>,
     /// Per-scene entropies and most probable contexts, kept current.
     cache: SceneCache,
     /// Names a user gave contexts (`cinet inspect --names`), by context id.
-    /// Growth appends contexts, so an id keeps its context and its name.
+    /// Growth appends contexts, so an id keeps its context and its name;
+    /// shedding one moves the ids above it down, names with them.
     names: BTreeMap<usize, String>,
 }
 
@@ -173,7 +174,8 @@ impl ContextModel {
         self.lda.contexts()
     }
 
-    /// The number of scenes the model held when it last grew; `None` if it never did.
+    /// The number of scenes the model held when it last grew or shed a
+    /// context; `None` if it never did.
     pub fn grown_at(&self) -> Option<usize> {
         self.grown_at
     }
@@ -250,6 +252,32 @@ impl ContextModel {
         let seed = derive_seed(self.params.seed, self.tests);
         crate::growth::add_context(&mut self.lda, &test, self.params.grow_sweeps, seed)
             .expect("a fresh test of the model as it is, below max_contexts");
+        self.cache = SceneCache::build(&self.lda);
+        self.retest_all();
+        self.grown_at = Some(self.lda.scenes());
+        true
+    }
+
+    /// Removes one context, the smallest (fewest tokens, the first on ties),
+    /// unless only one is left; returns whether it shed one. Its tokens are
+    /// redrawn over the rest (`LdaModel::remove_context`) and `grow_sweeps`
+    /// sweeps follow, as after a growth. The contexts above it move down one
+    /// id, their names with them; its own name goes.
+    pub fn shed(&mut self) -> bool {
+        if self.contexts() <= 1 {
+            return false;
+        }
+        let counts = self.lda.context_counts();
+        let c = (0..counts.len()).min_by_key(|&c| (counts[c], c)).expect("two contexts or more");
+        self.tests += 1;
+        let seed = derive_seed(self.params.seed, self.tests);
+        self.lda.remove_context(c, seed).expect("a context of a model of two or more");
+        self.lda.run_sweeps(self.params.grow_sweeps);
+        self.names = std::mem::take(&mut self.names)
+            .into_iter()
+            .filter(|&(id, _)| id != c)
+            .map(|(id, name)| (if id > c { id - 1 } else { id }, name))
+            .collect();
         self.cache = SceneCache::build(&self.lda);
         self.retest_all();
         self.grown_at = Some(self.lda.scenes());

@@ -52,6 +52,8 @@ pub use cinet_lda as lda;
 pub use context_model::{ContextModel, ContextModelParams};
 pub use error::{Error, Result};
 pub use net::{default_net, IncrementNet};
-pub use online::{estimate, estimate_observed, scheduled_step, step, Estimate, Schedule, Step};
+pub use online::{
+    estimate, estimate_observed, scheduled_step, settle, step, Estimate, Schedule, Settled, Step,
+};
 pub use policy::{Decider, Policy, PolicySpec};
 pub use reasoning::Reasoner;

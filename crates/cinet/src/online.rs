@@ -255,6 +255,8 @@ pub struct Step {
     pub theta: Vec<f64>,
     /// Whether a context was added at this scene.
     pub grew: bool,
+    /// Whether a context was removed at this scene (a policy whose count fell).
+    pub shed: bool,
 }
 
 /// The online loop's step with a [`Schedule`]: add the scene, ask the
@@ -282,11 +284,13 @@ pub fn step<S: AsRef<str>>(
     decide(model, d, policy, ask)
 }
 
-/// Asks the policy about scene `d` just added (if `ask`) and grows on its word.
+/// Asks the policy about scene `d` just added (if `ask`) and grows, or
+/// sheds, on its word.
 fn decide(model: &mut ContextModel, d: usize, policy: &mut dyn Policy, ask: bool) -> Step {
     let p = ask.then(|| policy.p_increment(model, Some(d)));
     let add = p.is_some_and(|p| !stops(p, policy.threshold()));
     let grew = add && model.grow();
+    let shed = ask && !add && policy.shrinks(model) && model.shed();
     let theta = model.lda().theta(d);
     let context = cinet_lda::argmax(&theta);
     Step {
@@ -297,7 +301,33 @@ fn decide(model: &mut ContextModel, d: usize, policy: &mut dyn Policy, ask: bool
         entropy: model.entropy(),
         theta,
         grew,
+        shed,
     }
+}
+
+/// What [`settle`] did at the end of the online loop's input.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Settled {
+    /// The scenes the last count was made on.
+    pub scenes: usize,
+    /// Contexts before.
+    pub from: usize,
+    /// Contexts after: the policy's count, within 1 and `max_contexts`.
+    pub contexts: usize,
+}
+
+/// The end of the online loop's input: a policy that counts contexts (the
+/// held-out one, [`Policy::settle`]) counts every scene the model holds,
+/// and the model grows or sheds to that count there and then, each change
+/// with its sweeps (the count's walk measured every context it adds after
+/// the one before, in its own fold models). `None` for a policy that
+/// decides scene by scene: the model is left as it is.
+pub fn settle(model: &mut ContextModel, policy: &mut dyn Policy) -> Option<Settled> {
+    let target = policy.settle(model)?;
+    let from = model.contexts();
+    while model.contexts() < target && model.grow() {}
+    while model.contexts() > target.max(1) && model.shed() {}
+    Some(Settled { scenes: model.lda().scenes(), from, contexts: model.contexts() })
 }
 
 #[cfg(test)]

@@ -1,8 +1,12 @@
 //! The held-out criterion in the online loop: the scenes seen so far are
 //! re-counted (`crate::heldout::count`) each time their number has doubled,
 //! and the policy says "add" while the model has fewer contexts than the
-//! last count. So `run` settles where `estimate --policy heldout` does on the
-//! same scenes, one context a decision, as the online schedule allows.
+//! last count and "shed" while it has more, one context a decision, as the
+//! online schedule allows. At the end of the input it counts every scene
+//! once more, and the loop moves the model to that count ([`Policy::settle`]):
+//! on curves as flat as real scenes give, a count moves by several contexts
+//! with 10% more scenes, so only a count of all of them settles where
+//! `estimate --policy heldout` does.
 
 use cinet_lda::Corpus;
 
@@ -40,30 +44,27 @@ impl Policy for HeldOutPolicy {
     }
 
     fn p_increment(&mut self, model: &ContextModel, _scene: Option<usize>) -> f64 {
-        let lda = model.lda();
-        let n = lda.scenes();
-        if n >= self.next_at && n >= self.heldout.folds {
-            let scenes = (0..n)
-                .map(|d| cinet_lda::Scene {
-                    objects: lda.scene_objects(d).to_vec(),
-                    category: None,
-                })
-                .collect();
-            let corpus = Corpus::from_parts(lda.vocabulary().clone(), scenes)
-                .expect("a model's own scenes are over its vocabulary");
-            let ho = HeldOut { alphas: vec![model.params().alpha], ..self.heldout.clone() };
-            let params = model.params();
-            // A count that cannot be made (too few scenes for the folds) keeps the last.
-            if let Ok(k) = count(&corpus, params, &ho, params.max_contexts) {
-                self.target = k;
-            }
-            self.next_at = 2 * n;
+        let n = model.lda().scenes();
+        if n >= self.next_at {
+            self.recount(model);
         }
         if model.contexts() < self.target {
             1.0
         } else {
             0.0
         }
+    }
+
+    fn shrinks(&mut self, model: &ContextModel) -> bool {
+        model.contexts() > self.target
+    }
+
+    fn settle(&mut self, model: &ContextModel) -> Option<usize> {
+        // Counted already at this many scenes: the count stands.
+        if self.next_at != 2 * model.lda().scenes() {
+            self.recount(model);
+        }
+        Some(self.target)
     }
 
     fn state(&self) -> Option<serde_json::Value> {
@@ -79,6 +80,32 @@ impl Policy for HeldOutPolicy {
         self.target = field("target")?;
         self.next_at = field("next_at")?;
         Ok(())
+    }
+}
+
+impl HeldOutPolicy {
+    /// Counts the model's scenes (with its own alpha) and counts next at
+    /// twice as many. A count that cannot be made (fewer scenes than folds)
+    /// keeps the last.
+    fn recount(&mut self, model: &ContextModel) {
+        let lda = model.lda();
+        let n = lda.scenes();
+        if n >= self.heldout.folds {
+            let scenes = (0..n)
+                .map(|d| cinet_lda::Scene {
+                    objects: lda.scene_objects(d).to_vec(),
+                    category: None,
+                })
+                .collect();
+            let corpus = Corpus::from_parts(lda.vocabulary().clone(), scenes)
+                .expect("a model's own scenes are over its vocabulary");
+            let ho = HeldOut { alphas: vec![model.params().alpha], ..self.heldout.clone() };
+            let params = model.params();
+            if let Ok(k) = count(&corpus, params, &ho, params.max_contexts) {
+                self.target = k;
+            }
+        }
+        self.next_at = 2 * n;
     }
 }
 
@@ -124,5 +151,60 @@ mod tests {
         resumed.restore(&policy.state().unwrap()).unwrap();
         assert_eq!(resumed, policy);
         assert!(resumed.restore(&serde_json::json!({"target": 2})).is_err());
+    }
+
+    #[test]
+    fn a_model_with_too_many_contexts_sheds_to_the_count_and_settles_at_the_end() {
+        let mut p = WorldParams::new(3, 200);
+        p.seed = 5;
+        p.alpha = 0.1;
+        p.scene_size = SceneSize::Poisson(10.0);
+        p.presence_only = true;
+        let w = sample_world(&p).unwrap();
+        let ho = HeldOut {
+            folds: 3,
+            sweeps: 100,
+            average: 10,
+            patience: 2,
+            min_walk: 5,
+            ..HeldOut::default()
+        };
+        let params = ContextModelParams { alpha: 0.1, ..ContextModelParams::default() };
+        let mut first = w.corpus.clone();
+        first.truncate(120);
+        let mut m = ContextModel::fit(&first, params).unwrap();
+        while m.contexts() < 6 {
+            assert!(m.grow());
+        }
+        let names = (0..6).map(|c| (c, format!("c{c}"))).collect();
+        m.set_names(names).unwrap();
+        let mut policy = HeldOutPolicy::new(ho);
+        let schedule = Schedule { warmup: 0, ..Schedule::default() };
+        let labels = |d: usize| -> Vec<String> {
+            let s = &w.corpus.scenes()[d];
+            s.objects.iter().map(|&o| w.corpus.vocabulary().label(o).to_string()).collect()
+        };
+        let steps: Vec<_> = (120..200)
+            .map(|d| scheduled_step(&mut m, &labels(d), &mut policy, &schedule))
+            .collect();
+        assert_eq!(policy.target(), 3);
+        // The model grew last at 120 scenes, so the policy is first asked at
+        // 132 (counting there); then one context is shed a decision, each once
+        // the model has settled from the last (14 scenes, then 15).
+        let shed: Vec<usize> = steps.iter().filter(|s| s.shed).map(|s| s.scene + 1).collect();
+        assert_eq!(shed, vec![132, 146, 161]);
+        assert!(steps.iter().all(|s| !s.grew));
+        assert_eq!(m.contexts(), 3);
+        // Three names are left, on the ids 0..3 the surviving contexts moved to.
+        assert_eq!(m.names().len(), 3);
+        assert!(m.names().keys().all(|&c| c < 3));
+        // At the end of the input the 200 scenes are counted once more.
+        let settled = crate::online::settle(&mut m, &mut policy).unwrap();
+        assert_eq!((settled.scenes, settled.from, settled.contexts), (200, 3, 3));
+        assert_eq!(policy.state().unwrap()["next_at"], 400);
+        // A policy that decides scene by scene leaves the model alone.
+        let mut fixed = crate::policy::FixedPolicy(5);
+        assert_eq!(crate::online::settle(&mut m, &mut fixed), None);
+        assert_eq!(m.contexts(), 3);
     }
 }

@@ -40,6 +40,21 @@ pub trait Policy: Send {
     /// p(add a context) for `model` as it is now; `scene` is the scene just
     /// added in the online loop, `None` when the whole corpus is judged.
     fn p_increment(&mut self, model: &ContextModel, scene: Option<usize>) -> f64;
+    /// Whether to remove a context now; asked, with the model as it is,
+    /// each time [`Policy::p_increment`] was asked and did not say add. Only
+    /// a policy whose count can fall as scenes arrive says yes (the held-out
+    /// one); the others never do.
+    fn shrinks(&mut self, model: &ContextModel) -> bool {
+        let _ = model;
+        false
+    }
+    /// The number of contexts `model` should end with, once its input has
+    /// ended, measured on every scene it holds; `None` for a policy that
+    /// decides scene by scene (the online loop then leaves the model as it is).
+    fn settle(&mut self, model: &ContextModel) -> Option<usize> {
+        let _ = model;
+        None
+    }
     /// Add a context when p exceeds this.
     fn threshold(&self) -> f64 {
         0.5
