@@ -112,6 +112,9 @@ pub struct HeldOutPoint {
     /// The same sum per scored scene, in corpus order (0 for scenes of fewer
     /// than two objects).
     pub by_scene: Vec<f64>,
+    /// The scored scenes' indices in the corpus, in the order of `by_scene`
+    /// (scene d was held out in fold d mod folds).
+    pub scenes: Vec<usize>,
 }
 
 /// The walk's answer: from the best score down, the fewest contexts whose
@@ -185,8 +188,22 @@ pub fn count(
     ho: &HeldOut,
     kmax: usize,
 ) -> Result<usize> {
-    let points = walk_folds(corpus, params, ho, kmax, false, |_, _| {})?;
+    let points = points(corpus, params, ho, kmax)?;
     Ok(points[choose(&points).expect("a walk scores one context at least")].contexts)
+}
+
+/// The points of [`walk`] at `params`'s alpha, the folds only (no model of
+/// the whole corpus): what [`count`] chooses from.
+///
+/// # Errors
+/// As [`walk`].
+pub fn points(
+    corpus: &Corpus,
+    params: &ContextModelParams,
+    ho: &HeldOut,
+    kmax: usize,
+) -> Result<Vec<HeldOutPoint>> {
+    walk_folds(corpus, params, ho, kmax, false, |_, _| {})
 }
 
 /// [`walk`], with the model of the whole corpus grown only if `with_full`.
@@ -297,9 +314,9 @@ fn score_folds(
     let objects: usize = scored.iter().map(|s| s.0).sum();
     let mut scored: Vec<(usize, f64)> = scored.into_iter().flat_map(|s| s.1).collect();
     scored.sort_unstable_by_key(|&(d, _)| d);
-    let by_scene: Vec<f64> = scored.iter().map(|&(_, ll)| ll).collect();
+    let (scenes, by_scene): (Vec<usize>, Vec<f64>) = scored.into_iter().unzip();
     let score = by_scene.iter().sum::<f64>() / objects.max(1) as f64;
-    HeldOutPoint { contexts: k, score, by_scene }
+    HeldOutPoint { contexts: k, score, by_scene, scenes }
 }
 
 /// The yardstick that needs no categories: the held-out score of a plain
@@ -351,7 +368,8 @@ mod tests {
 
     fn point(contexts: usize, by_scene: Vec<f64>) -> HeldOutPoint {
         let score = by_scene.iter().sum::<f64>() / by_scene.len() as f64;
-        HeldOutPoint { contexts, score, by_scene }
+        let scenes = (0..by_scene.len()).collect();
+        HeldOutPoint { contexts, score, by_scene, scenes }
     }
 
     #[test]

@@ -1,0 +1,40 @@
+//! Dumps the held-out criterion's walk (every K's score by scene) for a
+//! corpus, so that choice rules can be compared on the same walks without
+//! refitting: `cargo run --release -p cinet --example heldout_walk --
+//! SCENES.jsonl MIN_SCENES ALPHA[,ALPHA...] [FIRST_N] > walk.json` (rare objects
+//! removed over the whole file first; `MIN_WALK=K` walks at least to K).
+
+use cinet::heldout::{points, HeldOut};
+use cinet::ContextModelParams;
+use cinet_lda::{read_corpus, Cleanup, ReadOptions};
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let path = std::path::Path::new(&args[1]);
+    let min_scenes: usize = args[2].parse().expect("MIN_SCENES");
+    let alphas: Vec<f64> = args[3].split(',').map(|a| a.parse().expect("ALPHA")).collect();
+    let corpus = read_corpus(path, &ReadOptions::new("objects")).expect("scenes").corpus;
+    // Rare objects are removed over the whole file, then the first N kept, as `run` sees a prefix.
+    let mut corpus = corpus.cleaned(&Cleanup { min_scenes, drop: vec![] }).0;
+    if let Some(n) = args.get(4) {
+        corpus.truncate(n.parse().expect("FIRST_N"));
+    }
+    let mut walks = vec![];
+    for alpha in alphas {
+        let params = ContextModelParams { alpha, ..ContextModelParams::default() };
+        let mut ho = HeldOut::default();
+        if let Ok(k) = std::env::var("MIN_WALK") {
+            ho.min_walk = k.parse().expect("MIN_WALK");
+        }
+        let pts = points(&corpus, &params, &ho, params.max_contexts).unwrap();
+        let pts: Vec<_> = pts
+            .iter()
+            .map(|p| {
+                serde_json::json!({"contexts": p.contexts, "score": p.score,
+                    "by_scene": p.by_scene, "scenes": p.scenes})
+            })
+            .collect();
+        walks.push(serde_json::json!({"alpha": alpha, "points": pts}));
+    }
+    println!("{}", serde_json::json!({"scenes": corpus.len(), "walks": walks}));
+}
