@@ -262,7 +262,7 @@ fn run_real(r: Real) -> Result<()> {
                     .rows
                     .iter()
                     .map(|r| json!({
-                        "policy": r.policy, "estimate": r.estimate, "run": r.run, "alpha": r.alpha,
+                        "policy": r.policy, "estimate": r.estimate, "run": r.run, "run_stream": r.run_stream, "alpha": r.alpha,
                         "nmi": r.nmi, "purity": r.purity, "heldout": r.heldout,
                         "gap_percent": s.gap(r.heldout),
                     }))

@@ -119,6 +119,9 @@ pub struct Row {
     pub purity: f64,
     /// The count `run` settled on over the scenes in file order (`None`: a metric, no `run`).
     pub run: Option<usize>,
+    /// `run`'s count before the end of its input, where a policy that counts
+    /// (the held-out one) counts every scene once more (`online::settle`).
+    pub run_stream: Option<usize>,
     /// The fixed-K yardstick's score at the estimate's count.
     pub heldout: f64,
     /// Seconds of `estimate` and of `run`.
@@ -223,10 +226,13 @@ fn run_set(set: &RealSet, p: &RealParams, progress: Progress) -> Result<SetRepor
                     })
                     .collect();
                 fig8.push((name.clone(), steps));
-                (Some(m.contexts()), Some(t.elapsed().as_secs_f64()))
+                let stream = m.contexts();
+                online::settle(&mut m, policy.as_mut());
+                ((Some(m.contexts()), Some(stream)), Some(t.elapsed().as_secs_f64()))
             }
-            None => (None, None),
+            None => ((None, None), None),
         };
+        let (run, run_stream) = run;
         progress(&format!(
             "{}: {name}: estimate {} (alpha {alpha}), run {}",
             set.name,
@@ -241,6 +247,7 @@ fn run_set(set: &RealSet, p: &RealParams, progress: Progress) -> Result<SetRepor
             nmi,
             purity,
             run,
+            run_stream,
             heldout: f64::NAN,
             seconds,
         });
@@ -261,6 +268,7 @@ fn run_set(set: &RealSet, p: &RealParams, progress: Progress) -> Result<SetRepor
             nmi,
             purity,
             run: None,
+            run_stream: None,
             heldout: f64::NAN,
             seconds,
         });
@@ -337,7 +345,9 @@ pub fn markdown(reports: &[SetReport], command: &str) -> String {
     let _ = writeln!(
         s,
         "Each policy's count by `estimate` and by `run` (the scenes in file order, from an empty \
-         model, with the alpha `estimate` chose), the NMI and purity of the scenes' most probable \
+         model, with the alpha `estimate` chose; *run, stream* is its count before the end of the \
+         input, where the held-out policy counts every scene once more and the model grows or \
+         sheds to that count), the NMI and purity of the scenes' most probable \
          contexts against the categories, and the held-out log-likelihood per object of a plain \
          fixed-K LDA at that count (five folds, each held-out scene's objects predicted from the \
          rest of it), against the best fixed K from 1 up at the same alpha.\n"
@@ -345,17 +355,18 @@ pub fn markdown(reports: &[SetReport], command: &str) -> String {
     for r in reports {
         let (bk, bs) = r.best_fixed();
         let _ = writeln!(s, "## {}\n\n{}; {} scenes, {} categories, {} objects kept ({} seen in fewer scenes removed). Yardstick at alpha {}: best fixed K = {bk}, {bs:.4} nats an object.\n", r.name, r.source, r.scenes, r.categories, r.objects.0, r.objects.1, r.yard_alpha);
-        let _ = writeln!(s, "| policy | estimate | run | alpha | NMI | purity | held-out LL at the count | short of the best fixed K | seconds (estimate, run) |");
-        let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|---|");
+        let _ = writeln!(s, "| policy | estimate | run | run, stream | alpha | NMI | purity | held-out LL at the count | short of the best fixed K | seconds (estimate, run) |");
+        let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---|");
         for row in &r.rows {
             let run = row.run.map_or("-".into(), |k| k.to_string());
+            let stream = row.run_stream.map_or("-".into(), |k| k.to_string());
             let secs = match row.seconds.1 {
                 Some(t) => format!("{:.0}, {t:.0}", row.seconds.0),
                 None => format!("{:.0}", row.seconds.0),
             };
             let _ = writeln!(
                 s,
-                "| {} | {} | {run} | {} | {:.3} | {:.3} | {:.4} | {:.2}% | {secs} |",
+                "| {} | {} | {run} | {stream} | {} | {:.3} | {:.3} | {:.4} | {:.2}% | {secs} |",
                 row.policy,
                 row.estimate,
                 row.alpha,
@@ -385,6 +396,7 @@ pub fn csv(reports: &[SetReport]) -> String {
         "best_fixed_k",
         "estimate_seconds",
         "run_seconds",
+        "run_stream",
     ]);
     for r in reports {
         for row in &r.rows {
@@ -401,6 +413,7 @@ pub fn csv(reports: &[SetReport]) -> String {
                 r.best_fixed().0.to_string(),
                 format!("{:.1}", row.seconds.0),
                 row.seconds.1.map_or(String::new(), |t| format!("{t:.1}")),
+                row.run_stream.map_or(String::new(), |k| k.to_string()),
             ]);
         }
     }
