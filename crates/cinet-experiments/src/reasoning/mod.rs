@@ -11,6 +11,7 @@
 //! | `trials` | the trials every method is scored on, and the accuracies |
 //! | `category` | the scene-category classifiers (kNN, centroid, majority) |
 //! | [`baselines`] | popularity and co-occurrence, the model-free references |
+//! | [`neighbours`] | the nearest training scenes, the third of them |
 //! | `report` | the Markdown and CSV texts ([`Report::markdown`], [`Report::csv`]) |
 //!
 //! Owns the protocol. Not for: reading scene files (the CLI's), or answering
@@ -28,11 +29,13 @@ use crate::Result;
 use baselines::{Cooccurrence, Popularity};
 use category::{category_baselines, category_from_theta};
 use data::{corpus_of, to_ids};
+use neighbours::Neighbours;
 use trials::{make_trials, missing_accuracy, outlier_accuracy, Trial};
 
 pub mod baselines;
 mod category;
 mod data;
+pub mod neighbours;
 mod report;
 mod trials;
 
@@ -242,8 +245,22 @@ fn baseline_rows(trials: &[Trial], pop: Popularity, train: &[Vec<u32>], v: usize
     c.missing = Some(missing_accuracy(trials, |_, s| co.missing(s, 10)));
     (c.outlier_uniform, c.outlier_popular) =
         split(outlier_accuracy(trials, |_, s| co.outlier_scores(s)));
-    vec![r, c]
+    let near = Neighbours::from_scenes(train, v, NEIGHBOURS);
+    let mut n = Row::named(format!("nearest training scenes ({NEIGHBOURS}, no LDA)"));
+    n.note = format!(
+        "the {NEIGHBOURS} training scenes most like the query by cosine on their sets of \
+         objects, each voting by its similarity (for the intruder, the neighbours of the rest \
+         of the scene)"
+    );
+    n.missing = Some(missing_accuracy(trials, |_, s| near.missing(s, 10)));
+    (n.outlier_uniform, n.outlier_popular) =
+        split(outlier_accuracy(trials, |_, s| near.outlier_scores(s)));
+    vec![r, c, n]
 }
+
+/// The neighbours the nearest-scenes baseline reads (the count the issue's
+/// measurement used; not tuned here).
+pub const NEIGHBOURS: usize = 50;
 
 /// A model with its name in the report.
 type Named = (String, LdaModel);
