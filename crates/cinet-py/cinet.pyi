@@ -102,6 +102,8 @@ class ContextModel:
         """Grows the model over a whole corpus (`cinet estimate`); returns its `--json` fields."""
     def step(self, scene: _Scene) -> Tuple[bool, Optional[float], npt.NDArray[np.float64]]:
         """Learns one scene (`cinet run`): (context added, p(add) or None, the scene's theta)."""
+    def settle(self) -> Optional[Tuple[int, int]]:
+        """Ends the input as `cinet run` does: (contexts before, after), or None if the policy does not count."""
     @property
     def contexts(self) -> int: ...
     @property

@@ -48,13 +48,9 @@ fn the_held_out_criterion_finds_the_room_types_of_ai2thor() {
     let majority: usize = counts.values().map(|m| m.values().max().unwrap()).sum();
     let purity = majority as f64 / rooms.len() as f64;
     assert!(purity > 0.9, "purity {purity}: {counts:?}");
-}
-
-#[test]
-fn run_with_the_held_out_criterion_settles_near_estimate_on_ai2thor() {
-    let Some(data) = ai2thor() else { return };
-    let d = Dir::new("heldout-run");
-    let path = data.to_str().unwrap();
+    // `run` over the same rooms, in file order, with the same alpha: it
+    // counts at 100 scenes, grows or sheds one context a settled decision,
+    // and at the end of the input counts all 120 and moves the model there.
     let args = ["run", "--scenes", path, "--policy", "heldout", "--alpha", "0.1", "--json"];
     let out = d.run(&args, "");
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
@@ -62,10 +58,11 @@ fn run_with_the_held_out_criterion_settles_near_estimate_on_ai2thor() {
     let last: serde_json::Value = serde_json::from_str(text.lines().last().unwrap()).unwrap();
     let s = &last["summary"];
     assert_eq!(s["policy"], "heldout");
-    // estimate finds 4 (the test above); run counts at 100 scenes and grows
-    // one context per settled decision, so it ends within one of that.
-    let k = s["contexts"].as_u64().unwrap();
-    assert!((3..=5).contains(&k), "{s}");
+    assert_eq!(s["settled"]["scenes"], 120, "{s}");
+    assert_eq!(s["settled"]["contexts"], s["contexts"], "{s}");
+    assert_eq!(s["contexts"].as_u64(), Some(k as u64), "run and estimate: {s}");
+    let steps = text.lines().count() - 1;
+    assert_eq!(steps, 120);
 }
 
 #[test]

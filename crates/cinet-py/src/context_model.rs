@@ -184,6 +184,21 @@ impl PyContextModel {
         Ok((s.grew, s.p_increment, arrays::vector(py, s.theta)))
     }
 
+    /// Ends the online loop's input, as `cinet run` does when its scenes
+    /// end, with the GIL released: a policy that counts contexts
+    /// (`heldout`) counts every scene learned, and the model grows or sheds
+    /// to that count. Returns `(before, after)`, the contexts before and
+    /// after, or None for a policy that decides scene by scene (the model is
+    /// left as it is).
+    fn settle(&mut self, py: Python<'_>) -> Option<(usize, usize)> {
+        let policy = self.policy.get_mut().expect("never poisoned: no panic holds it");
+        let policy = policy.as_mut()?;
+        let model = &mut self.model;
+        let settled = py.detach(|| online::settle(model, policy.as_mut()))?;
+        self.reasoner = None;
+        Some((settled.from, settled.contexts))
+    }
+
     /// The number of contexts.
     #[getter]
     fn contexts(&self) -> usize {

@@ -45,6 +45,27 @@ def test_the_online_loop_is_cinet_run(cli, corpus, tmp_path):
     assert mine.read_bytes() == out.read_bytes()
 
 
+def test_the_end_of_the_input_settles_as_cinet_run_does(cli, corpus, tmp_path):
+    scenes = cinet.read_scenes(corpus)[:120]
+    first = tmp_path / "first.jsonl"
+    first.write_text("".join(json.dumps({"objects": s}) + "\n" for s in scenes))
+    out = tmp_path / "cli.run.json"
+    lines = json_lines(cli("run", "--scenes", first, "--policy", "heldout", "--json",
+                           "--out", out))
+    summary = lines[-1]["summary"]
+    model = cinet.ContextModel(policy="heldout")
+    for scene in scenes:
+        model.step(scene)
+    before = model.contexts
+    assert model.settle() == (before, summary["settled"]["contexts"])
+    assert summary["settled"]["from"] == before and summary["settled"]["scenes"] == 120
+    mine = tmp_path / "py.run.json"
+    model.save(mine)
+    assert mine.read_bytes() == out.read_bytes()
+    # A policy that decides scene by scene does not settle.
+    assert cinet.ContextModel().settle() is None
+
+
 def test_a_model_saved_from_python_resumes_in_the_cli(cli, corpus, tmp_path):
     scenes = cinet.read_scenes(corpus)
     first, rest = tmp_path / "first.jsonl", tmp_path / "rest.jsonl"
