@@ -43,8 +43,47 @@ pub(super) enum Isa {
     Avx512,
 }
 
+/// The width of the kernel's rows of nw for `k` contexts on `isa`: whole
+/// blocks of four, or of sixteen for the 512-bit kernel.
+pub(super) fn row_width(isa: Isa, k: usize) -> usize {
+    let nb = k.div_ceil(4);
+    // The 512-bit kernel holds 16 contexts a register, rows padded to
+    // match; at K <= ZMM_FROM * 4 - 4 the 128-bit one, in its AVX-512
+    // build, is faster (a shorter chain from one draw to the next).
+    if isa == Isa::Avx512 && nb >= ZMM_FROM {
+        16 * nb.div_ceil(4)
+    } else {
+        4 * nb
+    }
+}
+
 /// `n` sweeps with `k.div_ceil(4)` blocks; `isa` must be one the CPU has.
 pub(super) fn sweep(
+    isa: Isa,
+    n: usize,
+    rng: &mut Rng,
+    pr: Priors,
+    c: Counts,
+    tokens: Tokens,
+    first: usize,
+) {
+    let k = c.k;
+    let kp = row_width(isa, k);
+    // Padded copies: every row a whole number of blocks, padding zero.
+    let mut nw = vec![0u32; c.nw.len() / k * kp];
+    for (dst, src) in nw.chunks_exact_mut(kp).zip(c.nw.chunks_exact(k)) {
+        dst[..k].copy_from_slice(src);
+    }
+    let padded = Counts { k, nd: &mut *c.nd, nw: &mut nw, nk: &mut *c.nk };
+    sweep_padded(isa, n, rng, pr, padded, tokens, first);
+    for (src, dst) in nw.chunks_exact(kp).zip(c.nw.chunks_exact_mut(k)) {
+        dst.copy_from_slice(&src[..k]);
+    }
+}
+
+/// [`sweep`] with `c.nw` already in rows of [`row_width`], padding zero (and
+/// left so).
+pub(super) fn sweep_padded(
     isa: Isa,
     n: usize,
     rng: &mut Rng,
@@ -62,16 +101,9 @@ pub(super) fn sweep(
         Isa::Avx512 => assert!(has_avx512()),
     }
     assert!(fits(c.nk), "too many tokens for the f32 kernel");
-    // The 512-bit kernel holds 16 contexts a register, rows padded to
-    // match; at K <= ZMM_FROM * 4 - 4 the 128-bit one, in its AVX-512
-    // build, is faster (a shorter chain from one draw to the next).
     let zmm = isa == Isa::Avx512 && nb >= ZMM_FROM;
-    let kp = if zmm { 16 * nb.div_ceil(4) } else { 4 * nb };
-    // Padded copies: every row a whole number of blocks, padding zero.
-    let mut nw = vec![0u32; c.nw.len() / k * kp];
-    for (dst, src) in nw.chunks_exact_mut(kp).zip(c.nw.chunks_exact(k)) {
-        dst[..k].copy_from_slice(src);
-    }
+    assert!(c.nw.len().is_multiple_of(row_width(isa, k)), "nw is not in whole padded rows");
+    let nw = c.nw;
     let mut nk = [[0u32; 4]; MAX_BLOCKS];
     for (j, &n) in c.nk.iter().enumerate() {
         nk[j / 4][j % 4] = n;
@@ -85,19 +117,19 @@ pub(super) fn sweep(
                         // SAFETY: the CPU has AVX-512F/VL, AVX2 and POPCNT
                         // (asserted above).
                         ($n, Isa::Avx512) if zmm => unsafe {
-                            zmm::kernel::<$n>(rng, pr, k, c.nd, &mut nw, &mut nk, t, first)
+                            zmm::kernel::<$n>(rng, pr, k, c.nd, nw, &mut nk, t, first)
                         },
                         // SAFETY: as above.
                         ($n, Isa::Avx512) => unsafe {
-                            kernel_avx512::<$n>(rng, pr, k, c.nd, &mut nw, &mut nk, t, first)
+                            kernel_avx512::<$n>(rng, pr, k, c.nd, nw, &mut nk, t, first)
                         },
                         // SAFETY: the CPU has AVX2 and POPCNT (asserted above).
                         ($n, Isa::Avx2) => unsafe {
-                            kernel_avx2::<$n>(rng, pr, k, c.nd, &mut nw, &mut nk, t, first)
+                            kernel_avx2::<$n>(rng, pr, k, c.nd, nw, &mut nk, t, first)
                         },
                         // SAFETY: SSE2 is part of the x86_64 baseline.
                         ($n, Isa::Sse2) => unsafe {
-                            kernel_sse2::<$n>(rng, pr, k, c.nd, &mut nw, &mut nk, t, first)
+                            kernel_sse2::<$n>(rng, pr, k, c.nd, nw, &mut nk, t, first)
                         },
                     )*
                     _ => unreachable!(),
@@ -105,9 +137,6 @@ pub(super) fn sweep(
             };
         }
         dispatch!(1 2 3 4 5 6 7 8);
-    }
-    for (src, dst) in nw.chunks_exact(kp).zip(c.nw.chunks_exact_mut(k)) {
-        dst.copy_from_slice(&src[..k]);
     }
     for (j, n) in c.nk.iter_mut().enumerate() {
         *n = nk[j / 4][j % 4];
