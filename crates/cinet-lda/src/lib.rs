@@ -31,13 +31,14 @@ pub mod vocabulary;
 
 pub use corpus::{Cleanup, CleanupReport, Corpus, Scene};
 pub use error::{Error, Result};
+pub use gibbs::blocks::with_threads;
 pub use heldout::{leave_one_out, mean_phi, HeldOutScore};
 pub use incremental::{FoldIn, OnlineParams};
 pub use metrics::{
     arun_2010, cao_juan_2009, deveaud_2014, griffiths_2004, log_likelihood, perplexity,
     system_entropy, EntropyOptions, LogLikelihood, SystemEntropy,
 };
-pub use model::{argmax, p_object, LdaModel};
+pub use model::{argmax, p_object, BlockSweeps, LdaModel};
 pub use params::{LdaParams, LdaValidParams, MAX_CONTEXTS};
 pub use recovery::{hungarian, recover, total_variation, Recovery};
 pub use scenes::{

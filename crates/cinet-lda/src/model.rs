@@ -116,11 +116,45 @@ impl LdaModel {
         Ok(m)
     }
 
-    /// Fits `params.contexts` contexts to `corpus` with `params.sweeps` sweeps.
+    /// Fits `params.contexts` contexts to `corpus` with `params.sweeps`
+    /// sweeps: serial ones, or with `params.threads` set, block sweeps
+    /// ([`LdaModel::run_block_sweeps`]) on a pool of that many threads.
     pub fn fit(corpus: &Corpus, params: &LdaValidParams) -> Self {
         let mut m = Self::init(corpus, params);
-        m.run_sweeps(params.sweeps);
+        match params.threads {
+            None => m.run_sweeps(params.sweeps),
+            Some(t) => crate::with_threads(t, || m.run_block_sweeps(params.sweeps)),
+        }
         m
+    }
+
+    /// Runs `n` block sweeps (AD-LDA, Newman et al. 2009) on the current
+    /// rayon pool, its threads sharing the blocks out: one
+    /// [`LdaModel::block_sweeps`] run. [`LdaModel::fit`] with
+    /// [`crate::LdaParams::threads`] set runs this on a pool of its own.
+    ///
+    /// The scenes are cut into up to 16 blocks of contiguous scenes, each
+    /// cut into up to 8 pieces, by the corpus size alone; a sweep is a round
+    /// per piece index, in which the blocks' pieces sample their tokens at
+    /// once, each against the counts as they stood at the round's start plus
+    /// its own changes, and the changes are summed after it. Each sweep takes
+    /// one number from the model's generator, and piece i draws from a
+    /// generator seeded by that number and i, so the model is the same bit
+    /// for bit at any thread count (run it inside [`crate::with_threads`],
+    /// or any rayon pool). It is not the chain of [`LdaModel::run_sweeps`]: a
+    /// piece sees the draws of the others in its round one round late.
+    pub fn run_block_sweeps(&mut self, n: usize) {
+        if n > 0 {
+            self.block_sweeps().run(self, n);
+        }
+    }
+
+    /// The block sampler's cut of this model's corpus, to run block sweeps
+    /// with ([`BlockSweeps::run`]) without cutting it anew each time.
+    pub fn block_sweeps(&self) -> BlockSweeps {
+        let v = self.vocabulary.len();
+        let blocks = gibbs::blocks::Blocks::new(&self.objects, &self.starts, self.k, v);
+        BlockSweeps { blocks, shape: (self.k, self.tokens(), self.scenes(), v) }
     }
 
     /// Runs `n` Gibbs sweeps over every token (the same chain as `n` calls
@@ -340,6 +374,39 @@ impl LdaModel {
             }
         }
         ll
+    }
+}
+
+/// A model's corpus cut into the block sampler's blocks
+/// ([`LdaModel::block_sweeps`]), with their scratch counts.
+#[derive(Debug)]
+pub struct BlockSweeps {
+    blocks: gibbs::blocks::Blocks,
+    /// K, tokens, scenes and objects of the model it was cut from.
+    shape: (usize, usize, usize, usize),
+}
+
+impl BlockSweeps {
+    /// Runs `n` block sweeps ([`LdaModel::run_block_sweeps`]) on `model`,
+    /// the model this was cut from (or one over the same corpus).
+    ///
+    /// # Panics
+    /// If `model` has another number of contexts, tokens, scenes or objects.
+    #[track_caller]
+    pub fn run(&mut self, model: &mut LdaModel, n: usize) {
+        let m = &mut *model;
+        let shape = (m.k, m.tokens(), m.scenes(), m.vocabulary.len());
+        assert_eq!(shape, self.shape, "block sweeps cut from another model");
+        if n == 0 {
+            return;
+        }
+        self.blocks.load(&m.nw);
+        for _ in 0..n {
+            let (seed, pr) = (m.rng.next_u64(), m.priors());
+            self.blocks.sweep(seed, pr, &mut m.z, &mut m.nd, &mut m.nk);
+        }
+        self.blocks.store(&mut m.nw);
+        m.sweeps += n;
     }
 }
 

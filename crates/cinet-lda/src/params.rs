@@ -16,6 +16,7 @@ pub const MAX_CONTEXTS: usize = 4096;
 /// | `beta` | 0.01 | symmetric Dirichlet prior on each context's objects (the paper's generator) | > 0 |
 /// | `sweeps` | 200 | Gibbs sweeps over every token | >= 0 |
 /// | `seed` | 0 | the fit follows from it, bit for bit | any |
+/// | `threads` | `None` | `None`: the serial sampler; `Some(n)`: the block sampler on n threads | >= 1 |
 #[derive(Debug, Clone, PartialEq)]
 pub struct LdaParams {
     /// Number of contexts.
@@ -28,6 +29,12 @@ pub struct LdaParams {
     pub sweeps: usize,
     /// Seed of the sampler.
     pub seed: u64,
+    /// `None` (the default) runs the serial sweep, whose draws the
+    /// bit-for-bit tests pin. `Some(n)` runs the block sweep
+    /// ([`crate::LdaModel::run_block_sweeps`]) on a pool of n threads: a
+    /// different chain from the serial one, but the same model for a seed at
+    /// every n, since the blocks do not depend on it.
+    pub threads: Option<usize>,
 }
 
 /// [`LdaParams`] that passed [`LdaParams::check`].
@@ -37,7 +44,7 @@ pub struct LdaValidParams(LdaParams);
 impl LdaParams {
     /// Defaults for `contexts` contexts.
     pub fn new(contexts: usize) -> Self {
-        LdaParams { contexts, alpha: 0.9, beta: 0.01, sweeps: 200, seed: 0 }
+        LdaParams { contexts, alpha: 0.9, beta: 0.01, sweeps: 200, seed: 0, threads: None }
     }
 
     /// Checks every parameter's range.
@@ -49,6 +56,9 @@ impl LdaParams {
             if !(v.is_finite() && v > 0.0) {
                 return Err(Error::param(name, v, "must be a positive number"));
             }
+        }
+        if self.threads == Some(0) {
+            return Err(Error::param("threads", 0, "must be at least 1"));
         }
         Ok(LdaValidParams(self))
     }

@@ -24,6 +24,9 @@
 //! lane). [`sweeps_fast`] picks the fastest the CPU has; every one gives the
 //! draws of [`resample_plain`], which the test at the foot checks for K from
 //! 1 to 40 on every path the machine runs.
+//!
+//! [`blocks`] runs the same step on blocks of scenes in parallel (AD-LDA):
+//! another chain, the same at any thread count.
 
 use crate::rng::Rng;
 
@@ -217,6 +220,57 @@ pub(crate) fn sweeps_with(
     }
 }
 
+/// A kernel chosen for a whole run, and the layout of nw it reads: rows of
+/// `width` counts, the first K real and the rest zero. The scalar kernel's
+/// rows are unpadded; the register kernels' are whole blocks.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Layout {
+    path: Path,
+    /// The row width of nw.
+    pub width: usize,
+}
+
+/// The fastest kernel for `k` contexts and `tokens` tokens in all, without
+/// [`best_path`]'s question of whether padding pays: the caller keeps nw
+/// padded for the whole run.
+pub(crate) fn layout(k: usize, tokens: usize) -> Layout {
+    #[cfg(target_arch = "x86_64")]
+    if k <= 4 * simd::MAX_BLOCKS && tokens < 1 << 24 {
+        let (path, isa) = if simd::has_avx512() {
+            (Path::Avx512, simd::Isa::Avx512)
+        } else if simd::has_avx2() {
+            (Path::Avx2, simd::Isa::Avx2)
+        } else {
+            (Path::Sse2, simd::Isa::Sse2)
+        };
+        return Layout { path, width: simd::row_width(isa, k) };
+    }
+    let _ = tokens;
+    Layout { path: Path::Scalar, width: k }
+}
+
+/// `n` sweeps with `c.nw` in `layout`'s rows: the same draws as
+/// [`sweeps_fast`] on the unpadded counts.
+pub(crate) fn sweeps_laid_out(
+    layout: Layout,
+    n: usize,
+    rng: &mut Rng,
+    pr: Priors,
+    c: Counts,
+    t: Tokens,
+    first: usize,
+) {
+    match layout.path {
+        Path::Scalar => sweeps_with(Path::Scalar, n, rng, pr, c, t, first),
+        #[cfg(target_arch = "x86_64")]
+        Path::Sse2 => simd::sweep_padded(simd::Isa::Sse2, n, rng, pr, c, t, first),
+        #[cfg(target_arch = "x86_64")]
+        Path::Avx2 => simd::sweep_padded(simd::Isa::Avx2, n, rng, pr, c, t, first),
+        #[cfg(target_arch = "x86_64")]
+        Path::Avx512 => simd::sweep_padded(simd::Isa::Avx512, n, rng, pr, c, t, first),
+    }
+}
+
 /// The scalar sweep for any K: 1 / (n_k + V beta) is kept per context and
 /// refreshed only for the two contexts a step changes, taking the division
 /// out of the dependency chain; the blocked scan and the counting draw are
@@ -250,6 +304,9 @@ fn sweep_scalar(rng: &mut Rng, pr: Priors, c: Counts, t: Tokens, first: usize) {
         }
     }
 }
+
+/// The block sweep for threads (`blocks.rs`).
+pub(crate) mod blocks;
 
 /// The vector kernels (`simd.rs`).
 #[cfg(target_arch = "x86_64")]
