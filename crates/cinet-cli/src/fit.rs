@@ -17,14 +17,27 @@ pub fn run(f: Fit) -> Result<()> {
     let (contexts, sweeps) = (f.lda.contexts, f.lda.sweeps);
     let start = Instant::now();
     let progress = crate::progress::Progress::new("fit", sweeps as u64, "sweeps");
-    // Ten sweeps at a time (the same chain as one run of all of them), for progress.
-    for done in (0..sweeps).step_by(10) {
-        model.run_sweeps(10.min(sweeps - done));
-        // Burn-in first: priors learned from a random start would chase its noise.
-        if f.learn_priors && done + 10 >= 50 {
-            model.learn_priors(5);
+    let threads = f.lda.threads;
+    let mut blocks = threads.map(|_| model.block_sweeps());
+    let mut sample = || {
+        // Ten sweeps at a time (the same chain as one run of all of them), for progress.
+        for done in (0..sweeps).step_by(10) {
+            let n = 10.min(sweeps - done);
+            match &mut blocks {
+                None => model.run_sweeps(n),
+                Some(b) => b.run(&mut model, n),
+            }
+            // Burn-in first: priors learned from a random start would chase its noise.
+            if f.learn_priors && done + 10 >= 50 {
+                model.learn_priors(5);
+            }
+            progress.set((done + 10).min(sweeps) as u64);
         }
-        progress.set((done + 10).min(sweeps) as u64);
+    };
+    // One pool for the whole fit; the block sweeps share their blocks out on it.
+    match threads {
+        None => sample(),
+        Some(t) => cinet_lda::with_threads(t, sample),
     }
     progress.finish();
     let seconds = start.elapsed().as_secs_f64();
@@ -42,6 +55,7 @@ pub fn run(f: Fit) -> Result<()> {
         let mut v = json!({
             "contexts": contexts,
             "sweeps": sweeps,
+            "threads": threads,
             "log_likelihood": ll,
             "alpha": model.alpha(),
             "beta": model.beta(),

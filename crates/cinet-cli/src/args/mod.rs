@@ -289,6 +289,11 @@ pub struct FitArgs {
     /// Seed of the sampler; same seed, same fit.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Sample blocks of scenes on N threads (AD-LDA): the same model for a
+    /// seed at any N, but not the one-thread sampler's model used without
+    /// the flag.
+    #[arg(long, value_name = "N", value_parser = values::at_least(1))]
+    pub threads: Option<usize>,
     /// Dirichlet prior of each scene's context mixture (> 0).
     #[arg(long, default_value_t = 0.9)]
     pub alpha: f64,

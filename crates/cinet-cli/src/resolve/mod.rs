@@ -260,6 +260,7 @@ pub fn fit(a: FitArgs) -> Result<Fit> {
         beta: a.beta,
         sweeps: a.sweeps,
         seed: a.seed,
+        threads: a.threads,
         ..LdaParams::new(a.contexts)
     }
     .check()?;
