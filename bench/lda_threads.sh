@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# cinet's samplers on one and two threads against tomotopy 0.14 with one and
+# two workers, side by side in one run: `cinet fit` (the serial sampler),
+# `cinet fit --threads 1` and `--threads 2` (the block sampler), tomotopy
+# workers = 1 and workers = 2. Prints tokens per second, the ratios, and the
+# quality of each: topic recovery (mean TV after Hungarian matching) on the
+# dense corpus (k = 10, 1,440 scenes of 100 objects, 500 sweeps), log p(w|z)
+# per token on SUN RGB-D (K = 25, 500 sweeps; no truth there). The load
+# average is printed before and after: on a shared machine the ratios of one
+# run are what counts.
+#
+#   bash bench/lda_threads.sh            # dense corpus, seeds 1-3
+#   bash bench/lda_threads.sh --sunrgbd  # SUN RGB-D (../shared/data/sunrgbd/scenes.jsonl,
+#       or --sunrgbd FILE; --contexts K, --sweeps N, --seeds S)
+#
+# Not run by CI: it installs tomotopy from PyPI into bench/.venv and takes minutes.
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/.." && pwd)
+venv="$here/.venv"
+if [ ! -x "$venv/bin/python" ]; then
+  python3 -m venv "$venv"
+  "$venv/bin/pip" install --quiet "tomotopy==0.14.0" "numpy<3" "scipy<2"
+fi
+(cd "$root" && cargo build --release --quiet --bin cinet)
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+"$venv/bin/python" "$here/lda_threads.py" --cinet "$root/target/release/cinet" --work "$work" "$@"
