@@ -134,7 +134,7 @@ impl LdaModel {
     /// [`crate::LdaParams::threads`] set runs this on a pool of its own.
     ///
     /// The scenes are cut into up to 16 blocks of contiguous scenes, each
-    /// cut into up to 8 pieces, by the corpus size alone; a sweep is a round
+    /// cut into up to 16 pieces, by the corpus size alone; a sweep is a round
     /// per piece index, in which the blocks' pieces sample their tokens at
     /// once, each against the counts as they stood at the round's start plus
     /// its own changes, and the changes are summed after it. Each sweep takes

@@ -5,7 +5,7 @@
 use cinet_lda::{recover, synth, LdaModel, LdaParams};
 
 /// A world of `k` contexts over 300 objects: 700 scenes of 100 tokens,
-/// 70,000 in all, which the sampler cuts into 4 blocks of 8 pieces.
+/// 70,000 in all, which the sampler cuts into 4 blocks of 16 pieces.
 fn world(k: usize, seed: u64) -> synth::World {
     let p = synth::WorldParams {
         seed,
@@ -85,7 +85,20 @@ fn the_block_sampler_recovers_the_contexts_as_the_serial_one_does() {
         blocks += rb.mean_tv / 3.0;
     }
     println!("mean TV over three worlds: serial {serial:.4}, blocks {blocks:.4}");
-    // Measured: serial 0.0160, blocks 0.0147.
+    // Measured: serial 0.0160, blocks 0.0145.
     assert!(blocks <= serial + 0.005, "blocks {blocks:.4} against serial {serial:.4}");
     assert!(blocks < 0.03, "blocks {blocks:.4}");
+}
+
+#[test]
+fn the_scalar_kernel_and_an_empty_corpus_are_block_swept_too() {
+    // K = 40 is past the register kernels: the scalar one, unpadded rows.
+    let w = world(3, 5);
+    let p = LdaParams { sweeps: 5, seed: 2, ..LdaParams::new(40) };
+    let fit =
+        |t| LdaModel::fit(&w.corpus, &LdaParams { threads: Some(t), ..p.clone() }.check().unwrap());
+    assert_eq!(fit(1).to_json(), fit(3).to_json());
+    let empty = cinet_lda::Corpus::new();
+    let m = LdaModel::fit(&empty, &LdaParams { threads: Some(2), ..p }.check().unwrap());
+    assert_eq!((m.tokens(), m.sweeps_done()), (0, 5));
 }

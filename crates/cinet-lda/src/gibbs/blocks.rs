@@ -29,13 +29,17 @@ pub(crate) const MAX_BLOCKS: usize = 16;
 /// sweep, which matters for rare objects: two tokens of one object in two
 /// pieces sampled at once, each against the other's old context, tend to
 /// swap contexts rather than agree. On SUN RGB-D at K = 25 (4,705 labels,
-/// most of them rare; 300 sweeps) one round a sweep cost 3% of log p(w|z)
-/// against the serial sampler for good, eight rounds nothing measurable.
-pub(crate) const ROUNDS: usize = 8;
+/// most of them rare; 300 to 1,000 sweeps) one round a sweep cost 3% of
+/// log p(w|z) against the serial sampler, eight rounds 1%, sixteen rounds
+/// nothing beyond the spread between seeds.
+pub(crate) const ROUNDS: usize = 16;
 
-/// The fewest tokens a piece is given, unless the whole corpus has fewer:
-/// below this the copies and the merge cost more than the sampling.
-pub(crate) const MIN_PIECE_TOKENS: usize = 2048;
+/// The fewest tokens a piece is given, unless the whole corpus has fewer. A
+/// piece copies the row of each object it holds before its round, so small
+/// pieces pay for rows they sample once: pieces of 1,024 tokens spend about
+/// a sixth of a one-thread sweep outside the kernel, on SUN RGB-D and on the
+/// dense corpus alike; of 512, a fifth.
+pub(crate) const MIN_PIECE_TOKENS: usize = 1024;
 
 /// Blocks B and rounds R for `tokens` tokens: as many rounds as [`ROUNDS`]
 /// allows, then the largest power of two of blocks up to [`MAX_BLOCKS`],
@@ -285,18 +289,19 @@ mod tests {
     #[test]
     fn block_counts_are_powers_of_two_by_size_alone() {
         assert_eq!(block_count(0), (1, 1));
-        assert_eq!(block_count(5000), (1, 2));
-        assert_eq!(block_count(32_767), (1, 8));
-        assert_eq!(block_count(32_768), (2, 8));
-        assert_eq!(block_count(70_000), (4, 8));
-        assert_eq!(block_count(86_577), (4, 8));
-        assert_eq!(block_count(144_000), (8, 8));
-        assert_eq!(block_count(10_000_000), (16, 8));
+        assert_eq!(block_count(5000), (1, 4));
+        assert_eq!(block_count(16_384), (1, 16));
+        assert_eq!(block_count(32_767), (1, 16));
+        assert_eq!(block_count(32_768), (2, 16));
+        assert_eq!(block_count(70_000), (4, 16));
+        assert_eq!(block_count(86_577), (4, 16));
+        assert_eq!(block_count(144_000), (8, 16));
+        assert_eq!(block_count(10_000_000), (16, 16));
     }
 
     #[test]
     fn pieces_cover_every_scene_once_in_order() {
-        // Scenes of 0..40 tokens, some empty, 2,600 tokens in all: 1 block, 1 round.
+        // Scenes of 0..40 tokens, some empty, 2,600 tokens in all: 1 block, 2 rounds.
         let lens: Vec<usize> = (0..130).map(|i| (i * 7) % 41).collect();
         let mut starts = vec![0];
         for l in &lens {
