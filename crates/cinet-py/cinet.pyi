@@ -28,7 +28,10 @@ class SceneError(Error):
 class LDA:
     """LDA with `k` contexts fitted by collapsed Gibbs sampling (`cinet fit`)."""
 
-    def __new__(cls, k: int, alpha: float = 0.9, beta: float = 0.01, seed: int = 0) -> "LDA": ...
+    def __new__(
+        cls, k: int, alpha: float = 0.9, beta: float = 0.01, seed: int = 0,
+        threads: Optional[int] = None,
+    ) -> "LDA": ...
     def add_scene(self, scene: _Scene) -> int:
         """Adds one scene before the first fit; returns its index."""
     def add_scenes(

@@ -20,7 +20,9 @@ const FIT_CHUNK: usize = 10;
 /// or `add_scenes`, then `fit(sweeps)`; for the same scenes, seed and
 /// sweeps the fit is the CLI's, bit for bit. `alpha` is the Dirichlet prior
 /// of each scene's context mixture, `beta` that of each context's objects.
-/// The model file (`save`, `LDA.load`) is `cinet fit --out`'s.
+/// The model file (`save`, `LDA.load`) is `cinet fit --out`'s. `threads`
+/// runs the block sampler of `cinet fit --threads` on that many threads
+/// (the same model at any number of them; None, the serial sampler).
 #[pyclass(module = "cinet", name = "LDA")]
 pub struct Lda {
     params: LdaParams,
@@ -60,9 +62,16 @@ impl Lda {
 #[pymethods]
 impl Lda {
     #[new]
-    #[pyo3(signature = (k, alpha = 0.9, beta = 0.01, seed = 0))]
-    fn new(py: Python<'_>, k: usize, alpha: f64, beta: f64, seed: u64) -> PyResult<Self> {
-        let params = LdaParams { alpha, beta, seed, ..LdaParams::new(k) };
+    #[pyo3(signature = (k, alpha = 0.9, beta = 0.01, seed = 0, threads = None))]
+    fn new(
+        py: Python<'_>,
+        k: usize,
+        alpha: f64,
+        beta: f64,
+        seed: u64,
+        threads: Option<usize>,
+    ) -> PyResult<Self> {
+        let params = LdaParams { alpha, beta, seed, threads, ..LdaParams::new(k) };
         params.clone().check().py_err(py)?;
         Ok(Lda { params, corpus: Corpus::new(), model: None, reasoner: None })
     }
@@ -123,8 +132,16 @@ impl Lda {
         let model = self.model.as_mut().expect("initialised above");
         // Ten sweeps at a time, as `cinet fit` runs them (the same chain as
         // one run of all of them), so that a signal is answered between.
+        // With `threads`, the block sampler of `cinet fit --threads`, its
+        // corpus cut once.
+        let threads = self.params.threads;
+        let mut blocks = threads.map(|_| model.block_sweeps());
         for done in (0..sweeps).step_by(FIT_CHUNK) {
-            py.detach(|| model.run_sweeps(FIT_CHUNK.min(sweeps - done)));
+            let n = FIT_CHUNK.min(sweeps - done);
+            py.detach(|| match (&mut blocks, threads) {
+                (Some(b), Some(t)) => cinet_lda::with_threads(t, || b.run(model, n)),
+                _ => model.run_sweeps(n),
+            });
             py.check_signals()?;
         }
         Ok(())

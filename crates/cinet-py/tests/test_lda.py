@@ -33,6 +33,28 @@ def test_a_fit_is_the_clis_bit_for_bit(cli, corpus, tmp_path):
     assert mine.read_bytes() == out.read_bytes()
 
 
+def test_threads_run_the_block_sampler_of_cinet_fit(cli, corpus, tmp_path):
+    out = tmp_path / "cli.threads.json"
+    cli("fit", "--scenes", corpus, "--contexts", 4, "--seed", 7, "--sweeps", 50,
+        "--threads", 2, "--out", out)
+    fits = []
+    for threads in (1, 2):
+        lda = cinet.LDA(4, seed=7, threads=threads)
+        lda.add_scenes(corpus)
+        lda.fit(20)
+        lda.fit(30)
+        fits.append(lda)
+    # The same model on one thread and on two, and the CLI's file.
+    assert np.array_equal(fits[0].phi, fits[1].phi)
+    mine = tmp_path / "py.threads.json"
+    fits[1].save(mine)
+    assert mine.read_bytes() == out.read_bytes()
+    # A chain of its own: not the serial sampler's.
+    assert not np.array_equal(fits[0].phi, fitted(corpus).phi)
+    with pytest.raises(ValueError, match="threads"):
+        cinet.LDA(4, threads=0)
+
+
 def test_another_seed_is_another_fit(corpus):
     assert not np.array_equal(fitted(corpus, seed=7).phi, fitted(corpus, seed=8).phi)
 
