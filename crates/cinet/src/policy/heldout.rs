@@ -36,6 +36,30 @@ impl HeldOutPolicy {
     pub fn target(&self) -> usize {
         self.target
     }
+
+    /// Counts the model's scenes (with its own alpha) and counts next at
+    /// twice as many. A count that cannot be made (fewer scenes than folds)
+    /// keeps the last.
+    fn recount(&mut self, model: &ContextModel) {
+        let lda = model.lda();
+        let n = lda.scenes();
+        if n >= self.heldout.folds {
+            let scenes = (0..n)
+                .map(|d| cinet_lda::Scene {
+                    objects: lda.scene_objects(d).to_vec(),
+                    category: None,
+                })
+                .collect();
+            let corpus = Corpus::from_parts(lda.vocabulary().clone(), scenes)
+                .expect("a model's own scenes are over its vocabulary");
+            let ho = HeldOut { alphas: vec![model.params().alpha], ..self.heldout.clone() };
+            let params = model.params();
+            if let Ok(k) = count(&corpus, params, &ho, params.max_contexts) {
+                self.target = k;
+            }
+        }
+        self.next_at = 2 * n;
+    }
 }
 
 impl Policy for HeldOutPolicy {
@@ -83,47 +107,21 @@ impl Policy for HeldOutPolicy {
     }
 }
 
-impl HeldOutPolicy {
-    /// Counts the model's scenes (with its own alpha) and counts next at
-    /// twice as many. A count that cannot be made (fewer scenes than folds)
-    /// keeps the last.
-    fn recount(&mut self, model: &ContextModel) {
-        let lda = model.lda();
-        let n = lda.scenes();
-        if n >= self.heldout.folds {
-            let scenes = (0..n)
-                .map(|d| cinet_lda::Scene {
-                    objects: lda.scene_objects(d).to_vec(),
-                    category: None,
-                })
-                .collect();
-            let corpus = Corpus::from_parts(lda.vocabulary().clone(), scenes)
-                .expect("a model's own scenes are over its vocabulary");
-            let ho = HeldOut { alphas: vec![model.params().alpha], ..self.heldout.clone() };
-            let params = model.params();
-            if let Ok(k) = count(&corpus, params, &ho, params.max_contexts) {
-                self.target = k;
-            }
-        }
-        self.next_at = 2 * n;
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::context_model::ContextModelParams;
     use crate::online::{scheduled_step, Schedule};
-    use cinet_lda::synth::{sample_world, SceneSize, WorldParams};
+    use cinet_lda::synth::{sample_world, SceneSize, World, WorldParams};
 
-    #[test]
-    fn the_online_loop_grows_to_the_count_and_resumes_exactly() {
-        let mut p = WorldParams::new(3, 260);
+    /// A sparse presence-only world of 3 contexts and `scenes` scenes, quick
+    /// held-out settings, and the model parameters at the world's alpha.
+    fn sparse_world(scenes: usize) -> (World, HeldOut, ContextModelParams) {
+        let mut p = WorldParams::new(3, scenes);
         p.seed = 5;
         p.alpha = 0.1;
         p.scene_size = SceneSize::Poisson(10.0);
         p.presence_only = true;
-        let w = sample_world(&p).unwrap();
         let ho = HeldOut {
             folds: 3,
             sweeps: 100,
@@ -133,11 +131,20 @@ mod tests {
             ..HeldOut::default()
         };
         let params = ContextModelParams { alpha: 0.1, ..ContextModelParams::default() };
+        (sample_world(&p).unwrap(), ho, params)
+    }
+
+    /// Scene `d`'s labels.
+    fn labels(w: &World, d: usize) -> Vec<String> {
+        let s = &w.corpus.scenes()[d];
+        s.objects.iter().map(|&o| w.corpus.vocabulary().label(o).to_string()).collect()
+    }
+
+    #[test]
+    fn the_online_loop_grows_to_the_count_and_resumes_exactly() {
+        let (w, ho, params) = sparse_world(260);
         let schedule = Schedule { warmup: 60, ..Schedule::default() };
-        let labels = |d: usize| -> Vec<String> {
-            let s = &w.corpus.scenes()[d];
-            s.objects.iter().map(|&o| w.corpus.vocabulary().label(o).to_string()).collect()
-        };
+        let labels = |d: usize| labels(&w, d);
         let mut m = ContextModel::new(params).unwrap();
         let mut policy = HeldOutPolicy::new(ho);
         for d in 0..200 {
@@ -155,21 +162,7 @@ mod tests {
 
     #[test]
     fn a_model_with_too_many_contexts_sheds_to_the_count_and_settles_at_the_end() {
-        let mut p = WorldParams::new(3, 200);
-        p.seed = 5;
-        p.alpha = 0.1;
-        p.scene_size = SceneSize::Poisson(10.0);
-        p.presence_only = true;
-        let w = sample_world(&p).unwrap();
-        let ho = HeldOut {
-            folds: 3,
-            sweeps: 100,
-            average: 10,
-            patience: 2,
-            min_walk: 5,
-            ..HeldOut::default()
-        };
-        let params = ContextModelParams { alpha: 0.1, ..ContextModelParams::default() };
+        let (w, ho, params) = sparse_world(200);
         let mut first = w.corpus.clone();
         first.truncate(120);
         let mut m = ContextModel::fit(&first, params).unwrap();
@@ -180,10 +173,7 @@ mod tests {
         m.set_names(names).unwrap();
         let mut policy = HeldOutPolicy::new(ho);
         let schedule = Schedule { warmup: 0, ..Schedule::default() };
-        let labels = |d: usize| -> Vec<String> {
-            let s = &w.corpus.scenes()[d];
-            s.objects.iter().map(|&o| w.corpus.vocabulary().label(o).to_string()).collect()
-        };
+        let labels = |d: usize| labels(&w, d);
         let steps: Vec<_> = (120..200)
             .map(|d| scheduled_step(&mut m, &labels(d), &mut policy, &schedule))
             .collect();
