@@ -20,8 +20,10 @@ use crate::{Error, Result};
 /// | `layer_cap` | 30 | or once it has this many units (it then stops growing) | >= 1 |
 /// | `max_layers` | 2 | never more layers (the spec's target: categories above sub-categories) | 1..=16 |
 ///
-/// The top layer needs two units at least before a layer goes over it: a
-/// layer over one unit could only copy it. Each layer's seed is derived
+/// [I] The top layer needs two units at least before a layer goes over it
+/// (a layer over one unit could only copy it), and a layer never has more
+/// units than the one below, since it is to group them: uncapped, the
+/// second layer over 3 well-separated units of a k = 3 world grew to 7. Each layer's seed is derived
 /// from its own `seed` and its depth.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DibmParams {
@@ -87,7 +89,8 @@ pub struct DibmStep {
 /// as baselines.md section 3 reconstructs it). Each scene goes up the
 /// stack: layer 0 takes its presence vector, layer l + 1 takes
 /// p(h^l = 1 | input of l) as layer l has just learnt it, and every layer
-/// learns and grows by the [`Irbm`] rule. After the scene, a layer is added
+/// learns and grows by the [`Irbm`] rule, up to as many units as the
+/// layer below has. After the scene, a layer is added
 /// on top when there is room (`max_layers`), the top has two units at
 /// least, and it has either not grown for `window` scenes or reached
 /// `layer_cap` units. The new layer takes the same scene at once, which
@@ -149,8 +152,10 @@ impl Dibm {
         let v = crate::presence(objects, first.rbm().visible());
         let mut grew = Vec::with_capacity(self.layers.len());
         let mut input = v;
+        let mut below = usize::MAX;
         for layer in &mut self.layers {
-            grew.push(layer.observe(&input)?.grew);
+            grew.push(layer.observe_capped(&input, below)?.grew);
+            below = layer.hidden();
             input = layer.rbm().hidden_probs(&input);
         }
         let layer_added = self.top_is_done();
@@ -223,7 +228,9 @@ mod tests {
         let at = added_at.expect("a second layer");
         assert!(at >= 30, "added at {at}");
         assert_eq!(m.layers().len(), 2);
-        assert!(m.sizes()[1] >= 1);
+        // Three kinds below; the layer over them never outgrows them.
+        assert_eq!(m.sizes()[0], 3);
+        assert!((1..=3).contains(&m.sizes()[1]), "{:?}", m.sizes());
         let p = m.p_contexts_scene(&kind(0));
         assert_eq!(p.len(), m.sizes()[1]);
         assert!((p.iter().sum::<f64>() - 1.0).abs() < 1e-9);

@@ -267,6 +267,12 @@ impl Irbm {
     /// [`Error::InvalidInput`] for a value outside [0, 1] or a vector wider
     /// than `max_visible`.
     pub fn observe(&mut self, v: &[f64]) -> Result<Step> {
+        self.observe_capped(v, self.params.max_hidden)
+    }
+
+    /// [`Irbm::observe`] with at most `max_hidden` units (below the
+    /// params' own cap: a diBM layer's cap follows the layer below).
+    pub(crate) fn observe_capped(&mut self, v: &[f64], max_hidden: usize) -> Result<Step> {
         self.check_width(v.len())?;
         if let Some(x) = v.iter().find(|x| !(0.0..=1.0).contains(*x)) {
             return Err(Error::InvalidInput(format!("value {x} outside [0, 1]")));
@@ -281,7 +287,7 @@ impl Irbm {
         let threshold = self.threshold();
         let novel =
             error > self.params.min_error && error > self.params.novelty * self.rbm.bias_error(&v);
-        let full = self.hidden() >= self.params.max_hidden;
+        let full = self.hidden() >= max_hidden.min(self.params.max_hidden);
         let unusual = threshold.is_none_or(|t| error > t);
         let grew = !full && (self.hidden() == 0 || (novel && unusual));
         self.record(error);
