@@ -20,7 +20,7 @@ use crate::{Error, Result};
 /// | `layer_cap` | 30 | or once it has this many units (it then stops growing) | >= 1 |
 /// | `max_layers` | 2 | never more layers (the spec's target: categories above sub-categories) | 1..=16 |
 ///
-/// [I] The top layer needs two units at least before a layer goes over it
+/// \[I\] The top layer needs two units at least before a layer goes over it
 /// (a layer over one unit could only copy it), and a layer never has more
 /// units than the one below, since it is to group them: uncapped, the
 /// second layer over 3 well-separated units of a k = 3 world grew to 7. Each layer's seed is derived

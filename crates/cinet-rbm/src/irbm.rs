@@ -11,7 +11,7 @@ use crate::rbm::Rbm;
 use crate::{Error, Result};
 
 /// Settings of an [`Irbm`]. baselines.md section 3 leaves every number open
-/// ([R/I]); these defaults are ours, chosen on synthetic worlds.
+/// (\[R/I\]); these defaults are ours, chosen on synthetic worlds.
 ///
 /// | name | default | purpose | range |
 /// |---|---|---|---|
@@ -156,7 +156,7 @@ pub struct Step {
 /// 4. v joins the replay buffer (the oldest leaves past `replay`), and CD-1
 ///    runs over the buffer `epochs` times (`growth_epochs` after a growth).
 ///
-/// Why two tests, where baselines.md names only the second [I]: an error is
+/// Why two tests, where baselines.md names only the second \[I\]: an error is
 /// bounded by the scene's size, so while most scenes are unexplained (one
 /// unit, several contexts) the running mean sits at the unexplained level
 /// and mean + z sd is out of reach: with the z test alone (z = 3) an iRBM

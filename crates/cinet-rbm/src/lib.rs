@@ -6,7 +6,8 @@
 //!
 //! The paper's text and code are not at hand: the growth rules here are the
 //! reconstruction that `../shared/docs/baselines.md` (section 3, tagged
-//! [R/I]) specifies, every choice a documented parameter. Not for: topic
+//! \[R/I\]) specifies, plus a novelty test where its rule alone does not
+//! grow ([`Irbm`] says why), every choice a documented parameter. Not for: topic
 //! modelling (the count is handed to an LDA fit elsewhere), nor Côté and
 //! Larochelle's infinite RBM, which shares the name "iRBM".
 #![deny(missing_docs)]
