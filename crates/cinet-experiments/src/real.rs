@@ -212,7 +212,7 @@ fn run_set(set: &RealSet, p: &RealParams, progress: Progress) -> Result<SetRepor
             match spec.build(Some(p.net.clone()), 0.5)? {
                 Decider::Policy(policy) => Some(policy),
                 Decider::HeldOut(_) => Some(Box::new(HeldOutPolicy::new(p.heldout.clone()))),
-                Decider::Metric(_) | Decider::Hdp(_) => None,
+                Decider::Metric(_) | Decider::Hdp(_) | Decider::Irbm(_) | Decider::Dibm(_) => None,
             };
         let (run, run_seconds) = match online_policy {
             Some(mut policy) => {

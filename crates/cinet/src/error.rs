@@ -17,6 +17,9 @@ pub enum Error {
     /// From the network layer: weights files, network configurations.
     #[error(transparent)]
     Nn(#[from] cinet_nn::Error),
+    /// From the Boltzmann-machine baselines: their parameters and inputs.
+    #[error(transparent)]
+    Rbm(#[from] cinet_rbm::Error),
     /// Reading or writing a file failed.
     #[error("{}: {error}", path.display())]
     Io {

@@ -42,6 +42,8 @@ pub struct Estimate {
 /// ([`improves`], as `policy::best_k`).
 /// The held-out criterion walks as `crate::heldout::walk` does (its own
 /// sweeps, up to kmax or its patience) and answers by `heldout::choose`.
+/// The HDP, the iRBM and the diBM each count once over the whole corpus,
+/// and an LDA model at that count is the answer (their one trace point).
 /// Where a policy never stops, the last model is the answer.
 ///
 /// # Errors
@@ -83,6 +85,22 @@ pub fn estimate_observed(
     if let Decider::Hdp(hp) = decider {
         return estimate_hdp(corpus, params, hp, on_point);
     }
+    if let Decider::Irbm(rp) = decider {
+        let rp = cinet_rbm::IrbmParams { seed: params.seed, ..rp.clone() };
+        let count = cinet_rbm::Irbm::fit(corpus, rp)?.hidden();
+        return estimate_at_count(corpus, params, count, on_point);
+    }
+    if let Decider::Dibm(dp) = decider {
+        let seed = params.seed;
+        let dp = cinet_rbm::DibmParams {
+            lower: cinet_rbm::IrbmParams { seed, ..dp.lower.clone() },
+            upper: cinet_rbm::IrbmParams { seed, ..dp.upper.clone() },
+            ..dp.clone()
+        };
+        let dibm = cinet_rbm::Dibm::fit(corpus, dp)?;
+        let count = dibm.sizes().last().copied().unwrap_or(0);
+        return estimate_at_count(corpus, params, count, on_point);
+    }
     let mut model = ContextModel::fit(corpus, params)?;
     let mut trace = vec![];
     // Only the model that the stop rule picks is kept, not one per k0.
@@ -93,6 +111,7 @@ pub fn estimate_observed(
             Decider::Metric(metric) => (None, Some(metric.score(&model))),
             Decider::HeldOut(_) => unreachable!("walked by estimate_heldout"),
             Decider::Hdp(_) => unreachable!("sampled by estimate_hdp"),
+            Decider::Irbm(_) | Decider::Dibm(_) => unreachable!("counted by estimate_at_count"),
         };
         let entropy = model.entropy();
         trace.push(TracePoint { contexts: model.contexts(), p_increment: p, score, entropy });
@@ -173,6 +192,37 @@ fn estimate_hdp(
     let hp = cinet_lda::hdp::HdpParams { seed: params.seed, eta: params.beta, ..hp.clone() };
     let hdp = cinet_lda::hdp::Hdp::fit(corpus, &hp)?;
     let lda = hdp.to_lda(corpus, params.alpha, params.seed)?;
+    let model = ContextModel::from_lda(lda, params)?;
+    let point = TracePoint {
+        contexts: model.contexts(),
+        p_increment: None,
+        score: None,
+        entropy: model.entropy(),
+    };
+    on_point(&point);
+    Ok(Estimate { contexts: model.contexts(), trace: vec![point], model })
+}
+
+/// [`estimate`] by a count found elsewhere (an iRBM's hidden units, a
+/// diBM's top layer, one pass over the scenes in order, seeded by
+/// `params.seed`): the model handed on is an LDA fit at that many contexts
+/// (`params.fit_sweeps` sweeps at `params.alpha`, `params.beta`), the count
+/// held to 1..=`params.max_contexts`. The trace is its one point.
+fn estimate_at_count(
+    corpus: &cinet_lda::Corpus,
+    params: ContextModelParams,
+    count: usize,
+    on_point: &mut dyn FnMut(&TracePoint),
+) -> Result<Estimate> {
+    params.check()?;
+    let lp = cinet_lda::LdaParams {
+        alpha: params.alpha,
+        beta: params.beta,
+        sweeps: params.fit_sweeps,
+        seed: params.seed,
+        ..cinet_lda::LdaParams::new(count.clamp(1, params.max_contexts))
+    };
+    let lda = cinet_lda::LdaModel::fit(corpus, &lp.check()?);
     let model = ContextModel::from_lda(lda, params)?;
     let point = TracePoint {
         contexts: model.contexts(),

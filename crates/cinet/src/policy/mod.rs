@@ -84,6 +84,11 @@ pub enum Decider {
     HeldOut(crate::heldout::HeldOut),
     /// A hierarchical Dirichlet process's live contexts (batch only).
     Hdp(cinet_lda::hdp::HdpParams),
+    /// An incremental RBM's hidden units after one pass over the scenes (batch only).
+    Irbm(cinet_rbm::IrbmParams),
+    /// A deep incremental Boltzmann machine's top-layer units after one
+    /// pass over the scenes (batch only).
+    Dibm(cinet_rbm::DibmParams),
 }
 
 /// The stop rule of every policy: add a context only when p exceeds

@@ -1,5 +1,6 @@
 //! The policy grammar the command line and the bindings share:
-//! `cinet`, `rule-ambiguity`, `rule-entropy`, `fixed:K`, `metric:NAME`.
+//! `cinet`, `rule-ambiguity`, `rule-entropy`, `fixed:K`, `metric:NAME`,
+//! `heldout`, `hdp`, `irbm`, `dibm`.
 
 use std::fmt;
 use std::str::FromStr;
@@ -29,9 +30,14 @@ pub enum PolicySpec {
     HeldOut,
     /// A hierarchical Dirichlet process's live contexts (`hdp`); `estimate` only.
     Hdp,
+    /// An incremental RBM's hidden units (`irbm`); `estimate` only.
+    Irbm,
+    /// A deep incremental Boltzmann machine's top-layer units (`dibm`); `estimate` only.
+    Dibm,
 }
 
-const KNOWN: &str = "cinet, heldout, hdp, rule-split, rule-ambiguity, rule-entropy, fixed:K, \
+const KNOWN: &str =
+    "cinet, heldout, hdp, irbm, dibm, rule-split, rule-ambiguity, rule-entropy, fixed:K, \
                      metric:caojuan2009, metric:deveaud2014, metric:griffiths2004 or \
                      metric:arun2010";
 
@@ -46,6 +52,8 @@ impl FromStr for PolicySpec {
             "rule-split" => PolicySpec::RuleSplit,
             "heldout" => PolicySpec::HeldOut,
             "hdp" => PolicySpec::Hdp,
+            "irbm" => PolicySpec::Irbm,
+            "dibm" => PolicySpec::Dibm,
             "metric:caojuan2009" => PolicySpec::Metric(Metric::CaoJuan2009),
             "metric:deveaud2014" => PolicySpec::Metric(Metric::Deveaud2014),
             "metric:griffiths2004" => PolicySpec::Metric(Metric::Griffiths2004),
@@ -75,6 +83,8 @@ impl fmt::Display for PolicySpec {
             PolicySpec::Metric(m) => f.write_str(m.name()),
             PolicySpec::HeldOut => f.write_str("heldout"),
             PolicySpec::Hdp => f.write_str("hdp"),
+            PolicySpec::Irbm => f.write_str("irbm"),
+            PolicySpec::Dibm => f.write_str("dibm"),
         }
     }
 }
@@ -108,6 +118,13 @@ impl PolicySpec {
                 let reason = "the HDP samples the whole corpus; use `cinet estimate`";
                 Err(Error::param("policy", self, reason))
             }
+            // The machine's count, not an LDA model, is what grows scene by
+            // scene, and the online loop has no place to keep it.
+            Decider::Irbm(_) | Decider::Dibm(_) => {
+                let reason =
+                    "the Boltzmann machine counts over the whole corpus; use `cinet estimate`";
+                Err(Error::param("policy", self, reason))
+            }
         }
     }
 
@@ -133,6 +150,8 @@ impl PolicySpec {
             PolicySpec::Metric(m) => return Ok(Decider::Metric(m)),
             PolicySpec::HeldOut => return Ok(Decider::HeldOut(Default::default())),
             PolicySpec::Hdp => return Ok(Decider::Hdp(Default::default())),
+            PolicySpec::Irbm => return Ok(Decider::Irbm(Default::default())),
+            PolicySpec::Dibm => return Ok(Decider::Dibm(Default::default())),
         };
         Ok(Decider::Policy(policy))
     }
@@ -155,6 +174,8 @@ mod tests {
             "metric:arun2010",
             "heldout",
             "hdp",
+            "irbm",
+            "dibm",
         ] {
             assert_eq!(name.parse::<PolicySpec>().unwrap().to_string(), name);
         }
