@@ -214,7 +214,7 @@ fn run_set(set: &RealSet, p: &RealParams, progress: Progress) -> Result<SetRepor
                 Decider::HeldOut(_) => Some(Box::new(HeldOutPolicy::new(p.heldout.clone()))),
                 Decider::Metric(_) | Decider::Hdp(_) | Decider::Irbm(_) | Decider::Dibm(_) => None,
             };
-        let (run, run_seconds) = match online_policy {
+        let ((run, run_stream), run_seconds) = match online_policy {
             Some(mut policy) => {
                 let t = Instant::now();
                 let mut m = ContextModel::new(ContextModelParams { alpha, ..base.clone() })?;
@@ -232,7 +232,6 @@ fn run_set(set: &RealSet, p: &RealParams, progress: Progress) -> Result<SetRepor
             }
             None => ((None, None), None),
         };
-        let (run, run_stream) = run;
         progress(&format!(
             "{}: {name}: estimate {} (alpha {alpha}), run {}",
             set.name,

@@ -192,7 +192,12 @@ fn estimate_hdp(
     let hp = cinet_lda::hdp::HdpParams { seed: params.seed, eta: params.beta, ..hp.clone() };
     let hdp = cinet_lda::hdp::Hdp::fit(corpus, &hp)?;
     let lda = hdp.to_lda(corpus, params.alpha, params.seed)?;
-    let model = ContextModel::from_lda(lda, params)?;
+    one_point(ContextModel::from_lda(lda, params)?, on_point)
+}
+
+/// The estimate of a batch decider that answers with one count: `model`,
+/// and a trace of its one point.
+fn one_point(model: ContextModel, on_point: &mut dyn FnMut(&TracePoint)) -> Result<Estimate> {
     let point = TracePoint {
         contexts: model.contexts(),
         p_increment: None,
@@ -223,15 +228,7 @@ fn estimate_at_count(
         ..cinet_lda::LdaParams::new(count.clamp(1, params.max_contexts))
     };
     let lda = cinet_lda::LdaModel::fit(corpus, &lp.check()?);
-    let model = ContextModel::from_lda(lda, params)?;
-    let point = TracePoint {
-        contexts: model.contexts(),
-        p_increment: None,
-        score: None,
-        entropy: model.entropy(),
-    };
-    on_point(&point);
-    Ok(Estimate { contexts: model.contexts(), trace: vec![point], model })
+    one_point(ContextModel::from_lda(lda, params)?, on_point)
 }
 
 /// When the online loop asks its policy: after `warmup` scenes, at every

@@ -168,16 +168,35 @@ fn best_path(c: &Counts, t: &Tokens, n: usize) -> Path {
         && n.saturating_mul(t.objects.len()).saturating_mul(16) >= c.nw.len()
         && simd::fits(c.nk)
     {
-        return if simd::has_avx512() {
-            Path::Avx512
-        } else if simd::has_avx2() {
-            Path::Avx2
-        } else {
-            Path::Sse2
-        };
+        return fastest_register_path();
     }
     let _ = (c, t, n);
     Path::Scalar
+}
+
+/// The register kernel of the widest instruction set this machine has.
+#[cfg(target_arch = "x86_64")]
+fn fastest_register_path() -> Path {
+    if simd::has_avx512() {
+        Path::Avx512
+    } else if simd::has_avx2() {
+        Path::Avx2
+    } else {
+        Path::Sse2
+    }
+}
+
+impl Path {
+    /// The register kernel's instruction set; `None` for the scalar kernel.
+    #[cfg(target_arch = "x86_64")]
+    fn isa(self) -> Option<simd::Isa> {
+        match self {
+            Path::Scalar => None,
+            Path::Sse2 => Some(simd::Isa::Sse2),
+            Path::Avx2 => Some(simd::Isa::Avx2),
+            Path::Avx512 => Some(simd::Isa::Avx512),
+        }
+    }
 }
 
 /// One sweep on the given path.
@@ -203,20 +222,15 @@ pub(crate) fn sweeps_with(
     t: Tokens,
     first: usize,
 ) {
-    match path {
-        Path::Scalar => {
-            for _ in 0..n {
-                let c = Counts { k: c.k, nd: &mut *c.nd, nw: &mut *c.nw, nk: &mut *c.nk };
-                let t = Tokens { objects: t.objects, z: &mut *t.z, starts: t.starts };
-                sweep_scalar(rng, pr, c, t, first)
-            }
-        }
-        #[cfg(target_arch = "x86_64")]
-        Path::Sse2 => simd::sweep(simd::Isa::Sse2, n, rng, pr, c, t, first),
-        #[cfg(target_arch = "x86_64")]
-        Path::Avx2 => simd::sweep(simd::Isa::Avx2, n, rng, pr, c, t, first),
-        #[cfg(target_arch = "x86_64")]
-        Path::Avx512 => simd::sweep(simd::Isa::Avx512, n, rng, pr, c, t, first),
+    #[cfg(target_arch = "x86_64")]
+    if let Some(isa) = path.isa() {
+        return simd::sweep(isa, n, rng, pr, c, t, first);
+    }
+    let _ = path;
+    for _ in 0..n {
+        let c = Counts { k: c.k, nd: &mut *c.nd, nw: &mut *c.nw, nk: &mut *c.nk };
+        let t = Tokens { objects: t.objects, z: &mut *t.z, starts: t.starts };
+        sweep_scalar(rng, pr, c, t, first)
     }
 }
 
@@ -236,13 +250,8 @@ pub(crate) struct Layout {
 pub(crate) fn layout(k: usize, tokens: usize) -> Layout {
     #[cfg(target_arch = "x86_64")]
     if k <= 4 * simd::MAX_BLOCKS && tokens < 1 << 24 {
-        let (path, isa) = if simd::has_avx512() {
-            (Path::Avx512, simd::Isa::Avx512)
-        } else if simd::has_avx2() {
-            (Path::Avx2, simd::Isa::Avx2)
-        } else {
-            (Path::Sse2, simd::Isa::Sse2)
-        };
+        let path = fastest_register_path();
+        let isa = path.isa().expect("a register kernel");
         return Layout { path, width: simd::row_width(isa, k) };
     }
     let _ = tokens;
@@ -260,15 +269,11 @@ pub(crate) fn sweeps_laid_out(
     t: Tokens,
     first: usize,
 ) {
-    match layout.path {
-        Path::Scalar => sweeps_with(Path::Scalar, n, rng, pr, c, t, first),
-        #[cfg(target_arch = "x86_64")]
-        Path::Sse2 => simd::sweep_padded(simd::Isa::Sse2, n, rng, pr, c, t, first),
-        #[cfg(target_arch = "x86_64")]
-        Path::Avx2 => simd::sweep_padded(simd::Isa::Avx2, n, rng, pr, c, t, first),
-        #[cfg(target_arch = "x86_64")]
-        Path::Avx512 => simd::sweep_padded(simd::Isa::Avx512, n, rng, pr, c, t, first),
+    #[cfg(target_arch = "x86_64")]
+    if let Some(isa) = layout.path.isa() {
+        return simd::sweep_padded(isa, n, rng, pr, c, t, first);
     }
+    sweeps_with(Path::Scalar, n, rng, pr, c, t, first)
 }
 
 /// The scalar sweep for any K: 1 / (n_k + V beta) is kept per context and
