@@ -55,7 +55,8 @@ pub fn run(mut a: Estimate) -> Result<()> {
             );
         }
         crate::outln!("{} contexts in {} scenes", e.contexts, report.corpus.len());
-        if matches!(a.decider, cinet::Decider::HeldOut(_)) {
+        // Said only where the walk chose among priors.
+        if matches!(&a.decider, cinet::Decider::HeldOut(ho) if ho.alphas.len() > 1) {
             crate::outln!(
                 "alpha = {} (the prior that predicted held-out objects best)",
                 e.model.params().alpha

@@ -32,12 +32,18 @@ use crate::error::{Error, Result};
 /// | `scored` | 2,500 | held-out scenes scored at each K, at most (a seeded choice, the same at every K): leave-one-out costs a fold-in per object |
 /// | `average` | 50 | states of the chain each scored phi is averaged over |
 /// | `patience` | 8 | stop the walk this many contexts past the best so far (never before `min_walk`) |
-/// | `alphas` | 0.9, 0.3, 0.1 | the scene-context priors tried; the one whose best K predicts best is kept (by `estimate`) |
+/// | `alphas` | 0.9, 0.3, 0.1 | the scene-context priors tried; the one whose best K predicts best is kept (by `estimate`); none: the model's own |
 /// | `min_walk` | 20 | walk at least this far: the score can dip below one context's before it rises |
+/// | `fits` | every fold | the folds fitted and scored, from the first (1: one split, as a perplexity is usually measured) |
+/// | `rule` | one standard error | how the walk's scores become a count |
 #[derive(Debug, Clone, PartialEq)]
 pub struct HeldOut {
     /// Number of folds (>= 2).
     pub folds: usize,
+    /// Folds fitted and scored (1 to `folds`); `None`: every fold.
+    pub fits: Option<usize>,
+    /// How the walk's scores become a count.
+    pub rule: HeldOutRule,
     /// Sweeps per fit and per growth, at most.
     pub sweeps: usize,
     /// Token updates per fit, which sets the sweeps below `sweeps`.
@@ -50,8 +56,17 @@ pub struct HeldOut {
     pub patience: usize,
     /// Contexts the walk reaches before patience applies.
     pub min_walk: usize,
-    /// Scene-context priors to try (each > 0).
+    /// Scene-context priors to try (each > 0); empty: the model's own alpha.
     pub alphas: Vec<f64>,
+}
+
+/// How a held-out walk's scores become a count.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HeldOutRule {
+    /// The fewest contexts within one standard error of the best ([`choose`]).
+    OneStandardError,
+    /// The best score, as a topic-number metric reads a walk (`metric:perplexity`).
+    Best,
 }
 
 /// The scene-context priors [`HeldOut`] tries by default: the paper's
@@ -64,6 +79,8 @@ impl Default for HeldOut {
     fn default() -> Self {
         HeldOut {
             folds: 5,
+            fits: None,
+            rule: HeldOutRule::OneStandardError,
             sweeps: 1000,
             budget: 10_000_000,
             scored: 2500,
@@ -76,15 +93,59 @@ impl Default for HeldOut {
 }
 
 impl HeldOut {
+    /// `metric:perplexity`: the K of the lowest held-out perplexity (the best
+    /// score: perplexity is exp(-score)) on one split, every fifth scene held
+    /// out and a model of the others grown to the limit, at the model's own
+    /// alpha. The classic way to pick a topic number (Blei, Ng and Jordan
+    /// 2003, section 7.1), scored as the held-out criterion scores.
+    pub fn perplexity() -> Self {
+        HeldOut {
+            fits: Some(1),
+            rule: HeldOutRule::Best,
+            patience: usize::MAX,
+            min_walk: 0,
+            alphas: vec![],
+            ..HeldOut::default()
+        }
+    }
+
+    /// The index of the point `self.rule` picks from a walk; `None` for an
+    /// empty walk.
+    pub fn pick(&self, points: &[HeldOutPoint]) -> Option<usize> {
+        match self.rule {
+            HeldOutRule::OneStandardError => choose(points),
+            // The first of equal bests: the fewest contexts.
+            HeldOutRule::Best => (0..points.len()).reduce(|best, i| {
+                if points[i].score > points[best].score {
+                    i
+                } else {
+                    best
+                }
+            }),
+        }
+    }
+
+    /// The alphas a walk is made at: `alphas`, or `own` where none are given.
+    pub fn alphas_or(&self, own: f64) -> Vec<f64> {
+        if self.alphas.is_empty() {
+            vec![own]
+        } else {
+            self.alphas.clone()
+        }
+    }
+
     /// Checks the settings; the error names the first one out of range.
     pub fn check(&self) -> Result<()> {
         if !(2..=100).contains(&self.folds) {
             return Err(Error::param("folds", self.folds, "must be 2 to 100"));
         }
+        if let Some(fits) = self.fits.filter(|f| !(1..=self.folds).contains(f)) {
+            return Err(Error::param("fits", fits, "must be 1 to the number of folds"));
+        }
         if self.average == 0 {
             return Err(Error::param("average", 0, "must be at least 1"));
         }
-        if self.alphas.is_empty() || self.alphas.iter().any(|a| !(a.is_finite() && *a > 0.0)) {
+        if self.alphas.iter().any(|a| !(a.is_finite() && *a > 0.0)) {
             return Err(Error::param("alphas", format!("{:?}", self.alphas), "positive numbers"));
         }
         Ok(())
@@ -98,7 +159,7 @@ impl HeldOut {
     /// Whether a walk that has reached `k` contexts with its best score at
     /// `best` should stop (below `kmax`).
     fn done(&self, k: usize, best: usize) -> bool {
-        k >= self.min_walk && k >= best + self.patience
+        k >= self.min_walk && k >= best.saturating_add(self.patience)
     }
 }
 
@@ -189,7 +250,7 @@ pub fn count(
     kmax: usize,
 ) -> Result<usize> {
     let points = points(corpus, params, ho, kmax)?;
-    Ok(points[choose(&points).expect("a walk scores one context at least")].contexts)
+    Ok(points[ho.pick(&points).expect("a walk scores one context at least")].contexts)
 }
 
 /// The points of [`walk`] at `params`'s alpha, the folds only (no model of
@@ -273,7 +334,7 @@ fn deal(
         let reason = format!("need at least as many scenes as folds ({})", ho.folds);
         return Err(Error::param("scenes", corpus.len(), reason));
     }
-    (0..ho.folds)
+    (0..ho.fits.unwrap_or(ho.folds))
         .map(|f| {
             let (mut held, train): (Vec<usize>, Vec<usize>) =
                 (0..corpus.len()).partition(|d| d % ho.folds == f);
@@ -418,6 +479,7 @@ mod tests {
             budget: usize::MAX,
             scored: 1000,
             alphas: vec![0.9],
+            ..HeldOut::default()
         };
         let run = |threads| {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
@@ -441,5 +503,31 @@ mod tests {
         assert_eq!(yard[0].by_scene.len(), pts[0].by_scene.len());
         assert!(yard[1].score > yard[0].score + 0.1, "{} {}", yard[1].score, yard[0].score);
         assert!(fixed(&w.corpus, &ContextModelParams::default(), &ho, &[0]).is_err());
+    }
+
+    #[test]
+    fn perplexity_walks_one_split_to_the_limit_and_takes_the_best_score() {
+        let pts = vec![point(1, vec![-5.0; 4]), point(2, vec![-4.0; 4]), point(3, vec![-4.0; 4])];
+        let ho = HeldOut::perplexity();
+        // The first of equal bests; the one-standard-error rule would also say 2 here.
+        assert_eq!(ho.pick(&pts), Some(1));
+        let dip = vec![point(1, vec![-4.0, -4.2]), point(2, vec![-3.9, -4.25])];
+        assert_eq!(ho.pick(&dip), Some(1), "the best score, however close");
+        assert_eq!(choose(&dip), Some(0), "one context is within a standard error");
+        assert_eq!(ho.pick(&[]), None);
+        assert_eq!(ho.alphas_or(0.3), vec![0.3]);
+
+        let mut p = WorldParams::new(3, 300);
+        p.seed = 5;
+        let w = sample_world(&p).unwrap();
+        let ho = HeldOut { sweeps: 100, average: 5, ..HeldOut::perplexity() };
+        let params = ContextModelParams::default();
+        let pts = points(&w.corpus, &params, &ho, 6).unwrap();
+        // No patience: the walk reaches the limit; one fold of 60 scenes is scored.
+        assert_eq!(pts.iter().map(|p| p.contexts).collect::<Vec<_>>(), vec![1, 2, 3, 4, 5, 6]);
+        assert_eq!(pts[0].scenes, (0..300).step_by(5).collect::<Vec<_>>());
+        assert_eq!(count(&w.corpus, &params, &ho, 6).unwrap(), 3);
+        assert!(HeldOut { fits: Some(0), ..ho.clone() }.check().is_err());
+        assert!(HeldOut { fits: Some(6), ..ho }.check().is_err());
     }
 }

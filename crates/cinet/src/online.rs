@@ -41,7 +41,8 @@ pub struct Estimate {
 /// (`sweep`, else `params.max_contexts`) and picks its best score
 /// ([`improves`], as `policy::best_k`).
 /// The held-out criterion walks as `crate::heldout::walk` does (its own
-/// sweeps, up to kmax or its patience) and answers by `heldout::choose`.
+/// sweeps, up to kmax or its patience) and answers by `HeldOut::pick`
+/// (`metric:perplexity` is such a walk, on one split, read by its best score).
 /// The HDP, the iRBM and the diBM each count once over the whole corpus,
 /// and an LDA model at that count is the answer (their one trace point).
 /// Where a policy never stops, the last model is the answer.
@@ -143,7 +144,7 @@ type KeptWalk = (f64, Vec<crate::heldout::HeldOutPoint>, Vec<TracePoint>, Vec<Co
 
 /// [`estimate`] by the held-out criterion: one walk of `crate::heldout` per
 /// alpha tried, the walk of the best score kept (the first on ties), and its
-/// model of the whole corpus at the K `heldout::choose` picks.
+/// model of the whole corpus at the K `HeldOut::pick` picks.
 fn estimate_heldout(
     corpus: &cinet_lda::Corpus,
     params: &ContextModelParams,
@@ -152,7 +153,7 @@ fn estimate_heldout(
     on_point: &mut dyn FnMut(&TracePoint),
 ) -> Result<Estimate> {
     let mut kept: Option<KeptWalk> = None;
-    for &alpha in &ho.alphas {
+    for alpha in ho.alphas_or(params.alpha) {
         let params = ContextModelParams { alpha, ..params.clone() };
         let (mut trace, mut models) = (vec![], vec![]);
         let points = crate::heldout::walk(corpus, &params, ho, kmax, |model, point| {
@@ -173,8 +174,8 @@ fn estimate_heldout(
             kept = Some((top, points, trace, models));
         }
     }
-    let (_, points, trace, mut models) = kept.expect("HeldOut::check: one alpha at least");
-    let chosen = crate::heldout::choose(&points).expect("a walk of one point at least");
+    let (_, points, trace, mut models) = kept.expect("HeldOut::alphas_or: one alpha at least");
+    let chosen = ho.pick(&points).expect("a walk of one point at least");
     let model = models.swap_remove(chosen);
     Ok(Estimate { contexts: model.contexts(), trace, model })
 }

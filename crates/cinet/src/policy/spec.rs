@@ -9,6 +9,7 @@ use super::{AmbiguityRule, CinetPolicy, Decider, EntropyRule, FixedPolicy, Metri
 use super::{SplitRule, RULE_SPLIT_TAU};
 use super::{RULE_EPSILON, RULE_TAU_H, RULE_TAU_L};
 use crate::error::{Error, Result};
+use crate::heldout::HeldOut;
 use crate::net::IncrementNet;
 
 /// A policy or metric named as on the command line, before it is built.
@@ -28,6 +29,8 @@ pub enum PolicySpec {
     Metric(Metric),
     /// Cross-validated held-out likelihood (`heldout`).
     HeldOut,
+    /// The lowest held-out perplexity (`metric:perplexity`, [`crate::heldout::HeldOut::perplexity`]); `estimate` only.
+    Perplexity,
     /// A hierarchical Dirichlet process's live contexts (`hdp`); `estimate` only.
     Hdp,
     /// An incremental RBM's hidden units (`irbm`); `estimate` only.
@@ -38,8 +41,8 @@ pub enum PolicySpec {
 
 const KNOWN: &str =
     "cinet, heldout, hdp, irbm, dibm, rule-split, rule-ambiguity, rule-entropy, fixed:K, \
-                     metric:caojuan2009, metric:deveaud2014, metric:griffiths2004 or \
-                     metric:arun2010";
+                     metric:caojuan2009, metric:deveaud2014, metric:griffiths2004, \
+                     metric:arun2010 or metric:perplexity";
 
 impl FromStr for PolicySpec {
     type Err = Error;
@@ -58,6 +61,7 @@ impl FromStr for PolicySpec {
             "metric:deveaud2014" => PolicySpec::Metric(Metric::Deveaud2014),
             "metric:griffiths2004" => PolicySpec::Metric(Metric::Griffiths2004),
             "metric:arun2010" => PolicySpec::Metric(Metric::Arun2010),
+            "metric:perplexity" => PolicySpec::Perplexity,
             _ => match name.strip_prefix("fixed:").map(str::parse::<usize>) {
                 Some(Ok(k)) if k >= 1 => PolicySpec::Fixed(k),
                 Some(Ok(0)) => {
@@ -82,6 +86,7 @@ impl fmt::Display for PolicySpec {
             PolicySpec::Fixed(k) => write!(f, "fixed:{k}"),
             PolicySpec::Metric(m) => f.write_str(m.name()),
             PolicySpec::HeldOut => f.write_str("heldout"),
+            PolicySpec::Perplexity => f.write_str("metric:perplexity"),
             PolicySpec::Hdp => f.write_str("hdp"),
             PolicySpec::Irbm => f.write_str("irbm"),
             PolicySpec::Dibm => f.write_str("dibm"),
@@ -92,7 +97,7 @@ impl fmt::Display for PolicySpec {
 impl PolicySpec {
     /// Whether this is a metric, which only a walk over a whole corpus can use.
     pub fn is_metric(self) -> bool {
-        matches!(self, PolicySpec::Metric(_))
+        matches!(self, PolicySpec::Metric(_) | PolicySpec::Perplexity)
     }
 
     /// The policy the online loop asks: [`PolicySpec::build`]'s, but for the
@@ -106,6 +111,10 @@ impl PolicySpec {
         net: Option<IncrementNet>,
         threshold: f64,
     ) -> Result<Box<dyn Policy>> {
+        if self == PolicySpec::Perplexity {
+            let reason = "a metric needs fits at every K of the whole corpus; use `cinet estimate`";
+            return Err(Error::param("policy", self, reason));
+        }
         match self.build(net, threshold)? {
             Decider::Policy(p) => Ok(p),
             Decider::HeldOut(ho) => Ok(Box::new(super::HeldOutPolicy::new(ho))),
@@ -149,6 +158,7 @@ impl PolicySpec {
             PolicySpec::Fixed(k) => Box::new(FixedPolicy(k)),
             PolicySpec::Metric(m) => return Ok(Decider::Metric(m)),
             PolicySpec::HeldOut => return Ok(Decider::HeldOut(Default::default())),
+            PolicySpec::Perplexity => return Ok(Decider::HeldOut(HeldOut::perplexity())),
             PolicySpec::Hdp => return Ok(Decider::Hdp(Default::default())),
             PolicySpec::Irbm => return Ok(Decider::Irbm(Default::default())),
             PolicySpec::Dibm => return Ok(Decider::Dibm(Default::default())),
@@ -172,6 +182,7 @@ mod tests {
             "metric:deveaud2014",
             "metric:griffiths2004",
             "metric:arun2010",
+            "metric:perplexity",
             "heldout",
             "hdp",
             "irbm",
