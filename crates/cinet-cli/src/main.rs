@@ -142,6 +142,7 @@ fn reproduce_name(w: &args::ReproduceWhat) -> &'static str {
         args::ReproduceWhat::Fig5(_) => "fig5",
         args::ReproduceWhat::Real(_) => "real",
         args::ReproduceWhat::Like(_) => "like",
+        args::ReproduceWhat::Krecovery(_) => "krecovery",
     }
 }
 

@@ -15,7 +15,8 @@ use cinet_lda::scenes::ReadOptions;
 use serde_json::json;
 
 use crate::args::values::Shard;
-use crate::resolve::{EstimateExperiment, Fig4, Fig5, Real, Reasoning, Reproduce, Scenes, Table1};
+use crate::resolve::{EstimateExperiment, Fig4, Fig5, Krecovery, Real, Reasoning, Reproduce};
+use crate::resolve::{Scenes, Table1};
 
 pub fn run(r: Reproduce) -> Result<()> {
     match r {
@@ -26,6 +27,7 @@ pub fn run(r: Reproduce) -> Result<()> {
         Reproduce::Fig5(f) => run_fig5(f),
         Reproduce::Real(r) => run_real(r),
         Reproduce::Like(l) => run_like(l),
+        Reproduce::Krecovery(k) => run_krecovery(k),
     }
 }
 
@@ -316,6 +318,45 @@ fn run_like(a: crate::args::LikeArgs) -> Result<()> {
     if !a.json {
         let text = like::markdown(&reports, &command);
         crate::outln!("{}", text.strip_suffix('\n').unwrap_or(&text));
+    }
+    Ok(())
+}
+
+fn run_krecovery(k: Krecovery) -> Result<()> {
+    use cinet_experiments::krecovery::{self, KrecoveryParams};
+    let a = k.args;
+    let start = Instant::now();
+    let like =
+        if a.like.as_os_str() == "none" { None } else { Some(read_corpus(&a.like, "scene_type")?) };
+    let params = KrecoveryParams {
+        net: k.net,
+        truths: a.truths,
+        seeds: a.seeds,
+        scenes: a.scenes,
+        kmax: a.kmax,
+        kinds: a.kinds,
+        like,
+        counters: a.counters,
+        ..KrecoveryParams::default()
+    };
+    let r = krecovery::run(&params, &progress)?;
+    create_dir(&a.out)?;
+    let command: Vec<String> = std::env::args().collect();
+    let command = format!("cinet {}", command[1..].join(" "));
+    let md = r.markdown(&command);
+    write(&a.out.join("krecovery.md"), &md)?;
+    write(&a.out.join("krecovery.csv"), &r.csv())?;
+    let f = r.figure();
+    write(&a.out.join("krecovery-figure.csv"), &f.data.csv())?;
+    plot::write_panels(&f.panels, f.columns, &a.out.join("krecovery"))?;
+    eprintln!("cinet: wrote krecovery.md, .csv, .svg and .png in {}", a.out.display());
+    if a.json {
+        let files: Vec<_> =
+            ["md", "csv", "svg", "png"].map(|e| a.out.join(format!("krecovery.{e}"))).into();
+        let seconds = start.elapsed().as_secs_f64();
+        crate::print_json(&json!({ "files": files, "seconds": seconds }));
+    } else {
+        crate::outln!("{}", md.strip_suffix('\n').unwrap_or(&md));
     }
     Ok(())
 }

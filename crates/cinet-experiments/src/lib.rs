@@ -8,6 +8,7 @@
 //! | [`table1`] | `reproduce table1`: Table I, networks trained and scored on a dataset |
 //! | [`train`] | training and scoring one network on a dataset (Table I, `cinet train`) |
 //! | [`estimate`] | `reproduce estimate`: the k each decider finds on unseen worlds |
+//! | [`krecovery`] | `reproduce krecovery`: the k every decider finds on three kinds of corpus, k = 2..30 |
 //! | [`fig4`] | `reproduce fig4`: p(add a context) over k0 |
 //! | [`fig5`] | `reproduce fig5`: entropy and contexts as scenes arrive, per policy |
 //! | [`reasoning`] | `reproduce reasoning`: missing object, out of context, scene category |
@@ -29,6 +30,7 @@ pub mod error;
 pub mod estimate;
 pub mod fig4;
 pub mod fig5;
+pub mod krecovery;
 pub mod like;
 pub mod plot;
 pub mod real;

@@ -28,6 +28,10 @@ pub struct SweepPoint {
     pub cao_juan: f64,
     /// Deveaud 2014 (larger is better).
     pub deveaud: f64,
+    /// Griffiths 2004 (larger is better).
+    pub griffiths: f64,
+    /// Arun 2010 (smaller is better).
+    pub arun: f64,
     /// Rule (A) on the whole corpus: the share of ambiguous scenes at each
     /// threshold of [`TAU_H_GRID`] (the default is on the grid).
     pub ambiguity_shares: Vec<f64>,
@@ -61,6 +65,8 @@ pub fn sweep(
             entropy: model.entropy(),
             cao_juan: -Metric::CaoJuan2009.score(&model),
             deveaud: Metric::Deveaud2014.score(&model),
+            griffiths: Metric::Griffiths2004.score(&model),
+            arun: -Metric::Arun2010.score(&model),
             ambiguity_shares: ambiguous_shares(&model, &TAU_H_GRID),
             split_gain: model.gains().into_iter().fold(f64::NEG_INFINITY, f64::max),
         });
@@ -79,6 +85,10 @@ pub struct Choices {
     pub cao_juan: usize,
     /// The k0 of the largest Deveaud 2014 (first on ties).
     pub deveaud: usize,
+    /// The k0 of the largest Griffiths 2004 (first on ties).
+    pub griffiths: usize,
+    /// The k0 of the smallest Arun 2010 (first on ties).
+    pub arun: usize,
     /// Rule (A): the first k0 whose ambiguous share is <= 0.5.
     pub rule_ambiguity: usize,
     /// Rule (B): the first k0 whose next model does not lower the entropy by more than epsilon.
@@ -130,6 +140,8 @@ pub fn choose_with(
             .collect(),
         cao_juan: best(&|p| -p.cao_juan),
         deveaud: best(&|p| p.deveaud),
+        griffiths: best(&|p| p.griffiths),
+        arun: best(&|p| -p.arun),
         rule_ambiguity: stop(
             &mut points
                 .iter()
@@ -160,6 +172,8 @@ mod tests {
             entropy,
             cao_juan: -deveaud,
             deveaud,
+            griffiths: deveaud,
+            arun: -deveaud,
             ambiguity_shares: vec![p; 10],
             split_gain: p - 0.5,
         }
@@ -180,6 +194,8 @@ mod tests {
                 cinet: vec![3],
                 cao_juan: 3,
                 deveaud: 3,
+                griffiths: 3,
+                arun: 3,
                 rule_ambiguity: 3,
                 rule_entropy: 3,
                 rule_split: 3

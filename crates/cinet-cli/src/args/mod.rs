@@ -17,7 +17,7 @@ use clap::{Args, Parser, Subcommand};
 
 pub use net::{BuildArgs, DatasetArgs, EvaluateArgs, NetSpecArgs, TrainArgs};
 pub use reproduce::{
-    EstimateExperimentArgs, Fig4Args, Fig5Args, LikeArgs, RealArgs, ReproduceArgs,
+    EstimateExperimentArgs, Fig4Args, Fig5Args, KrecoveryArgs, LikeArgs, RealArgs, ReproduceArgs,
     ReproduceReasoningArgs, ReproduceWhat, Table1Args,
 };
 use values::NotHere;

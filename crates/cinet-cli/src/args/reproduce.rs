@@ -35,6 +35,54 @@ pub enum ReproduceWhat {
     /// Worlds calibrated to real detections (synth --like) and the paper's generator against
     /// SUN RGB-D and AI2-THOR: sizes, rank-frequency, co-occurrence, Figure 2.
     Like(LikeArgs),
+    /// The number of contexts every decider finds on dense, presence-only and calibrated
+    /// corpora at k = 2..30: exact answers, mean absolute error, seconds per corpus.
+    Krecovery(KrecoveryArgs),
+}
+
+/// `cinet reproduce krecovery`.
+#[derive(Args, Debug)]
+pub struct KrecoveryArgs {
+    /// Where krecovery.md and krecovery.{csv,svg,png} go.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// The network of the cinet policy; without it, the default network.
+    #[arg(long, value_name = "NET")]
+    pub net: Option<PathBuf>,
+    /// True numbers of contexts.
+    #[arg(long, value_name = "KS", value_delimiter = ',', default_value = "2,3,5,7,10,15,20,30",
+          value_parser = values::at_least(1))]
+    pub truths: Vec<usize>,
+    /// Worlds at each k and kind.
+    #[arg(long, value_name = "N", default_value_t = 3, value_parser = values::at_least(1))]
+    pub seeds: usize,
+    /// Scenes per world.
+    #[arg(long, value_name = "N", default_value_t = 1000, value_parser = values::at_least(1))]
+    pub scenes: usize,
+    /// Every walk goes up to this many contexts.
+    #[arg(long, value_name = "K", default_value_t = 40, value_parser = values::at_least(2))]
+    pub kmax: usize,
+    /// The kinds of corpus: paper, presence, calibrated.
+    #[arg(
+        long,
+        value_name = "KINDS",
+        value_delimiter = ',',
+        default_value = "paper,presence,calibrated"
+    )]
+    pub kinds: Vec<cinet_experiments::krecovery::Kind>,
+    /// The real scenes the calibrated worlds are fitted to (labels under `objects`); `none`
+    /// leaves that kind out.
+    #[arg(long, value_name = "FILE", default_value = "../shared/data/sunrgbd/scenes.jsonl")]
+    pub like: PathBuf,
+    /// The deciders run on their own through `estimate`, besides the walkers (cinet, the
+    /// rules and the metrics of a model, always there); `heldout` may be added (minutes a corpus).
+    #[arg(long, value_name = "NAMES", value_delimiter = ',',
+          default_value = "hdp,irbm,dibm,metric:perplexity",
+          value_parser = clap::value_parser!(cinet::policy::PolicySpec))]
+    pub counters: Vec<cinet::policy::PolicySpec>,
+    /// Print one JSON object on standard output (the files written, the time taken).
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// `cinet reproduce table1`.

@@ -24,7 +24,7 @@ use cinet_lda::{LdaParams, LdaValidParams};
 
 pub use net::{dataset, evaluate, train, Dataset, DatasetJob, Evaluate, Train};
 pub use reproduce::{
-    reproduce, EstimateExperiment, Fig4, Fig5, Real, Reasoning, Reproduce, Table1,
+    reproduce, EstimateExperiment, Fig4, Fig5, Krecovery, Real, Reasoning, Reproduce, Table1,
 };
 
 use crate::args::{

@@ -14,7 +14,7 @@ use cinet_experiments::table1::Table1Params;
 
 use super::{load_net, net_or_default};
 use crate::args::{
-    EstimateExperimentArgs, Fig4Args, Fig5Args, LikeArgs, RealArgs, ReproduceArgs,
+    EstimateExperimentArgs, Fig4Args, Fig5Args, KrecoveryArgs, LikeArgs, RealArgs, ReproduceArgs,
     ReproduceReasoningArgs, ReproduceWhat, Table1Args,
 };
 
@@ -34,6 +34,8 @@ pub enum Reproduce {
     Real(Real),
     /// Calibrated worlds against real ones.
     Like(LikeArgs),
+    /// The k every decider finds.
+    Krecovery(Krecovery),
 }
 
 /// Resolves `cinet reproduce ...`.
@@ -46,7 +48,21 @@ pub fn reproduce(a: ReproduceArgs) -> Result<Reproduce> {
         ReproduceWhat::Fig5(f) => Reproduce::Fig5(fig5(f)?),
         ReproduceWhat::Real(r) => Reproduce::Real(real(r)?),
         ReproduceWhat::Like(l) => Reproduce::Like(l),
+        ReproduceWhat::Krecovery(k) => Reproduce::Krecovery(krecovery(k)?),
     })
+}
+
+/// `reproduce krecovery`, resolved: the network loaded; the real scenes
+/// are read by the command.
+pub struct Krecovery {
+    /// The arguments as given.
+    pub args: KrecoveryArgs,
+    /// The network of the cinet policy.
+    pub net: IncrementNet,
+}
+
+fn krecovery(a: KrecoveryArgs) -> Result<Krecovery> {
+    Ok(Krecovery { net: net_or_default(a.net.as_deref())?, args: a })
 }
 
 /// `reproduce table1`, resolved.
