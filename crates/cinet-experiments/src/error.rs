@@ -21,6 +21,9 @@ pub enum Error {
     /// From the context model, its policies, datasets and networks.
     #[error(transparent)]
     Cinet(#[from] cinet::Error),
+    /// An incremental Boltzmann machine refused a scene.
+    #[error(transparent)]
+    Rbm(#[from] cinet_rbm::Error),
     /// The experiment's thread pool could not be built.
     #[error(transparent)]
     Threads(#[from] rayon::ThreadPoolBuildError),

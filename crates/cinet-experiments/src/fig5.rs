@@ -1,6 +1,8 @@
 //! `reproduce fig5`: the paper's Figure 5, system entropy and contexts as
-//! scenes arrive, for the policies fixed:k, rule-ambiguity, rule-entropy and
-//! cinet, each run online over the same world; two panels per true k.
+//! scenes arrive, for the policies fixed:k, rule-ambiguity, rule-entropy,
+//! rule-split and cinet, each run online over the same world, and the
+//! incremental Boltzmann machines (iRBM, diBM) taking the same scenes one at
+//! a time; two panels per true k.
 //!
 //! For: the online runs behind the figure, its CSV and its panels. Not for:
 //! the online loop itself (`cinet::online`) or how the panels look
@@ -8,10 +10,11 @@
 
 use cinet::context_model::{ContextModel, ContextModelParams};
 use cinet::net::IncrementNet;
-use cinet::online::{self, Schedule, Step};
+use cinet::online::{self, Schedule};
 use cinet::policy::{Decider, PolicySpec};
 use rayon::prelude::*;
 
+use crate::machines::{Machine, Point};
 use crate::plot::{Plot, Series};
 use crate::table::Table;
 use crate::worlds::world;
@@ -96,9 +99,13 @@ pub fn run(p: &Fig5Params, progress: Progress) -> Result<Figure> {
     Ok(Figure { data, panels, columns: 2 })
 }
 
-/// Each policy's steps over the world of true k (seed index 0), the
-/// policies run in parallel, in the order they are drawn.
-fn runs(k: usize, p: &Fig5Params, progress: Progress) -> Result<Vec<(String, Vec<Step>)>> {
+/// The machines' entropy is measured every this many scenes (it reads every
+/// scene seen so far, where the context model keeps a running cache).
+const MACHINE_EVERY: usize = 10;
+
+/// Each policy's and machine's line over the world of true k (seed index
+/// 0), run in parallel, in the order they are drawn.
+fn runs(k: usize, p: &Fig5Params, progress: Progress) -> Result<Vec<(String, Vec<Point>)>> {
     let w = world(k, 0, p.scenes, false)?;
     let labels: Vec<Vec<String>> = w
         .corpus
@@ -108,15 +115,23 @@ fn runs(k: usize, p: &Fig5Params, progress: Progress) -> Result<Vec<(String, Vec
         .collect();
     // cinet last, so its line is drawn over fixed:k where the two coincide.
     let names = [
+        "irbm".into(),
+        "dibm".into(),
         format!("fixed:{k}"),
         "rule-ambiguity".into(),
         "rule-entropy".into(),
         "rule-split".into(),
         "cinet".to_string(),
     ];
-    let runs: Vec<Result<Vec<Step>>> = names
+    let ids: Vec<&[u32]> = w.corpus.scenes().iter().map(|s| s.objects.as_slice()).collect();
+    let runs: Vec<Result<Vec<Point>>> = names
         .par_iter()
         .map(|name| {
+            if let Some(kind) = Machine::named(name) {
+                let line = kind.line(&ids, MACHINE_EVERY)?;
+                progress(&format!("ran {name} on the k = {k} world"));
+                return Ok(line);
+            }
             let Decider::Policy(mut policy) =
                 name.parse::<PolicySpec>()?.build(Some(p.net.clone()), 0.5)?
             else {
@@ -125,7 +140,10 @@ fn runs(k: usize, p: &Fig5Params, progress: Progress) -> Result<Vec<(String, Vec
             let mut m = ContextModel::new(ContextModelParams::default())?;
             let steps = labels
                 .iter()
-                .map(|l| online::scheduled_step(&mut m, l, policy.as_mut(), &p.schedule))
+                .map(|l| {
+                    let s = online::scheduled_step(&mut m, l, policy.as_mut(), &p.schedule);
+                    Point { scene: s.scene, contexts: s.contexts, entropy: s.entropy }
+                })
                 .collect();
             progress(&format!("ran {name} on the k = {k} world"));
             Ok(steps)

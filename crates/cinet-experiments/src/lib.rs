@@ -11,6 +11,7 @@
 //! | [`krecovery`] | `reproduce krecovery`: the k every decider finds on three kinds of corpus, k = 2..30 |
 //! | [`fig4`] | `reproduce fig4`: p(add a context) over k0 |
 //! | [`fig5`] | `reproduce fig5`: entropy and contexts as scenes arrive, per policy |
+//! | [`machines`] | the incremental Boltzmann machines as lines of Figures 5 and 8 |
 //! | [`reasoning`] | `reproduce reasoning`: missing object, out of context, scene category |
 //! | [`sweep`] | one model grown from 1 to KMAX contexts, every decider's evidence at each k0 |
 //! | `worlds` | the seeded synthetic worlds of `estimate`, `fig4` and `fig5` |
@@ -32,6 +33,7 @@ pub mod fig4;
 pub mod fig5;
 pub mod krecovery;
 pub mod like;
+pub mod machines;
 pub mod plot;
 pub mod real;
 pub mod reasoning;

@@ -21,6 +21,7 @@ use cinet::{online, IncrementNet, PolicySpec, Schedule};
 use cinet_lda::rng::{derive_seed, Rng};
 use cinet_lda::{Cleanup, Corpus};
 
+use crate::machines::Machine;
 use crate::plot::{Plot, Series};
 use crate::table::Table;
 use crate::{Error, Figure, Progress, Result};
@@ -75,7 +76,7 @@ impl RealSet {
 ///
 /// | name | default | purpose |
 /// |---|---|---|
-/// | `policies` | heldout, cinet, rule-split, metric:deveaud2014, hdp | the policies compared (metrics and the HDP have no `run`) |
+/// | `policies` | heldout, cinet, rule-split, metric:deveaud2014, hdp, irbm, dibm (the CLI's) | the policies compared (metrics, the HDP and the Boltzmann machines have no `run`; the machines' one pass is drawn in Figure 8) |
 /// | `min_scenes` | 3 | objects kept if seen in at least this many scenes of the set |
 /// | `fixed_kmax` | 40 | the yardstick's fixed K = 1..40 |
 /// | `fig7_kmax` | 30 | Figure 7's k0 = 1..30 |
@@ -230,7 +231,21 @@ fn run_set(set: &RealSet, p: &RealParams, progress: Progress) -> Result<SetRepor
                 online::settle(&mut m, policy.as_mut());
                 ((Some(m.contexts()), Some(stream)), Some(t.elapsed().as_secs_f64()))
             }
-            None => ((None, None), None),
+            None => {
+                // The Boltzmann machines take the scenes one at a time too:
+                // their line joins Figure 8 (their count is estimate's pass).
+                if let Some(machine) = Machine::named(name) {
+                    let ids: Vec<&[u32]> =
+                        corpus.scenes().iter().map(|s| s.objects.as_slice()).collect();
+                    let every = (ids.len() / 100).max(10);
+                    let line = machine.line(&ids, every)?;
+                    fig8.push((
+                        name.clone(),
+                        line.iter().map(|p| (p.scene + 1, p.entropy, p.contexts)).collect(),
+                    ));
+                }
+                ((None, None), None)
+            }
         };
         progress(&format!(
             "{}: {name}: estimate {} (alpha {alpha}), run {}",

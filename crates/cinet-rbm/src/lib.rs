@@ -13,6 +13,7 @@
 #![deny(missing_docs)]
 
 pub mod dibm;
+pub mod entropy;
 pub mod error;
 pub mod irbm;
 pub mod rbm;

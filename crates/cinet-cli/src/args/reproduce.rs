@@ -244,7 +244,7 @@ pub struct RealArgs {
         long,
         value_name = "POLICIES",
         value_delimiter = ',',
-        default_value = "heldout,cinet,rule-split,metric:deveaud2014,hdp"
+        default_value = "heldout,cinet,rule-split,metric:deveaud2014,hdp,irbm,dibm"
     )]
     pub policies: Vec<String>,
     /// The network of the cinet policy and of Figure 7; without it, the default network.
