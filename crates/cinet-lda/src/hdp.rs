@@ -73,10 +73,17 @@ pub struct Hdp {
     /// Tokens, scene by scene, and where each scene starts.
     objects: Vec<u32>,
     starts: Vec<usize>,
-    /// Each token's context (an index into the live contexts).
+    /// Each token's context, as a slot: a context keeps its slot for life,
+    /// while its index among the live contexts moves when another dies, so
+    /// a death renumbers one slot, not every token.
     z: Vec<u32>,
-    /// n_dk: one map per scene, as (context, count) pairs (scenes are short).
+    /// n_dk: one map per scene, as (slot, count) pairs (scenes are short).
     nd: Vec<Vec<(u32, u32)>>,
+    /// The live index of each slot (`u32::MAX` for a free one), the slot of
+    /// each live index, and the free slots.
+    index: Vec<u32>,
+    slot: Vec<u32>,
+    free: Vec<u32>,
     /// n_kw: per context, a dense row over objects; n_k.
     nw: Vec<Vec<u32>>,
     nk: Vec<u32>,
@@ -85,10 +92,6 @@ pub struct Hdp {
     alpha: f64,
     gamma: f64,
     rng: Rng,
-}
-
-fn count(nd: &[(u32, u32)], k: u32) -> u32 {
-    nd.iter().find(|e| e.0 == k).map_or(0, |e| e.1)
 }
 
 fn add(nd: &mut Vec<(u32, u32)>, k: u32, by: i32) {
@@ -131,6 +134,9 @@ impl Hdp {
             v,
             z: vec![0; objects.len()],
             nd: vec![vec![]; corpus.len()],
+            index: (0..k0 as u32).collect(),
+            slot: (0..k0 as u32).collect(),
+            free: vec![],
             nw: vec![vec![0; v]; k0],
             nk: vec![0; k0],
             beta: vec![1.0 / (k0 + 1) as f64; k0 + 1],
@@ -176,9 +182,9 @@ impl Hdp {
         self.gamma
     }
 
-    /// Each token's live context, scene by scene.
-    pub fn assignments(&self) -> &[u32] {
-        &self.z
+    /// Each token's live context (an index among the live ones), scene by scene.
+    pub fn assignments(&self) -> Vec<u32> {
+        self.z.iter().map(|&s| self.index[s as usize]).collect()
     }
 
     /// One Gibbs sweep: every token's context, then the tables, beta and
@@ -187,21 +193,30 @@ impl Hdp {
         let v = self.v as f64;
         let eta = self.params.eta;
         let mut weights: Vec<f64> = vec![];
+        // The scene's n_dk by live index, dense while its tokens are drawn
+        // (kept in step with every death and birth), zero between scenes.
+        let mut ndk: Vec<u32> = vec![0; self.nk.len()];
         for d in 0..self.nd.len() {
+            for &(s, n) in &self.nd[d] {
+                ndk[self.index[s as usize] as usize] = n;
+            }
             for i in self.starts[d]..self.starts[d + 1] {
-                let (old, w) = (self.z[i], self.objects[i] as usize);
-                add(&mut self.nd[d], old, -1);
-                self.nw[old as usize][w] -= 1;
-                self.nk[old as usize] -= 1;
-                if self.nk[old as usize] == 0 {
+                let (old_slot, w) = (self.z[i], self.objects[i] as usize);
+                let old = self.index[old_slot as usize] as usize;
+                add(&mut self.nd[d], old_slot, -1);
+                ndk[old] -= 1;
+                self.nw[old][w] -= 1;
+                self.nk[old] -= 1;
+                if self.nk[old] == 0 {
                     self.remove(old);
+                    ndk.swap_remove(old);
                 }
                 let k = self.nk.len();
                 weights.clear();
                 let mut total = 0.0;
                 for c in 0..k {
                     let f = (self.nw[c][w] as f64 + eta) / (self.nk[c] as f64 + v * eta);
-                    total += (count(&self.nd[d], c as u32) as f64 + self.alpha * self.beta[c]) * f;
+                    total += (ndk[c] as f64 + self.alpha * self.beta[c]) * f;
                     weights.push(total);
                 }
                 total += self.alpha * self.beta[k] / v;
@@ -210,11 +225,16 @@ impl Hdp {
                 let mut c = weights.partition_point(|&x| x <= u).min(k);
                 if c == k {
                     c = self.create();
+                    ndk.push(0);
                 }
-                self.z[i] = c as u32;
-                add(&mut self.nd[d], c as u32, 1);
+                self.z[i] = self.slot[c];
+                add(&mut self.nd[d], self.slot[c], 1);
+                ndk[c] += 1;
                 self.nw[c][w] += 1;
                 self.nk[c] += 1;
+            }
+            for &(s, _) in &self.nd[d] {
+                ndk[self.index[s as usize] as usize] = 0;
             }
         }
         self.resample_beta();
@@ -228,35 +248,38 @@ impl Hdp {
         self.beta.push((1.0 - b) * u);
         self.nw.push(vec![0; self.v]);
         self.nk.push(0);
-        self.nk.len() - 1
+        let k = self.nk.len() - 1;
+        let s = self.free.pop().unwrap_or(self.index.len() as u32);
+        if s as usize == self.index.len() {
+            self.index.push(0);
+        }
+        self.index[s as usize] = k as u32;
+        self.slot.push(s);
+        k
     }
 
-    /// Removes the empty context `k`: the last live one takes its index.
-    fn remove(&mut self, k: u32) {
-        let last = (self.nk.len() - 1) as u32;
-        let (ku, lu) = (k as usize, last as usize);
-        let freed = self.beta[ku];
-        self.nk.swap_remove(ku);
-        self.nw.swap_remove(ku);
+    /// Removes the empty context of live index `k`: the last live one takes
+    /// its index (its slot, and so its tokens' labels, stay as they are).
+    fn remove(&mut self, k: usize) {
+        let last = self.nk.len() - 1;
+        let freed = self.beta[k];
+        self.nk.swap_remove(k);
+        self.nw.swap_remove(k);
         let rest = self.beta.pop().expect("beta holds the rest") + freed;
-        self.beta.swap_remove(ku);
+        self.beta.swap_remove(k);
         self.beta.push(rest);
+        let dead = self.slot.swap_remove(k);
+        self.index[dead as usize] = u32::MAX;
+        self.free.push(dead);
         if k != last {
-            for z in self.z.iter_mut().filter(|z| **z == last) {
-                *z = k;
-            }
-            for nd in &mut self.nd {
-                if let Some(e) = nd.iter_mut().find(|e| e.0 == last) {
-                    e.0 = k;
-                }
-            }
+            self.index[self.slot[k] as usize] = k as u32;
         }
-        debug_assert_eq!(self.beta.len(), lu + 1);
+        debug_assert_eq!(self.beta.len(), last + 1);
     }
 
     fn drop_empty(&mut self) {
         while let Some(k) = self.nk.iter().position(|&n| n == 0) {
-            self.remove(k as u32);
+            self.remove(k);
         }
     }
 
@@ -266,10 +289,11 @@ impl Hdp {
         let mut m = vec![0.0f64; k];
         let mut tables_per_scene = vec![0.0f64; self.nd.len()];
         for (d, nd) in self.nd.iter().enumerate() {
-            for &(c, n) in nd {
-                let a = self.alpha * self.beta[c as usize];
+            for &(s, n) in nd {
+                let c = self.index[s as usize] as usize;
+                let a = self.alpha * self.beta[c];
                 let t: usize = (0..n).filter(|&l| self.rng.uniform() < a / (a + l as f64)).count();
-                m[c as usize] += t as f64;
+                m[c] += t as f64;
                 tables_per_scene[d] += t as f64;
             }
         }
@@ -327,7 +351,7 @@ impl Hdp {
             seed,
             ..LdaParams::new(self.live().max(1))
         };
-        LdaModel::from_assignments(corpus, &lp.check()?, &self.z)
+        LdaModel::from_assignments(corpus, &lp.check()?, &self.assignments())
     }
 }
 

@@ -47,7 +47,7 @@ pub struct Plot {
     pub x_label: String,
     /// Description beside the y axis.
     pub y_label: String,
-    /// The lines, each in its own colour (the palette repeats after ten).
+    /// The lines, each in its own colour (the palette repeats after fourteen).
     pub series: Vec<Series>,
     /// Fixed y axis range; `None` (or an empty or non-finite range) fits
     /// the data with a 5% margin.
@@ -63,7 +63,7 @@ const PANEL: (u32, u32) = (800, 500);
 /// The font family every text element asks for.
 const FAMILY: &str = "sans-serif";
 /// Distinct series colours (Tableau 10).
-const PALETTE: [RGBColor; 10] = [
+const PALETTE: [RGBColor; 14] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -74,6 +74,11 @@ const PALETTE: [RGBColor; 10] = [
     RGBColor(127, 127, 127),
     RGBColor(188, 189, 34),
     RGBColor(23, 190, 207),
+    // Past the ten of matplotlib's tab10, for figures of many deciders.
+    RGBColor(0, 0, 0),
+    RGBColor(0, 0, 128),
+    RGBColor(128, 128, 0),
+    RGBColor(255, 187, 120),
 ];
 /// Series with at most this many points get a marker on each point.
 const MARKER_MAX_POINTS: usize = 40;
