@@ -84,8 +84,10 @@ pub struct Hdp {
     index: Vec<u32>,
     slot: Vec<u32>,
     free: Vec<u32>,
-    /// n_kw: per context, a dense row over objects; n_k.
-    nw: Vec<Vec<u32>>,
+    /// n_kw by object: object w's counts over the live contexts are
+    /// `nw[w * cap..][..live]`, so a token's weights read one row; n_k.
+    nw: Vec<u32>,
+    cap: usize,
     nk: Vec<u32>,
     /// Global weights of the live contexts, and of the unseen rest (last).
     beta: Vec<f64>,
@@ -137,7 +139,8 @@ impl Hdp {
             index: (0..k0 as u32).collect(),
             slot: (0..k0 as u32).collect(),
             free: vec![],
-            nw: vec![vec![0; v]; k0],
+            nw: vec![0; v * k0.max(8)],
+            cap: k0.max(8),
             nk: vec![0; k0],
             beta: vec![1.0 / (k0 + 1) as f64; k0 + 1],
             alpha: params.alpha,
@@ -155,7 +158,7 @@ impl Hdp {
             for i in h.starts[d]..h.starts[d + 1] {
                 let (k, w) = (h.z[i], h.objects[i] as usize);
                 add(&mut h.nd[d], k, 1);
-                h.nw[k as usize][w] += 1;
+                h.nw[w * h.cap + k as usize] += 1;
                 h.nk[k as usize] += 1;
             }
         }
@@ -205,7 +208,7 @@ impl Hdp {
                 let old = self.index[old_slot as usize] as usize;
                 add(&mut self.nd[d], old_slot, -1);
                 ndk[old] -= 1;
-                self.nw[old][w] -= 1;
+                self.nw[w * self.cap + old] -= 1;
                 self.nk[old] -= 1;
                 if self.nk[old] == 0 {
                     self.remove(old);
@@ -214,8 +217,9 @@ impl Hdp {
                 let k = self.nk.len();
                 weights.clear();
                 let mut total = 0.0;
+                let row = &self.nw[w * self.cap..][..k];
                 for c in 0..k {
-                    let f = (self.nw[c][w] as f64 + eta) / (self.nk[c] as f64 + v * eta);
+                    let f = (row[c] as f64 + eta) / (self.nk[c] as f64 + v * eta);
                     total += (ndk[c] as f64 + self.alpha * self.beta[c]) * f;
                     weights.push(total);
                 }
@@ -230,7 +234,7 @@ impl Hdp {
                 self.z[i] = self.slot[c];
                 add(&mut self.nd[d], self.slot[c], 1);
                 ndk[c] += 1;
-                self.nw[c][w] += 1;
+                self.nw[w * self.cap + c] += 1;
                 self.nk[c] += 1;
             }
             for &(s, _) in &self.nd[d] {
@@ -246,9 +250,17 @@ impl Hdp {
         let u = self.beta.pop().expect("beta holds the rest");
         self.beta.push(b * u);
         self.beta.push((1.0 - b) * u);
-        self.nw.push(vec![0; self.v]);
         self.nk.push(0);
         let k = self.nk.len() - 1;
+        if k == self.cap {
+            // Twice the room: each object's row moves to its new place.
+            let cap = 2 * self.cap;
+            let mut nw = vec![0; self.v * cap];
+            for w in 0..self.v {
+                nw[w * cap..][..k].copy_from_slice(&self.nw[w * self.cap..][..k]);
+            }
+            (self.nw, self.cap) = (nw, cap);
+        }
         let s = self.free.pop().unwrap_or(self.index.len() as u32);
         if s as usize == self.index.len() {
             self.index.push(0);
@@ -264,7 +276,11 @@ impl Hdp {
         let last = self.nk.len() - 1;
         let freed = self.beta[k];
         self.nk.swap_remove(k);
-        self.nw.swap_remove(k);
+        for w in 0..self.v {
+            let row = &mut self.nw[w * self.cap..][..=last];
+            row[k] = row[last];
+            row[last] = 0;
+        }
         let rest = self.beta.pop().expect("beta holds the rest") + freed;
         self.beta.swap_remove(k);
         self.beta.push(rest);
