@@ -126,9 +126,16 @@ fn estimate_by_hdp_reports_the_live_contexts_of_a_well_separated_world() {
         .collect();
     shares.sort_by(|a, b| b.total_cmp(a));
     assert!(shares[..3].iter().sum::<f64>() > 0.95, "the 3 largest hold the mass: {shares:?}");
-    let out = d.run(&["run", "--scenes", "c.jsonl", "--policy", "hdp"], "");
-    assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("use `cinet estimate`"));
+    // `run` re-counts the scenes seen with the HDP as their number doubles,
+    // and at the end counts all 300: there it agrees with `estimate`.
+    let out = d.run(&["run", "--scenes", "c.jsonl", "--policy", "hdp", "--json"], "");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let last: serde_json::Value = serde_json::from_str(text.lines().last().unwrap()).unwrap();
+    let s = &last["summary"];
+    assert_eq!(s["policy"], "hdp");
+    assert_eq!(s["settled"]["scenes"], 300, "{s}");
+    assert_eq!(s["contexts"].as_u64(), Some(k), "run and estimate: {s}");
 }
 
 #[test]

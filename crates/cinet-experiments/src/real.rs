@@ -16,7 +16,7 @@ use std::time::Instant;
 
 use cinet::context_model::{ContextModel, ContextModelParams};
 use cinet::heldout::{self, HeldOut};
-use cinet::policy::{Decider, FixedPolicy, HeldOutPolicy};
+use cinet::policy::{Counter, Decider, FixedPolicy, RecountPolicy};
 use cinet::{online, IncrementNet, PolicySpec, Schedule};
 use cinet_lda::rng::{derive_seed, Rng};
 use cinet_lda::{Cleanup, Corpus};
@@ -212,7 +212,9 @@ fn run_set(set: &RealSet, p: &RealParams, progress: Progress) -> Result<SetRepor
         let online_policy: Option<Box<dyn cinet::Policy>> =
             match spec.build(Some(p.net.clone()), 0.5)? {
                 Decider::Policy(policy) => Some(policy),
-                Decider::HeldOut(_) => Some(Box::new(HeldOutPolicy::new(p.heldout.clone()))),
+                Decider::HeldOut(_) => {
+                    Some(Box::new(RecountPolicy::new(Counter::HeldOut(p.heldout.clone()))))
+                }
                 Decider::Metric(_) | Decider::Hdp(_) | Decider::Irbm(_) | Decider::Dibm(_) => None,
             };
         let ((run, run_stream), run_seconds) = match online_policy {

@@ -20,8 +20,9 @@ use crate::{arrays, scenes};
 /// estimate`); `step(scene)` learns one scene of the online loop (`cinet
 /// run`). Policies: "cinet" (the default network, or the network file
 /// `net`), "rule-split", "rule-ambiguity", "rule-entropy", "heldout",
-/// "fixed:K", and for `estimate` only "metric:caojuan2009" and
-/// "metric:deveaud2014". `threshold`: the cinet policy adds a context when
+/// "hdp", "fixed:K", and for `estimate` only the metrics ("metric:caojuan2009",
+/// "metric:deveaud2014", "metric:griffiths2004", "metric:arun2010",
+/// "metric:perplexity") and "irbm", "dibm". `threshold`: the cinet policy adds a context when
 /// p(add) exceeds it. `warmup` and `decide_every`: `step` asks the policy
 /// after `warmup` scenes, then every `decide_every` scenes. The model
 /// settings left at None take the CLI's defaults (alpha 0.9, beta 0.01,

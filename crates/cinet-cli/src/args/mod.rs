@@ -131,9 +131,9 @@ pub struct PolicyArgs {
     /// Refused: `--model` names a context or LDA model; a network goes to `--net`.
     #[arg(long, hide = true, value_name = "MODEL", value_parser = values::net_not_model)]
     pub model: Option<NotHere>,
-    /// cinet (the network), heldout, rule-split, rule-ambiguity, rule-entropy,
+    /// cinet (the network), heldout, hdp, rule-split, rule-ambiguity, rule-entropy,
     /// fixed:K, or (estimate only) metric:caojuan2009, metric:deveaud2014,
-    /// metric:griffiths2004, metric:arun2010, metric:perplexity, hdp, irbm or dibm.
+    /// metric:griffiths2004, metric:arun2010, metric:perplexity, irbm or dibm.
     #[arg(long, value_name = "NAME", default_value_t = PolicySpec::Cinet,
           value_parser = clap::value_parser!(PolicySpec))]
     pub policy: PolicySpec,

@@ -2,7 +2,7 @@
 //! model needs one more context. One trait, [`Policy`], one module a family:
 //! the network ([`cinet`]), the rule-based incremental LDA of Çelikkanat et
 //! al. ([`rules`]), a threshold on the split test ([`split`]), the
-//! held-out criterion re-counted as scenes arrive ([`heldout`]), a fixed
+//! held-out criterion or an HDP re-counted as scenes arrive ([`recount`]), a fixed
 //! count ([`fixed`]); the topic-number metrics,
 //! which need a fit at every K and so are not policies, are in [`metric`].
 //! The names the command line and the Python bindings take are parsed by
@@ -13,16 +13,16 @@
 
 pub mod cinet;
 pub mod fixed;
-pub mod heldout;
 pub mod metric;
+pub mod recount;
 pub mod rules;
 mod spec;
 pub mod split;
 
 pub use self::cinet::CinetPolicy;
 pub use fixed::FixedPolicy;
-pub use heldout::HeldOutPolicy;
 pub use metric::Metric;
+pub use recount::{Counter, RecountPolicy};
 pub use rules::{
     ambiguous_shares, AmbiguityRule, EntropyRule, RULE_EPSILON, RULE_TAU_H, RULE_TAU_L,
 };

@@ -6,7 +6,7 @@ use std::fmt;
 use std::str::FromStr;
 
 use super::{AmbiguityRule, CinetPolicy, Decider, EntropyRule, FixedPolicy, Metric, Policy};
-use super::{SplitRule, RULE_SPLIT_TAU};
+use super::{Counter, RecountPolicy, SplitRule, RULE_SPLIT_TAU};
 use super::{RULE_EPSILON, RULE_TAU_H, RULE_TAU_L};
 use crate::error::{Error, Result};
 use crate::heldout::HeldOut;
@@ -31,7 +31,7 @@ pub enum PolicySpec {
     HeldOut,
     /// The lowest held-out perplexity (`metric:perplexity`, [`crate::heldout::HeldOut::perplexity`]); `estimate` only.
     Perplexity,
-    /// A hierarchical Dirichlet process's live contexts (`hdp`); `estimate` only.
+    /// A hierarchical Dirichlet process's live contexts (`hdp`); online, re-counted as scenes arrive.
     Hdp,
     /// An incremental RBM's hidden units (`irbm`); `estimate` only.
     Irbm,
@@ -102,7 +102,7 @@ impl PolicySpec {
 
     /// The policy the online loop asks: [`PolicySpec::build`]'s, but for the
     /// held-out criterion, which online re-counts the scenes seen as their
-    /// number doubles ([`super::HeldOutPolicy`]).
+    /// number doubles, and the HDP, which re-counts the same way ([`super::RecountPolicy`]).
     ///
     /// # Errors
     /// [`Error::InvalidParam`] for a metric or a threshold outside [0, 1].
@@ -117,14 +117,11 @@ impl PolicySpec {
         }
         match self.build(net, threshold)? {
             Decider::Policy(p) => Ok(p),
-            Decider::HeldOut(ho) => Ok(Box::new(super::HeldOutPolicy::new(ho))),
+            Decider::HeldOut(ho) => Ok(Box::new(RecountPolicy::new(Counter::HeldOut(ho)))),
+            Decider::Hdp(hp) => Ok(Box::new(RecountPolicy::new(Counter::Hdp(hp)))),
             Decider::Metric(_) => {
                 let reason =
                     "a metric needs fits at every K of the whole corpus; use `cinet estimate`";
-                Err(Error::param("policy", self, reason))
-            }
-            Decider::Hdp(_) => {
-                let reason = "the HDP samples the whole corpus; use `cinet estimate`";
                 Err(Error::param("policy", self, reason))
             }
             // The machine's count, not an LDA model, is what grows scene by

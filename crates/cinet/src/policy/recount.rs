@@ -1,35 +1,72 @@
-//! The held-out criterion in the online loop: the scenes seen so far are
-//! re-counted (`crate::heldout::count`) each time their number has doubled,
-//! and the policy says "add" while the model has fewer contexts than the
-//! last count and "shed" while it has more, one context a decision, as the
-//! online schedule allows. At the end of the input it counts every scene
-//! once more, and the loop moves the model to that count ([`Policy::settle`]):
-//! on curves as flat as real scenes give, a count moves by several contexts
-//! with 10% more scenes, so only a count of all of them settles where
-//! `estimate --policy heldout` does.
+//! A whole-corpus count in the online loop (the held-out criterion, or an
+//! HDP's live contexts): the scenes seen so far are re-counted each time
+//! their number has doubled, and the policy says "add" while the model has
+//! fewer contexts than the last count and "shed" while it has more, one
+//! context a decision, as the online schedule allows. At the end of the
+//! input it counts every scene once more, and the loop moves the model to
+//! that count ([`Policy::settle`]): on curves as flat as real scenes give, a
+//! count moves by several contexts with 10% more scenes, so only a count of
+//! all of them settles where `estimate --policy NAME` does.
 
+use cinet_lda::hdp::{Hdp, HdpParams};
 use cinet_lda::Corpus;
 
 use super::Policy;
-use crate::context_model::ContextModel;
+use crate::context_model::{ContextModel, ContextModelParams};
 use crate::heldout::{count, HeldOut};
 
-/// Adds while the model has fewer contexts than the held-out criterion's
-/// last count of the scenes seen.
+/// What a [`RecountPolicy`] counts with.
 #[derive(Debug, Clone, PartialEq)]
-pub struct HeldOutPolicy {
-    /// How each count is made (its alphas are replaced by the model's own).
-    pub heldout: HeldOut,
+pub enum Counter {
+    /// The held-out criterion (`heldout`; its alphas are replaced by the model's own).
+    HeldOut(HeldOut),
+    /// A hierarchical Dirichlet process's live contexts (`hdp`; its seed
+    /// and eta are the model's seed and beta, as `estimate` sets them).
+    Hdp(HdpParams),
+}
+
+impl Counter {
+    /// The policy's name.
+    fn name(&self) -> &'static str {
+        match self {
+            Counter::HeldOut(_) => "heldout",
+            Counter::Hdp(_) => "hdp",
+        }
+    }
+
+    /// The count of `corpus` with the model's `params`; `None` where none
+    /// can be made (fewer scenes than folds).
+    fn count(&self, corpus: &Corpus, params: &ContextModelParams) -> Option<usize> {
+        match self {
+            Counter::HeldOut(h) if corpus.len() >= h.folds => {
+                let ho = HeldOut { alphas: vec![params.alpha], ..h.clone() };
+                count(corpus, params, &ho, params.max_contexts).ok()
+            }
+            Counter::HeldOut(_) => None,
+            Counter::Hdp(h) => {
+                let hp = HdpParams { seed: params.seed, eta: params.beta, ..h.clone() };
+                let live = Hdp::fit(corpus, &hp).ok()?.live();
+                Some(live.clamp(1, params.max_contexts))
+            }
+        }
+    }
+}
+
+/// Adds while the model has fewer contexts than the last count of the scenes seen.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecountPolicy {
+    /// How each count is made.
+    pub counter: Counter,
     /// The last count.
     target: usize,
     /// Count again once the model holds this many scenes.
     next_at: usize,
 }
 
-impl HeldOutPolicy {
+impl RecountPolicy {
     /// A policy that has counted nothing yet.
-    pub fn new(heldout: HeldOut) -> Self {
-        HeldOutPolicy { heldout, target: 1, next_at: 0 }
+    pub fn new(counter: Counter) -> Self {
+        RecountPolicy { counter, target: 1, next_at: 0 }
     }
 
     /// The last count (1 before the first).
@@ -43,28 +80,21 @@ impl HeldOutPolicy {
     fn recount(&mut self, model: &ContextModel) {
         let lda = model.lda();
         let n = lda.scenes();
-        if n >= self.heldout.folds {
-            let scenes = (0..n)
-                .map(|d| cinet_lda::Scene {
-                    objects: lda.scene_objects(d).to_vec(),
-                    category: None,
-                })
-                .collect();
-            let corpus = Corpus::from_parts(lda.vocabulary().clone(), scenes)
-                .expect("a model's own scenes are over its vocabulary");
-            let ho = HeldOut { alphas: vec![model.params().alpha], ..self.heldout.clone() };
-            let params = model.params();
-            if let Ok(k) = count(&corpus, params, &ho, params.max_contexts) {
-                self.target = k;
-            }
+        let scenes = (0..n)
+            .map(|d| cinet_lda::Scene { objects: lda.scene_objects(d).to_vec(), category: None })
+            .collect();
+        let corpus = Corpus::from_parts(lda.vocabulary().clone(), scenes)
+            .expect("a model's own scenes are over its vocabulary");
+        if let Some(k) = self.counter.count(&corpus, model.params()) {
+            self.target = k;
         }
         self.next_at = 2 * n;
     }
 }
 
-impl Policy for HeldOutPolicy {
+impl Policy for RecountPolicy {
     fn name(&self) -> String {
-        "heldout".into()
+        self.counter.name().into()
     }
 
     fn p_increment(&mut self, model: &ContextModel, _scene: Option<usize>) -> f64 {
@@ -98,7 +128,8 @@ impl Policy for HeldOutPolicy {
     fn restore(&mut self, state: &serde_json::Value) -> crate::Result<()> {
         let field = |name: &str| {
             state[name].as_u64().map(|x| x as usize).ok_or_else(|| {
-                crate::Error::damaged("policy state", format!("heldout: no whole number {name:?}"))
+                let what = format!("{}: no whole number {name:?}", self.counter.name());
+                crate::Error::damaged("policy state", what)
             })
         };
         self.target = field("target")?;
@@ -146,7 +177,7 @@ mod tests {
         let schedule = Schedule { warmup: 60, ..Schedule::default() };
         let labels = |d: usize| labels(&w, d);
         let mut m = ContextModel::new(params).unwrap();
-        let mut policy = HeldOutPolicy::new(ho);
+        let mut policy = RecountPolicy::new(Counter::HeldOut(ho));
         for d in 0..200 {
             scheduled_step(&mut m, &labels(d), &mut policy, &schedule);
         }
@@ -154,7 +185,7 @@ mod tests {
         assert_eq!(m.contexts(), 3);
         // Counted at 60 and 120 scenes; next at 240.
         assert_eq!(policy.state().unwrap()["next_at"], 240);
-        let mut resumed = HeldOutPolicy::new(policy.heldout.clone());
+        let mut resumed = RecountPolicy::new(policy.counter.clone());
         resumed.restore(&policy.state().unwrap()).unwrap();
         assert_eq!(resumed, policy);
         assert!(resumed.restore(&serde_json::json!({"target": 2})).is_err());
@@ -171,7 +202,7 @@ mod tests {
         }
         let names = (0..6).map(|c| (c, format!("c{c}"))).collect();
         m.set_names(names).unwrap();
-        let mut policy = HeldOutPolicy::new(ho);
+        let mut policy = RecountPolicy::new(Counter::HeldOut(ho));
         let schedule = Schedule { warmup: 0, ..Schedule::default() };
         let labels = |d: usize| labels(&w, d);
         let steps: Vec<_> = (120..200)
