@@ -76,7 +76,7 @@ impl RealSet {
 ///
 /// | name | default | purpose |
 /// |---|---|---|
-/// | `policies` | heldout, cinet, rule-split, metric:deveaud2014, hdp, irbm, dibm (the CLI's) | the policies compared (metrics, the HDP and the Boltzmann machines have no `run`; the machines' one pass is drawn in Figure 8) |
+/// | `policies` | heldout, cinet, rule-split, metric:deveaud2014, hdp, irbm, dibm (the CLI's) | the policies compared (metrics and the Boltzmann machines have no `run`; the machines' one pass is drawn in Figure 8) |
 /// | `min_scenes` | 3 | objects kept if seen in at least this many scenes of the set |
 /// | `fixed_kmax` | 40 | the yardstick's fixed K = 1..40 |
 /// | `fig7_kmax` | 30 | Figure 7's k0 = 1..30 |
@@ -215,7 +215,8 @@ fn run_set(set: &RealSet, p: &RealParams, progress: Progress) -> Result<SetRepor
                 Decider::HeldOut(_) => {
                     Some(Box::new(RecountPolicy::new(Counter::HeldOut(p.heldout.clone()))))
                 }
-                Decider::Metric(_) | Decider::Hdp(_) | Decider::Irbm(_) | Decider::Dibm(_) => None,
+                Decider::Hdp(hp) => Some(Box::new(RecountPolicy::new(Counter::Hdp(hp)))),
+                Decider::Metric(_) | Decider::Irbm(_) | Decider::Dibm(_) => None,
             };
         let ((run, run_stream), run_seconds) = match online_policy {
             Some(mut policy) => {
