@@ -326,8 +326,14 @@ fn run_krecovery(k: Krecovery) -> Result<()> {
     use cinet_experiments::krecovery::{self, KrecoveryParams};
     let a = k.args;
     let start = Instant::now();
-    let like =
-        if a.like.as_os_str() == "none" { None } else { Some(read_corpus(&a.like, "scene_type")?) };
+    let like = if a.like.as_os_str() == "none" {
+        if a.kinds.contains(&krecovery::Kind::Calibrated) {
+            eprintln!("cinet: note: --like none: the calibrated worlds are left out");
+        }
+        None
+    } else {
+        Some(read_corpus(&a.like, "scene_type")?)
+    };
     let params = KrecoveryParams {
         net: k.net,
         truths: a.truths,

@@ -128,7 +128,7 @@ fn runs(k: usize, p: &Fig5Params, progress: Progress) -> Result<Vec<(String, Vec
         .par_iter()
         .map(|name| {
             if let Some(kind) = Machine::named(name) {
-                let line = kind.line(&ids, MACHINE_EVERY)?;
+                let line = kind.line(&ids, MACHINE_EVERY, ContextModelParams::default().seed)?;
                 progress(&format!("ran {name} on the k = {k} world"));
                 return Ok(line);
             }

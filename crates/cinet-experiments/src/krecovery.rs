@@ -179,11 +179,17 @@ pub struct Krecovery {
 /// Runs the experiment, two corpora at a time; `progress` hears of each corpus.
 ///
 /// # Errors
-/// A world that cannot be sampled or a decider that fails on it.
+/// No kind of corpus left to measure, a world that cannot be sampled or a
+/// decider that fails on it.
 pub fn run(p: &KrecoveryParams, progress: Progress) -> Result<Krecovery> {
     let start = Instant::now();
     let mut kinds = p.kinds.clone();
     kinds.retain(|&k| k != Kind::Calibrated || p.like.is_some());
+    if kinds.is_empty() {
+        return Err("no kind of corpus to measure (the calibrated one needs real scenes)"
+            .to_string()
+            .into());
+    }
     // One calibration per k, shared by its worlds.
     let mut calibrations = vec![];
     if let (Some(real), true) = (&p.like, kinds.contains(&Kind::Calibrated)) {

@@ -6,6 +6,8 @@
 //! Not for: the machines' counts in the tables (`cinet::online::estimate`
 //! makes those, as `cinet estimate --policy irbm` does).
 
+use cinet_rbm::{Dibm, DibmParams, Irbm, IrbmParams};
+
 use crate::Result;
 
 /// One point of a line: after scene `scene` (from 0), the contexts and the
@@ -40,38 +42,62 @@ impl Machine {
     }
 
     /// The machine's line over `scenes` (object ids), at its default
-    /// settings: a point every `every` scenes and at the last; the entropy
-    /// reads every scene seen so far.
+    /// settings but `seed` (as `cinet estimate --policy irbm` seeds it): a
+    /// point every `every` scenes and at the last; the entropy reads every
+    /// scene seen so far.
     ///
     /// # Errors
     /// A scene the machine refuses (more objects than its visible layer allows).
-    pub fn line(self, scenes: &[&[u32]], every: usize) -> Result<Vec<Point>> {
+    pub fn line(self, scenes: &[&[u32]], every: usize, seed: u64) -> Result<Vec<Point>> {
         let every = every.max(1);
-        let mut points = vec![];
-        let (mut irbm, mut dibm) = match self {
-            Machine::Irbm => (Some(cinet_rbm::Irbm::new(Default::default())?), None),
-            Machine::Dibm => (None, Some(cinet_rbm::Dibm::new(Default::default())?)),
+        let irbm = IrbmParams { seed, ..IrbmParams::default() };
+        let mut running = match self {
+            Machine::Irbm => Running::Irbm(Irbm::new(irbm)?),
+            Machine::Dibm => {
+                let d = DibmParams::default();
+                let upper = IrbmParams { seed, ..d.upper.clone() };
+                Running::Dibm(Dibm::new(DibmParams { lower: irbm, upper, ..d })?)
+            }
         };
+        let mut points = vec![];
         for (i, s) in scenes.iter().enumerate() {
-            let due = (i + 1) % every == 0 || i + 1 == scenes.len();
-            let seen = &scenes[..=i];
-            let point = match (&mut irbm, &mut dibm) {
-                (Some(m), _) => {
-                    m.observe_scene(s)?;
-                    due.then(|| (m.hidden(), m.system_entropy(seen)))
-                }
-                (_, Some(m)) => {
-                    m.observe_scene(s)?;
-                    let top = m.sizes().last().copied().unwrap_or(0);
-                    due.then(|| (top, m.system_entropy(seen)))
-                }
-                _ => unreachable!("one machine is built"),
-            };
-            if let Some((contexts, entropy)) = point {
+            let contexts = running.observe(s)?;
+            if (i + 1) % every == 0 || i + 1 == scenes.len() {
+                let entropy = running.system_entropy(&scenes[..=i]);
                 points.push(Point { scene: i, contexts, entropy });
             }
         }
         Ok(points)
+    }
+}
+
+/// A machine taking scenes.
+enum Running {
+    Irbm(Irbm),
+    Dibm(Dibm),
+}
+
+impl Running {
+    /// Takes a scene; the contexts after it.
+    fn observe(&mut self, scene: &[u32]) -> Result<usize> {
+        Ok(match self {
+            Running::Irbm(m) => {
+                m.observe_scene(scene)?;
+                m.hidden()
+            }
+            Running::Dibm(m) => {
+                m.observe_scene(scene)?;
+                m.sizes().last().copied().unwrap_or(0)
+            }
+        })
+    }
+
+    /// The system entropy over `scenes`.
+    fn system_entropy(&self, scenes: &[&[u32]]) -> f64 {
+        match self {
+            Running::Irbm(m) => m.system_entropy(scenes),
+            Running::Dibm(m) => m.system_entropy(scenes),
+        }
     }
 }
 
@@ -86,13 +112,13 @@ mod tests {
             .collect();
         let ids: Vec<&[u32]> = scenes.iter().map(|s| s.as_slice()).collect();
         for m in [Machine::Irbm, Machine::Dibm] {
-            let line = m.line(&ids, 10).unwrap();
+            let line = m.line(&ids, 10, 0).unwrap();
             let at: Vec<usize> = line.iter().map(|p| p.scene).collect();
             assert_eq!(at.len(), 21, "{m:?}: {at:?}");
             assert_eq!((at[0], at[19], at[20]), (9, 199, 204));
             assert!(line.iter().all(|p| p.entropy.is_finite() && p.entropy >= 0.0));
         }
-        let irbm = Machine::Irbm.line(&ids, 10).unwrap();
+        let irbm = Machine::Irbm.line(&ids, 10, 0).unwrap();
         assert!(irbm[20].contexts > irbm[9].contexts, "a new kind of scene adds a unit: {irbm:?}");
         assert_eq!(Machine::named("dibm"), Some(Machine::Dibm));
         assert_eq!(Machine::named("cinet"), None);

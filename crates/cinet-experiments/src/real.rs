@@ -241,7 +241,7 @@ fn run_set(set: &RealSet, p: &RealParams, progress: Progress) -> Result<SetRepor
                     let ids: Vec<&[u32]> =
                         corpus.scenes().iter().map(|s| s.objects.as_slice()).collect();
                     let every = (ids.len() / 100).max(10);
-                    let line = machine.line(&ids, every)?;
+                    let line = machine.line(&ids, every, base.seed)?;
                     fig8.push((
                         name.clone(),
                         line.iter().map(|p| (p.scene + 1, p.entropy, p.contexts)).collect(),

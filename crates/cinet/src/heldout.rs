@@ -114,14 +114,10 @@ impl HeldOut {
     pub fn pick(&self, points: &[HeldOutPoint]) -> Option<usize> {
         match self.rule {
             HeldOutRule::OneStandardError => choose(points),
-            // The first of equal bests: the fewest contexts.
-            HeldOutRule::Best => (0..points.len()).reduce(|best, i| {
-                if points[i].score > points[best].score {
-                    i
-                } else {
-                    best
-                }
-            }),
+            // The metrics' own rule: the first of equal bests, the fewest contexts.
+            HeldOutRule::Best => {
+                crate::policy::best_k(points.iter().enumerate().map(|(i, p)| (i, p.score)))
+            }
         }
     }
 
