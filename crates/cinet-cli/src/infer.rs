@@ -13,7 +13,7 @@ pub fn run(a: Infer) -> Result<()> {
     let q = &a.query;
     let file = ModelFile::load(&q.model)?;
     let names = context_names(file.lda(), file.names());
-    let r = Reasoner::new(file.lda(), q.fold_in);
+    let r = Reasoner::averaged(file.lda(), q.states, q.fold_in);
     let (seed, json) = (q.seed, q.json);
     let opts = &q.scenes.options;
     let source = crate::input::name(&q.scenes);

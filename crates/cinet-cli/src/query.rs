@@ -18,7 +18,7 @@ use crate::resolve::Query;
 /// with a pointer to `--net`.
 pub fn reasoner(q: &Query) -> Result<Reasoner> {
     let model = cinet::context_model::load_lda(&q.model)?;
-    Ok(Reasoner::new(&model, q.fold_in))
+    Ok(Reasoner::averaged(&model, q.states, q.fold_in))
 }
 
 /// Calls `answer(i, scene)` for each scene of `q`'s input in order (its

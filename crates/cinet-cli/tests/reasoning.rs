@@ -125,6 +125,36 @@ fn outlier_prints_one_object_per_scene_as_the_contract_says() {
 }
 
 #[test]
+fn states_average_the_contexts_leave_the_file_alone_and_one_is_the_saved_state() {
+    let d = fitted("states");
+    let before = std::fs::read(d.path("model.json")).unwrap();
+    let ask = |states: &str| {
+        let args = ["missing", "--model", "model.json", "--scenes", "-", "--top", "8"];
+        let out = d.run(&[&args[..], &["--states", states, "--json"]].concat(), QUERIES);
+        let p: Vec<Vec<f64>> = json_lines(&out)
+            .iter()
+            .map(|s| {
+                s["missing"].as_array().unwrap().iter().map(|m| m["p"].as_f64().unwrap()).collect()
+            })
+            .collect();
+        p
+    };
+    let (one, many) = (ask("1"), ask("30"));
+    assert_eq!(many, ask("30"), "the same file gives the same answers");
+    assert_ne!(one, many, "30 states are not the saved one");
+    let default = d.run(
+        &["missing", "--model", "model.json", "--scenes", "-", "--top", "8", "--json"],
+        QUERIES,
+    );
+    assert_eq!(json_lines(&default).len(), one.len());
+    assert_eq!(std::fs::read(d.path("model.json")).unwrap(), before, "the file is not changed");
+    let out =
+        d.run(&["outlier", "--model", "model.json", "--scenes", "-", "--states", "0"], QUERIES);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--states"));
+}
+
+#[test]
 fn bad_lines_fail_or_are_skipped_and_reported() {
     let d = fitted("bad");
     let input = "{\"objects\": [\"k0\", \"k1\"]}\nnot json\n{\"objects\": [\"b0\", \"b1\"]}\n";

@@ -2,6 +2,8 @@
 //! policy, and the scene questions (the library calls of `cinet estimate`,
 //! `run`, `inspect`, `missing` and `outlier`, in the same files).
 
+use crate::check_states;
+use cinet::reasoning::DEFAULT_STATES;
 use std::path::PathBuf;
 use std::sync::Mutex;
 
@@ -41,14 +43,19 @@ pub struct PyContextModel {
     /// Whether `save` writes the policy's state: after `step` or `load` (as
     /// `cinet run --out`), not straight after `estimate` (as `cinet estimate --out`).
     online: bool,
-    /// The queries' fold-in, built on first use after each change.
-    reasoner: Option<Reasoner>,
+    /// The queries' fold-in and the states it averages, built on first use
+    /// after each change (and again for another `states`).
+    reasoner: Option<(usize, Reasoner)>,
 }
 
 impl PyContextModel {
-    fn reasoner(&mut self) -> &Reasoner {
-        let model = &self.model;
-        self.reasoner.get_or_insert_with(|| Reasoner::new(model.lda(), FoldInMethod::FixedPoint))
+    fn reasoner(&mut self, states: usize) -> PyResult<&Reasoner> {
+        check_states(states)?;
+        if self.reasoner.as_ref().is_none_or(|r| r.0 != states) {
+            let r = Reasoner::averaged(self.model.lda(), states, FoldInMethod::FixedPoint);
+            self.reasoner = Some((states, r));
+        }
+        Ok(&self.reasoner.as_ref().expect("built above").1)
     }
 
     fn online_policy(
@@ -233,31 +240,46 @@ impl PyContextModel {
         crate::json_to_py(py, &v)
     }
 
-    /// The context distribution of a scene, contexts held fixed (`cinet infer`).
+    /// The context distribution of a scene, contexts held fixed (`cinet
+    /// infer`), averaged over `states` states of the chain as `--states`
+    /// does (1: the current state alone, cheaper after each `step`).
+    #[pyo3(signature = (scene, states = DEFAULT_STATES))]
     fn infer<'py>(
         &mut self,
         py: Python<'py>,
         scene: &Bound<'py, PyAny>,
+        states: usize,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let labels = scenes::labels(scene)?;
-        Ok(arrays::vector(py, self.reasoner().context(&labels, 0).theta))
+        Ok(arrays::vector(py, self.reasoner(states)?.context(&labels, 0).theta))
     }
 
     /// The `top` objects most likely missing from a scene, as (label, p)
-    /// pairs, most likely first (`cinet missing`). Labels the model never
-    /// saw are left out of the fold-in and never listed.
-    #[pyo3(signature = (scene, top = 10))]
-    fn missing(&mut self, scene: &Bound<'_, PyAny>, top: usize) -> PyResult<Vec<(String, f64)>> {
+    /// pairs, most likely first (`cinet missing`; `states` as in `infer`).
+    /// Labels the model never saw are left out of the fold-in and never listed.
+    #[pyo3(signature = (scene, top = 10, states = DEFAULT_STATES))]
+    fn missing(
+        &mut self,
+        scene: &Bound<'_, PyAny>,
+        top: usize,
+        states: usize,
+    ) -> PyResult<Vec<(String, f64)>> {
         let labels = scenes::labels(scene)?;
-        Ok(self.reasoner().missing(&labels, top, 0).missing)
+        Ok(self.reasoner(states)?.missing(&labels, top, 0).missing)
     }
 
-    /// The object of a scene least explained by the rest (`cinet outlier`):
-    /// `(label, scores)`, with `scores` p(o | the rest) for each distinct
-    /// known object; the label is None with fewer than two known objects.
-    fn outlier(&mut self, scene: &Bound<'_, PyAny>) -> PyResult<(Option<String>, Scores)> {
+    /// The object of a scene least explained by the rest (`cinet outlier`;
+    /// `states` as in `infer`): `(label, scores)`, with `scores` p(o | the
+    /// rest) for each distinct known object; the label is None with fewer
+    /// than two known objects.
+    #[pyo3(signature = (scene, states = DEFAULT_STATES))]
+    fn outlier(
+        &mut self,
+        scene: &Bound<'_, PyAny>,
+        states: usize,
+    ) -> PyResult<(Option<String>, Scores)> {
         let labels = scenes::labels(scene)?;
-        let o = self.reasoner().outlier(&labels, 0);
+        let o = self.reasoner(states)?.outlier(&labels, 0);
         Ok((o.outlier, o.scores))
     }
 

@@ -2,6 +2,8 @@
 //! sampler of `cinet fit` (same corpus, seed and sweeps: the same state, bit
 //! for bit).
 
+use crate::check_states;
+use cinet::reasoning::DEFAULT_STATES;
 use std::path::PathBuf;
 
 use cinet::reasoning::{missing::top_n, FoldInMethod, Reasoner};
@@ -30,8 +32,9 @@ pub struct Lda {
     corpus: Corpus,
     /// The fitted state, from the first `fit` (or a file) on.
     model: Option<LdaModel>,
-    /// The fold-in of `infer`, built on first use after each change.
-    reasoner: Option<Reasoner>,
+    /// The fold-in of `infer` and the states it averages, built on first
+    /// use after each change (and again for another `states`).
+    reasoner: Option<(usize, Reasoner)>,
 }
 
 impl Lda {
@@ -229,17 +232,22 @@ impl Lda {
     /// The context distribution p(context | scene) of a new scene (a
     /// sequence of labels), with the contexts held fixed: the deterministic
     /// fold-in of `cinet infer`. Labels the model never saw are left out; a
-    /// scene of none it knows gets the uniform 1/K.
+    /// scene of none it knows gets the uniform 1/K. The contexts are averaged
+    /// over `states` states of the chain, as `--states` does.
+    #[pyo3(signature = (scene, states = DEFAULT_STATES))]
     fn infer<'py>(
         &mut self,
         py: Python<'py>,
         scene: &Bound<'py, PyAny>,
+        states: usize,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let labels = scenes::labels(scene)?;
-        if self.reasoner.is_none() {
-            self.reasoner = Some(Reasoner::new(self.fitted()?, FoldInMethod::FixedPoint));
+        check_states(states)?;
+        if self.reasoner.as_ref().is_none_or(|r| r.0 != states) {
+            let r = Reasoner::averaged(self.fitted()?, states, FoldInMethod::FixedPoint);
+            self.reasoner = Some((states, r));
         }
-        let reasoner = self.reasoner.as_ref().expect("built above");
+        let reasoner = &self.reasoner.as_ref().expect("built above").1;
         Ok(arrays::vector(py, reasoner.context(&labels, 0).theta))
     }
 

@@ -18,6 +18,16 @@ mod synth;
 use pyo3::prelude::*;
 
 /// A JSON value (the CLI's `--json` objects) as Python dicts, lists and numbers.
+/// Refuses `states` of 0, as the CLI's `--states` does.
+fn check_states(states: usize) -> PyResult<()> {
+    if states == 0 {
+        return Err(pyo3::exceptions::PyValueError::new_err(
+            "states must be at least 1 (1: the model's current state alone)",
+        ));
+    }
+    Ok(())
+}
+
 fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
     py.import("json")?.call_method1("loads", (v.to_string(),))
 }

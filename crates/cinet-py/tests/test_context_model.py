@@ -124,6 +124,18 @@ def test_missing_and_outlier_are_the_clis(cli, corpus, estimated):
         assert dict(scores) == outlier[i]["scores"], i
 
 
+def test_states_are_the_clis_and_one_is_the_current_state(cli, corpus, estimated):
+    path, model = estimated
+    one = json_lines(cli("missing", "--model", path, "--scenes", corpus, "--top", 3,
+                         "--states", 1, "--json"))
+    scene = cinet.read_scenes(corpus)[0]
+    assert model.missing(scene, 3, states=1) == [(m["object"], m["p"]) for m in one[0]["missing"]]
+    assert model.missing(scene, 3, states=1) != model.missing(scene, 3)
+    assert not np.array_equal(model.infer(scene, states=1), model.infer(scene))
+    with pytest.raises(ValueError, match="states must be at least 1"):
+        model.outlier(scene, states=0)
+
+
 def test_the_lda_state_is_an_lda(estimated):
     _, model = estimated
     lda = model.lda

@@ -356,6 +356,13 @@ pub struct QueryArgs {
     #[arg(long, value_name = "METHOD", default_value = "fixed-point",
           value_parser = values::fold_in())]
     pub fold_in: FoldInMethod,
+    /// States of the model's chain its contexts are averaged over before the
+    /// first scene: the saved state and N - 1 more sweeps of a copy (the
+    /// file is not changed; the same file gives the same answers). 1 uses the
+    /// saved state alone.
+    #[arg(long, value_name = "N", default_value_t = cinet::reasoning::DEFAULT_STATES,
+          value_parser = values::at_least(1))]
+    pub states: usize,
     /// Seed of the gibbs fold-in (one seed per scene is derived from it).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,

@@ -458,6 +458,8 @@ pub struct Query {
     pub scenes: Scenes,
     /// How a scene's mixture is estimated.
     pub fold_in: FoldInMethod,
+    /// States of the chain the contexts are averaged over (`--states`).
+    pub states: usize,
     /// Seed of the gibbs fold-in.
     pub seed: u64,
     /// `--json`.
@@ -465,8 +467,8 @@ pub struct Query {
 }
 
 fn query(a: QueryArgs) -> Result<Query> {
-    let (model, fold_in, seed, json) = (a.model, a.fold_in, a.seed, a.json);
-    Ok(Query { model, scenes: stream(a.input)?, fold_in, seed, json })
+    let (model, fold_in, states, seed, json) = (a.model, a.fold_in, a.states, a.seed, a.json);
+    Ok(Query { model, scenes: stream(a.input)?, fold_in, states, seed, json })
 }
 
 /// `cinet missing`, resolved.

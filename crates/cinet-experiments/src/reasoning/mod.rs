@@ -12,6 +12,7 @@
 //! | `category` | the scene-category classifiers (kNN, centroid, majority) |
 //! | [`baselines`] | popularity and co-occurrence, the model-free references |
 //! | [`neighbours`] | the nearest training scenes, the third of them |
+//! | [`ensemble`] | several chains' answers averaged |
 //! | `report` | the Markdown and CSV texts ([`Report::markdown`], [`Report::csv`]) |
 //!
 //! Owns the protocol. Not for: reading scene files (the CLI's), or answering
@@ -29,12 +30,14 @@ use crate::Result;
 use baselines::{Cooccurrence, Popularity};
 use category::{category_baselines, category_from_theta};
 use data::{corpus_of, to_ids};
+use ensemble::Ensemble;
 use neighbours::Neighbours;
 use trials::{make_trials, missing_accuracy, outlier_accuracy, Trial};
 
 pub mod baselines;
 mod category;
 mod data;
+pub mod ensemble;
 pub mod neighbours;
 mod report;
 mod trials;
@@ -52,6 +55,8 @@ pub use data::{Dataset, LabeledScene};
 /// | `knn` | 10 | neighbours of the category kNN (cosine on theta) |
 /// | `min_trials` | 1000 | test scenes are reused (fresh draws) until at least this many trials |
 /// | `heldout` | `HeldOut::default()` | how the held-out criterion's model is grown on train |
+/// | `states` | 50 | states of each chain its contexts are averaged over, in the rows that say so (`Reasoner::averaged`) |
+/// | `chains` | 5 | chains at the held-out criterion's K whose answers the ensemble row averages |
 /// | `seed` | 0 | every fit and draw follows from it |
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExperimentParams {
@@ -71,6 +76,10 @@ pub struct ExperimentParams {
     pub min_trials: usize,
     /// The held-out criterion's settings.
     pub heldout: cinet::heldout::HeldOut,
+    /// States each averaged row's contexts are averaged over.
+    pub states: usize,
+    /// Chains of the ensemble row.
+    pub chains: usize,
     /// Seed.
     pub seed: u64,
 }
@@ -86,6 +95,8 @@ impl Default for ExperimentParams {
             knn: 10,
             min_trials: 1000,
             heldout: Default::default(),
+            states: cinet::reasoning::DEFAULT_STATES,
+            chains: 5,
             seed: 0,
         }
     }
@@ -201,11 +212,18 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Result<Report> {
     let mut rows = baseline_rows(&trials, pop, &train_ids, v);
     rows.extend(category_baselines(data, &train_ids, &test_ids));
     let (models, deveaud) = models(&train, k_cat, (alpha, beta), p)?;
+    let seed = |i: usize| derive_seed(p.seed, 1_000_000 + i as u64);
     for (name, model) in &models {
-        for method in [FoldInMethod::FixedPoint, FoldInMethod::Gibbs] {
-            let re = Reasoner::new(model, method);
-            let seed = |i: usize| derive_seed(p.seed, 1_000_000 + i as u64);
-            let mut r = Row::named(format!("{name}, {} fold-in", method.name()));
+        let variants = [
+            (Reasoner::new(model, FoldInMethod::FixedPoint), "fixed-point fold-in".to_owned()),
+            (Reasoner::new(model, FoldInMethod::Gibbs), "gibbs fold-in".to_owned()),
+            (
+                Reasoner::averaged(model, p.states, FoldInMethod::FixedPoint),
+                format!("{} states, fixed-point fold-in", p.states),
+            ),
+        ];
+        for (re, how) in variants {
+            let mut r = Row::named(format!("{name}, {how}"));
             r.contexts = Some(model.contexts());
             r.missing = Some(missing_accuracy(&trials, |i, s| re.missing_ids(s, 10, seed(i))));
             (r.outlier_uniform, r.outlier_popular) =
@@ -215,6 +233,28 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Result<Report> {
             rows.push(r);
         }
     }
+    // The held-out criterion's model with more chains at its K beside it.
+    let (_, held) = models.last().expect("models() returns the held-out model last");
+    let ens = Ensemble::at(held, &train, p.chains, p.states, p.sweeps, derive_seed(p.seed, 5));
+    let mut r = Row::named(format!(
+        "heldout-grown and {} more chains at K = {}, {} states each, fixed-point fold-in",
+        p.chains.saturating_sub(1),
+        held.contexts(),
+        p.states
+    ));
+    r.note = format!(
+        "the grown model and {} chains fitted from scratch at its K ({} sweeps), each averaged \
+         over {} states; each answer is the mean of the chains' p(o|s) (no category: the \
+         chains' contexts are not one another's)",
+        p.chains.saturating_sub(1),
+        p.sweeps,
+        p.states
+    );
+    r.contexts = Some(held.contexts());
+    r.missing = Some(missing_accuracy(&trials, |_, s| ens.missing_ids(s, 10)));
+    (r.outlier_uniform, r.outlier_popular) =
+        split(outlier_accuracy(&trials, |_, s| ens.outlier_scores_ids(s)));
+    rows.push(r);
     let n_cat = |s: &[LabeledScene]| s.iter().filter(|s| s.category.is_some()).count();
     Ok(Report {
         dataset: data.name.clone(),
@@ -403,6 +443,8 @@ mod tests {
                 alphas: vec![0.1],
                 ..Default::default()
             },
+            states: 5,
+            chains: 2,
             ..Default::default()
         };
         let r = run(&data, &p).unwrap();
@@ -415,6 +457,12 @@ mod tests {
         assert!(lda.category_knn.unwrap() > 0.9, "{:?}", lda);
         assert!(lda.outlier_popular.unwrap() > 0.7, "{:?}", lda);
         assert!(row("cinet-grown").missing.is_some());
+        let averaged = row("LDA, fixed K = 3 (category count), 5 states");
+        assert!(averaged.outlier_popular.unwrap() > 0.7, "{:?}", averaged);
+        let ensemble = row("heldout-grown and 1 more chains");
+        assert!(ensemble.missing.unwrap()[1] > pop.missing.unwrap()[1], "{:?}", ensemble);
+        assert!(ensemble.outlier_popular.unwrap() > 0.7, "{:?}", ensemble);
+        assert_eq!(ensemble.category_knn, None);
         // The held-out criterion finds the three rooms.
         assert_eq!(row("heldout-grown").contexts, Some(3), "{:?}", r.rows);
         let md = r.markdown("cinet reproduce reasoning");

@@ -86,8 +86,18 @@ impl Report {
         let _ = writeln!(
             s,
             "- LDA: collapsed Gibbs, {} sweeps, alpha = {}, beta = {} (chosen on a {:.0}% validation part of \
-             train by missing top-5, never on test; table below). Seed {}.\n",
-            p.sweeps, self.priors.0, self.priors.1, p.validation_share * 100.0, p.seed
+             train by missing top-5, never on test; table below). Seed {}. Rows with *{} states*: \
+             each model's contexts averaged over {} states of its chain (the saved state and {} \
+             more sweeps of a copy; `cinet missing`'s default `--states`); the other rows read \
+             the saved state alone.\n",
+            p.sweeps,
+            self.priors.0,
+            self.priors.1,
+            p.validation_share * 100.0,
+            p.seed,
+            p.states,
+            p.states,
+            p.states.saturating_sub(1)
         );
         let half = 1.96 * (0.25 / self.trials.max(1) as f64).sqrt();
         let _ = writeln!(

@@ -82,6 +82,10 @@ pub struct SceneContext {
     pub unknown: Vec<String>,
 }
 
+/// The states of a model's chain [`Reasoner::averaged`] averages its
+/// contexts over where a caller does not say (the CLI's `--states`).
+pub const DEFAULT_STATES: usize = 50;
+
 /// A fitted model frozen for queries: phi laid out object-major, the
 /// vocabulary, alpha, and the fold-in method.
 ///
@@ -119,6 +123,39 @@ impl Reasoner {
             alpha: model.alpha(),
             method,
         }
+    }
+
+    /// A reasoner over `model`'s vocabulary and alpha with contexts `phi`
+    /// (object-major, V x K, as [`LdaModel::phi_by_object`]) in place of the
+    /// model's current state: a posterior mean such as
+    /// `cinet_lda::heldout::mean_phi`'s.
+    ///
+    /// # Panics
+    /// If `phi` is not V x K for the model's V and K.
+    #[track_caller]
+    pub fn with_phi(model: &LdaModel, phi: Vec<f64>, method: FoldInMethod) -> Self {
+        assert_eq!(phi.len(), model.vocabulary().len() * model.contexts(), "phi is not V x K");
+        Reasoner { phi, ..Reasoner::new(model, method) }
+    }
+
+    /// A reasoner over `model`'s contexts averaged over `states` states of
+    /// its chain: the saved one and `states - 1` more sweeps of a copy
+    /// (`cinet_lda::heldout::mean_phi`; the model itself is not changed, and
+    /// the copy draws from the model's own generator, so the same model
+    /// always gives the same reasoner). One state's counts are a noisy
+    /// estimate of p(o|c) where a context holds a few hundred objects, and
+    /// the noise falls on rare objects: on SUN RGB-D's test split, 50 states
+    /// of the K = 23 model the held-out criterion grows name a uniformly
+    /// drawn intruder in 0.873 of trials against the saved state's 0.851
+    /// (`docs/results/reasoning-sunrgbd.md`). `states` of 0 or 1 is the
+    /// saved state alone.
+    pub fn averaged(model: &LdaModel, states: usize, method: FoldInMethod) -> Self {
+        if states <= 1 {
+            return Reasoner::new(model, method);
+        }
+        let mut chain = model.clone();
+        let phi = cinet_lda::heldout::mean_phi(&mut chain, states);
+        Reasoner::with_phi(model, phi, method)
     }
 
     /// The number of contexts K.
@@ -352,6 +389,47 @@ pub(crate) mod test_world {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn averaged_contexts_predict_held_out_objects_better_and_leave_the_model_alone() {
+        use cinet_lda::heldout::leave_one_out;
+        use cinet_lda::synth::{sample_world, SceneSize, WorldParams};
+        use cinet_lda::{Corpus, LdaParams};
+        // Sparse presence-only scenes, where one state's counts are noisy.
+        let wp = WorldParams {
+            objects: 2000,
+            scene_size: SceneSize::Fixed(8),
+            presence_only: true,
+            beta: 0.05,
+            seed: 4,
+            ..WorldParams::new(5, 1000)
+        };
+        let w = sample_world(&wp).unwrap();
+        let label = |o: &u32| w.corpus.vocabulary().label(*o).to_owned();
+        let mut train = Corpus::new();
+        for s in &w.corpus.scenes()[..800] {
+            train.push_labels(s.objects.iter().map(label).collect::<Vec<_>>(), None);
+        }
+        let fit = LdaParams { alpha: 0.1, beta: 0.01, sweeps: 200, seed: 4, ..LdaParams::new(5) };
+        let model = LdaModel::fit(&train, &fit.check().unwrap());
+        let before = model.clone();
+        let one = Reasoner::averaged(&model, 1, FoldInMethod::FixedPoint);
+        let many = Reasoner::averaged(&model, 30, FoldInMethod::FixedPoint);
+        assert_eq!(model, before, "the model is not changed");
+        assert_eq!(one.phi, Reasoner::new(&model, FoldInMethod::FixedPoint).phi);
+        assert_eq!(many.phi, Reasoner::averaged(&model, 30, FoldInMethod::FixedPoint).phi);
+        for o in 0..train.vocabulary().len() as u32 {
+            assert!(many.phi_row(o).iter().all(|p| *p > 0.0 && *p < 1.0));
+        }
+        let test: Vec<Vec<u32>> = w.corpus.scenes()[800..]
+            .iter()
+            .map(|s| train.vocabulary().resolve(&s.objects.iter().map(label).collect::<Vec<_>>()).0)
+            .collect();
+        let test: Vec<&[u32]> = test.iter().map(|s| s.as_slice()).collect();
+        let score = |r: &Reasoner| leave_one_out(&r.phi, 5, 0.1, &test, true, 0).0.per_object();
+        let (s1, s30) = (score(&one), score(&many));
+        assert!(s30 > s1 + 0.01, "nats an object: one state {s1}, 30 states {s30}");
+    }
 
     #[test]
     fn fixed_point_matches_gibbs_on_average_and_is_deterministic() {
