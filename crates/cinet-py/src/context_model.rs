@@ -3,7 +3,6 @@
 //! `run`, `inspect`, `missing` and `outlier`, in the same files).
 
 use crate::check_states;
-use cinet::reasoning::DEFAULT_STATES;
 use std::path::PathBuf;
 use std::sync::Mutex;
 
@@ -243,7 +242,7 @@ impl PyContextModel {
     /// The context distribution of a scene, contexts held fixed (`cinet
     /// infer`), averaged over `states` states of the chain as `--states`
     /// does (1: the current state alone, cheaper after each `step`).
-    #[pyo3(signature = (scene, states = DEFAULT_STATES))]
+    #[pyo3(signature = (scene, states = 50))]
     fn infer<'py>(
         &mut self,
         py: Python<'py>,
@@ -257,7 +256,7 @@ impl PyContextModel {
     /// The `top` objects most likely missing from a scene, as (label, p)
     /// pairs, most likely first (`cinet missing`; `states` as in `infer`).
     /// Labels the model never saw are left out of the fold-in and never listed.
-    #[pyo3(signature = (scene, top = 10, states = DEFAULT_STATES))]
+    #[pyo3(signature = (scene, top = 10, states = 50))]
     fn missing(
         &mut self,
         scene: &Bound<'_, PyAny>,
@@ -272,7 +271,7 @@ impl PyContextModel {
     /// `states` as in `infer`): `(label, scores)`, with `scores` p(o | the
     /// rest) for each distinct known object; the label is None with fewer
     /// than two known objects.
-    #[pyo3(signature = (scene, states = DEFAULT_STATES))]
+    #[pyo3(signature = (scene, states = 50))]
     fn outlier(
         &mut self,
         scene: &Bound<'_, PyAny>,

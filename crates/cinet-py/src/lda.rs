@@ -3,7 +3,6 @@
 //! for bit).
 
 use crate::check_states;
-use cinet::reasoning::DEFAULT_STATES;
 use std::path::PathBuf;
 
 use cinet::reasoning::{missing::top_n, FoldInMethod, Reasoner};
@@ -234,7 +233,7 @@ impl Lda {
     /// fold-in of `cinet infer`. Labels the model never saw are left out; a
     /// scene of none it knows gets the uniform 1/K. The contexts are averaged
     /// over `states` states of the chain, as `--states` does.
-    #[pyo3(signature = (scene, states = DEFAULT_STATES))]
+    #[pyo3(signature = (scene, states = 50))]
     fn infer<'py>(
         &mut self,
         py: Python<'py>,

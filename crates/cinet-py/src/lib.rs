@@ -18,6 +18,10 @@ mod synth;
 use pyo3::prelude::*;
 
 /// A JSON value (the CLI's `--json` objects) as Python dicts, lists and numbers.
+// The query methods' `states = 50` is spelt out in their signatures, so the
+// stubs can read it; it is the CLI's default.
+const _: () = assert!(cinet::reasoning::DEFAULT_STATES == 50);
+
 /// Refuses `states` of 0, as the CLI's `--states` does.
 fn check_states(states: usize) -> PyResult<()> {
     if states == 0 {
