@@ -7,8 +7,8 @@
 //! runs the same networks on the same inputs and checks the answers before
 //! it times them.
 //!
-//! Run: `cargo run -p cinet-nn --release --example infer_one DIR` (`bash bench/nn_infer.sh`
-//! runs both sides).
+//! Run: `cargo run -p cinet-nn --release --example infer_one DIR [SHAPE]` (`bash
+//! bench/nn_infer.sh` runs both sides; SHAPE runs one shape alone, for a profiler).
 
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -32,16 +32,22 @@ const ROUNDS: usize = 30;
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dir = PathBuf::from(std::env::args().nth(1).ok_or("usage: infer_one DIR")?);
     std::fs::create_dir_all(&dir)?;
+    let only = std::env::args().nth(2);
     let mut rng = SplitMix64::new(1);
     for (name, cell, layers, input, len) in SHAPES {
+        if only.as_deref().is_some_and(|o| o != name) {
+            continue;
+        }
         let net: Network = Network::new(NetworkConfig { cell, layers, hidden: 50, input }, 7)?;
         cinet_nn::save(&net, &dir.join(format!("{name}.safetensors")), &BTreeMap::new())?;
         let seqs: Vec<Vec<f32>> =
             (0..SEQS).map(|_| (0..len * input).map(|_| rng.next_f64() as f32).collect()).collect();
-        let mut raw = std::fs::File::create(dir.join(format!("{name}.inputs.f32")))?;
+        let file = std::fs::File::create(dir.join(format!("{name}.inputs.f32")))?;
+        let mut raw = std::io::BufWriter::new(file);
         for s in &seqs {
             s.iter().try_for_each(|x| raw.write_all(&x.to_le_bytes()))?;
         }
+        raw.flush()?;
         let answers: Vec<String> = seqs
             .iter()
             .map(|s| net.predict_one(s).map(|p| format!("{p:.9}")))

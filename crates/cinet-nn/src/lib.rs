@@ -18,6 +18,7 @@ mod activation;
 mod batch;
 pub mod cell;
 pub mod error;
+mod few_rows;
 mod layer;
 mod linear;
 pub mod loss;

@@ -32,6 +32,19 @@ mod sealed {
             c: &mut [Self],
             sc: (usize, usize),
         );
+
+        /// C (m×n) = A (m×k) · B (n×k)ᵀ + beta·C by dot products, for the
+        /// few rows of A where packing for a GEMM costs more than the
+        /// arithmetic (`crate::few_rows`).
+        fn few_rows(
+            m: usize,
+            n: usize,
+            k: usize,
+            a: &[Self],
+            b: &[Self],
+            beta: Self,
+            c: &mut [Self],
+        );
     }
 }
 
@@ -93,7 +106,7 @@ fn check_view(len: usize, r: usize, c: usize, (rs, cs): (usize, usize)) {
 }
 
 macro_rules! impl_scalar {
-    ($t:ty, $gemm:path, $tanh:path, $sigmoid:path) => {
+    ($t:ty, $gemm:path, $tanh:path, $sigmoid:path, $few:path) => {
         impl Scalar for $t {
             const ZERO: Self = 0.0;
             const ONE: Self = 1.0;
@@ -144,6 +157,18 @@ macro_rules! impl_scalar {
         }
 
         impl Sealed for $t {
+            fn few_rows(
+                m: usize,
+                n: usize,
+                k: usize,
+                a: &[Self],
+                b: &[Self],
+                beta: Self,
+                c: &mut [Self],
+            ) {
+                $few(m, n, k, a, b, beta, c)
+            }
+
             #[track_caller]
             fn gemm_raw(
                 m: usize,
@@ -208,9 +233,10 @@ impl_scalar!(
     f32,
     matrixmultiply::sgemm,
     crate::activation::tanh_f32,
-    crate::activation::sigmoid_f32
+    crate::activation::sigmoid_f32,
+    crate::few_rows::f32
 );
-impl_scalar!(f64, matrixmultiply::dgemm, f64::tanh, sigmoid_f64);
+impl_scalar!(f64, matrixmultiply::dgemm, f64::tanh, sigmoid_f64, crate::few_rows::generic);
 
 /// Products with at least this many multiply-adds are split in two row blocks.
 const SPLIT_WORK: usize = 1 << 24;
@@ -259,26 +285,6 @@ fn by_rows<T: Scalar>(
 /// only, so results stay the same whatever the thread count.
 const FEW_ROWS: usize = 4;
 
-/// Σ x_i y_i over eight interleaved partial sums, so the adds do not wait on
-/// each other and the loop vectorises; a fixed order, so a fixed result.
-#[inline]
-fn dot8<T: Scalar>(x: &[T], y: &[T]) -> T {
-    let mut acc = [T::ZERO; 8];
-    let (xc, yc) = (x.chunks_exact(8), y.chunks_exact(8));
-    let (xr, yr) = (xc.remainder(), yc.remainder());
-    for (a, b) in xc.zip(yc) {
-        let (a, b): (&[T; 8], &[T; 8]) =
-            (a.try_into().expect("chunks of 8"), b.try_into().expect("chunks of 8"));
-        for l in 0..8 {
-            acc[l] += a[l] * b[l];
-        }
-    }
-    for (l, (&a, &b)) in xr.iter().zip(yr).enumerate() {
-        acc[l] += a * b;
-    }
-    ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]))
-}
-
 /// C[m×n] = A[m×k] · B[n×k]ᵀ + beta·C, all row-major and contiguous, on up to `threads`
 /// threads (resolved, see [`resolve_threads`]).
 #[track_caller]
@@ -294,15 +300,7 @@ pub(crate) fn gemm_nt<T: Scalar>(
     threads: usize,
 ) {
     if m <= FEW_ROWS {
-        // Row-by-row dot products over contiguous rows of A and B.
-        for (i, ci) in c[..m * n].chunks_exact_mut(n).enumerate() {
-            let ai = &a[i * k..(i + 1) * k];
-            for (j, cij) in ci.iter_mut().enumerate() {
-                let dot = dot8(ai, &b[j * k..(j + 1) * k]);
-                *cij = if beta == T::ZERO { dot } else { beta * *cij + dot };
-            }
-        }
-        return;
+        return T::few_rows(m, n, k, &a[..m * k], &b[..n * k], beta, &mut c[..m * n]);
     }
     by_rows(m, n, k, c, threads, |r, c| {
         T::gemm_raw(r.len(), k, n, &a[r.start * k..], (k, 1), b, (1, k), beta, c, (n, 1));
