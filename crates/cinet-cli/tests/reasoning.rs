@@ -179,7 +179,9 @@ fn bad_lines_fail_or_are_skipped_and_reported() {
 #[test]
 fn reproduce_reasoning_writes_its_report() {
     let d = Dir::new("reproduce");
-    d.write("data.jsonl", &training_scenes());
+    let once =
+        "{\"objects\": [\"k0\", \"unicorn\"], \"room_type\": \"kitchen\", \"split\": \"train\"}\n";
+    d.write("data.jsonl", &(training_scenes() + once));
     let out = d.run(
         &[
             "reproduce",
@@ -192,6 +194,8 @@ fn reproduce_reasoning_writes_its_report() {
             "30",
             "--min-trials",
             "50",
+            "--min-scenes",
+            "2",
             "--json",
         ],
         "",
@@ -200,6 +204,7 @@ fn reproduce_reasoning_writes_its_report() {
     assert!(v["trials"].as_u64().unwrap() >= 50);
     let md = std::fs::read_to_string(d.path("res/reasoning.md")).unwrap();
     assert!(md.contains("official split") && md.contains("| popularity |"), "{md}");
+    assert!(md.contains("at least 2 training scenes: 8 kept, 1 removed from every scene"), "{md}");
     let csv = std::fs::read_to_string(d.path("res/reasoning.csv")).unwrap();
     assert!(csv.starts_with("dataset,method,"));
     assert!(csv.contains("cinet-grown, K = "));

@@ -115,6 +115,7 @@ fn reasoning(a: ReproduceReasoningArgs) -> Reasoning {
         sweeps: a.sweeps,
         seed: a.seed,
         min_trials: a.min_trials,
+        min_scenes: a.min_scenes,
         ..ExperimentParams::default()
     };
     let (data, out, objects_field, json) = (a.data, a.out, a.objects_field, a.json);

@@ -84,6 +84,41 @@ impl Dataset {
     }
 }
 
+impl Dataset {
+    /// The data set with the objects seen in fewer than `min_scenes` training
+    /// scenes removed from every scene, train and test, and how many objects
+    /// that removed. `min_scenes` of 0 or 1 keeps everything.
+    pub fn without_rare(&self, min_scenes: usize) -> (Dataset, usize) {
+        if min_scenes <= 1 {
+            return (self.clone(), 0);
+        }
+        let mut df: BTreeMap<&str, usize> = BTreeMap::new();
+        for s in &self.train {
+            let mut seen: Vec<&str> = s.labels.iter().map(String::as_str).collect();
+            seen.sort_unstable();
+            seen.dedup();
+            seen.into_iter().for_each(|l| *df.entry(l).or_default() += 1);
+        }
+        let rare = df.values().filter(|&&n| n < min_scenes).count();
+        let keep = |s: &LabeledScene| LabeledScene {
+            labels: s
+                .labels
+                .iter()
+                .filter(|l| df.get(l.as_str()).is_some_and(|&n| n >= min_scenes))
+                .cloned()
+                .collect(),
+            category: s.category.clone(),
+        };
+        let d = Dataset {
+            name: self.name.clone(),
+            split: self.split.clone(),
+            train: self.train.iter().map(keep).collect(),
+            test: self.test.iter().map(keep).collect(),
+        };
+        (d, rare)
+    }
+}
+
 /// Scenes as ids over `vocabulary` (unknown labels dropped) and how many had any.
 pub(super) fn to_ids(scenes: &[LabeledScene], vocabulary: &Vocabulary) -> (Vec<Vec<u32>>, usize) {
     let mut with_unknown = 0;
@@ -109,6 +144,29 @@ pub(super) fn corpus_of<'a>(scenes: impl IntoIterator<Item = &'a LabeledScene>) 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rare_objects_are_counted_in_train_and_removed_everywhere() {
+        let s = |t: &str, l: &[&str]| {
+            (l.iter().map(|x| x.to_string()).collect(), Some("k".to_owned()), Some(t.to_owned()))
+        };
+        let d = Dataset::split(
+            "x",
+            vec![
+                s("train", &["cup", "plate", "cup"]),
+                s("train", &["cup", "fork"]),
+                s("test", &["plate", "cup", "zebra"]),
+            ],
+            0,
+        );
+        // cup is in 2 training scenes (a repeat counts once), plate and fork in 1.
+        let (kept, rare) = d.without_rare(2);
+        assert_eq!(rare, 2);
+        assert_eq!(kept.train[0].labels, ["cup", "cup"]);
+        assert_eq!(kept.train[1].labels, ["cup"]);
+        assert_eq!(kept.test[0].labels, ["cup"], "test keeps what train keeps");
+        assert_eq!(d.without_rare(1).0, d);
+    }
 
     #[test]
     fn an_official_split_is_kept_and_idk_is_no_category() {

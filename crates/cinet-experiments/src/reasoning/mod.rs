@@ -54,6 +54,7 @@ pub use data::{Dataset, LabeledScene};
 /// | `k_grid` | 2, 4, 6, 8, 10, 15, 20, 30, 45, 60 | K tried by Deveaud 2014 on train |
 /// | `knn` | 10 | neighbours of the category kNN (cosine on theta) |
 /// | `min_trials` | 1000 | test scenes are reused (fresh draws) until at least this many trials |
+/// | `min_scenes` | 1 | objects kept if seen in at least this many training scenes (removed from every scene otherwise) |
 /// | `heldout` | `HeldOut::default()` | how the held-out criterion's model is grown on train |
 /// | `states` | 50 | states of each chain its contexts are averaged over, in the rows that say so (`Reasoner::averaged`) |
 /// | `chains` | 5 | chains at the held-out criterion's K whose answers the ensemble row averages |
@@ -74,6 +75,8 @@ pub struct ExperimentParams {
     pub knn: usize,
     /// Least number of trials per task.
     pub min_trials: usize,
+    /// Objects kept if seen in at least this many training scenes.
+    pub min_scenes: usize,
     /// The held-out criterion's settings.
     pub heldout: cinet::heldout::HeldOut,
     /// States each averaged row's contexts are averaged over.
@@ -94,6 +97,7 @@ impl Default for ExperimentParams {
             k_grid: vec![2, 4, 6, 8, 10, 15, 20, 30, 45, 60],
             knn: 10,
             min_trials: 1000,
+            min_scenes: 1,
             heldout: Default::default(),
             states: cinet::reasoning::DEFAULT_STATES,
             chains: 5,
@@ -153,6 +157,8 @@ pub struct Report {
     pub eligible: usize,
     /// Test scenes holding at least one label unseen in training.
     pub with_unknown: usize,
+    /// Objects removed by `min_scenes`, and the objects of train that remain.
+    pub rare: (usize, usize),
     /// Trials per task.
     pub trials: usize,
     /// Categories in train, and (train, test) scenes with a usable category.
@@ -195,6 +201,8 @@ fn fit(
 /// every method's input. See the repository's `docs/results/` for the write-up.
 pub fn run(data: &Dataset, p: &ExperimentParams) -> Result<Report> {
     let start = Instant::now();
+    let (cleaned, rare) = data.without_rare(p.min_scenes);
+    let data = &cleaned;
     let cats: std::collections::BTreeSet<&str> =
         data.train.iter().filter_map(|s| s.category.as_deref()).collect();
     let k_cat = cats.len().max(2);
@@ -263,6 +271,7 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Result<Report> {
         scenes: (data.train.len(), data.test.len()),
         eligible,
         with_unknown,
+        rare: (rare, v),
         trials: trials.len(),
         categories: (cats.len(), n_cat(&data.train), n_cat(&data.test)),
         validation,

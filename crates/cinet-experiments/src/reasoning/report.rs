@@ -64,10 +64,22 @@ impl Report {
         );
         let _ = writeln!(
             s,
-            "- Trials: {} per task, drawn from the {} test scenes with at least two distinct objects known to the \
+            "{}- Trials: {} per task, drawn from the {} test scenes with at least two distinct objects known to the \
              training vocabulary (each reused with fresh draws until there are at least {}). Labels unseen in \
              training are dropped from every method's input; {} test scenes held one or more.",
-            self.trials, self.eligible, p.min_trials, self.with_unknown
+            if p.min_scenes > 1 {
+                format!(
+                    "- Objects: kept if seen in at least {} training scenes: {} kept, {} removed \
+                     from every scene, train and test.\n",
+                    p.min_scenes, self.rare.1, self.rare.0
+                )
+            } else {
+                String::new()
+            },
+            self.trials,
+            self.eligible,
+            p.min_trials,
+            self.with_unknown
         );
         let _ = writeln!(
             s,
