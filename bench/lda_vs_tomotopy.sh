@@ -8,6 +8,9 @@
 #   bash bench/lda_vs_tomotopy.sh            # installs tomotopy into bench/.venv
 #   bash bench/lda_vs_tomotopy.sh --sunrgbd  # SUN RGB-D, K = 25, 500 sweeps (from
 #       ../shared/data/sunrgbd/scenes.jsonl, or --sunrgbd FILE; --contexts K, --sweeps N)
+#   --samplers exact,interleaved (the default): both cinet samplers (`cinet fit
+#       --sampler`) side by side with tomotopy, each with its ratio and recovery
+#       (log p(w|z) per token on SUN RGB-D); --samplers exact runs the exact one only
 #
 # Not run by CI: it installs from PyPI and takes a few minutes.
 set -euo pipefail

@@ -24,7 +24,7 @@ pub fn run(f: Fit) -> Result<()> {
         for done in (0..sweeps).step_by(10) {
             let n = 10.min(sweeps - done);
             match &mut blocks {
-                None => model.run_sweeps(n),
+                None => model.run_sweeps_with(f.sampler, n),
                 Some(b) => b.run(&mut model, n),
             }
             // Burn-in first: priors learned from a random start would chase its noise.
@@ -56,6 +56,7 @@ pub fn run(f: Fit) -> Result<()> {
             "contexts": contexts,
             "sweeps": sweeps,
             "threads": threads,
+            "sampler": f.sampler.name(),
             "log_likelihood": ll,
             "alpha": model.alpha(),
             "beta": model.beta(),

@@ -40,7 +40,7 @@ pub use metrics::{
     system_entropy, EntropyOptions, LogLikelihood, SystemEntropy,
 };
 pub use model::{argmax, p_object, BlockSweeps, LdaModel};
-pub use params::{LdaParams, LdaValidParams, MAX_CONTEXTS};
+pub use params::{LdaParams, LdaValidParams, Sampler, MAX_CONTEXTS};
 pub use recovery::{hungarian, recover, total_variation, Recovery};
 pub use scenes::{
     read_corpus, read_corpus_from, RawScene, ReadOptions, ReadReport, SceneReader, SkippedLine,

@@ -4,7 +4,7 @@
 //! in [`crate::model_file`].
 
 use crate::gibbs::{self, Counts, Priors, Tokens};
-use crate::params::LdaValidParams;
+use crate::params::{LdaValidParams, Sampler};
 use crate::rng::Rng;
 use crate::{Corpus, Vocabulary};
 
@@ -162,6 +162,25 @@ impl LdaModel {
     pub fn run_sweeps(&mut self, n: usize) {
         self.sweep_scenes_n(0..self.scenes(), n);
         self.sweeps += n;
+    }
+
+    /// Runs `n` sweeps of `sampler` over every token: with
+    /// [`Sampler::Exact`], [`LdaModel::run_sweeps`]. Either way the model is
+    /// the same bit for bit for a seed and state.
+    pub fn run_sweeps_with(&mut self, sampler: Sampler, n: usize) {
+        match sampler {
+            Sampler::Exact => self.run_sweeps(n),
+            Sampler::Interleaved => {
+                if n == 0 {
+                    return;
+                }
+                let pr = self.priors();
+                let c = Counts { k: self.k, nd: &mut self.nd, nw: &mut self.nw, nk: &mut self.nk };
+                let t = Tokens { objects: &self.objects, z: &mut self.z, starts: &self.starts };
+                gibbs::interleaved::sweeps(n, &mut self.rng, pr, c, t, 0);
+                self.sweeps += n;
+            }
+        }
     }
 
     /// One Gibbs sweep over every token, scenes in order.

@@ -37,6 +37,45 @@ pub struct LdaParams {
     pub threads: Option<usize>,
 }
 
+/// Which one-thread Gibbs sampler runs a fit's sweeps
+/// ([`crate::LdaModel::run_sweeps_with`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Sampler {
+    /// The exact sequential chain of collapsed Gibbs sampling: every draw
+    /// sees every earlier one. Every committed result was made with it.
+    #[default]
+    Exact,
+    /// Two scenes in flight, their tokens taken in turns, so the CPU runs
+    /// two chains of draws at once: faster, and not the exact chain (n_k is
+    /// up to 32 draws stale; n_dk and n_wk are exact). Same seed, same fit.
+    Interleaved,
+}
+
+impl Sampler {
+    /// Every sampler, in the order of their names.
+    pub const ALL: [Sampler; 2] = [Sampler::Exact, Sampler::Interleaved];
+
+    /// The sampler's name, as `cinet fit --sampler` takes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Sampler::Exact => "exact",
+            Sampler::Interleaved => "interleaved",
+        }
+    }
+}
+
+impl std::str::FromStr for Sampler {
+    type Err = Error;
+
+    /// A sampler by its [`Sampler::name`].
+    fn from_str(s: &str) -> Result<Sampler> {
+        Sampler::ALL
+            .into_iter()
+            .find(|x| x.name() == s)
+            .ok_or_else(|| Error::param("sampler", s, "must be exact or interleaved"))
+    }
+}
+
 /// [`LdaParams`] that passed [`LdaParams::check`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct LdaValidParams(LdaParams);

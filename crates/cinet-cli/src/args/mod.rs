@@ -295,6 +295,11 @@ pub struct FitArgs {
     /// the flag.
     #[arg(long, value_name = "N", value_parser = values::at_least(1))]
     pub threads: Option<usize>,
+    /// The one-thread sampler: `exact` (the sequential chain) or
+    /// `interleaved` (two scenes in flight: faster, n_k up to 32 draws
+    /// stale, not the exact chain). Not with `--threads`.
+    #[arg(long, value_name = "NAME", default_value = "exact", value_parser = values::sampler())]
+    pub sampler: cinet_lda::Sampler,
     /// Dirichlet prior of each scene's context mixture (> 0).
     #[arg(long, default_value_t = 0.9)]
     pub alpha: f64,

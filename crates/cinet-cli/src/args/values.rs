@@ -69,6 +69,11 @@ pub fn design() -> OneOf<Design> {
     one_of(Design::ALL.map(|d| (d.name(), d)))
 }
 
+/// `--sampler`: `exact` or `interleaved`.
+pub fn sampler() -> OneOf<cinet_lda::Sampler> {
+    one_of(cinet_lda::Sampler::ALL.map(|s| (s.name(), s)))
+}
+
 /// `--fold-in`: `fixed-point` or `gibbs`.
 pub fn fold_in() -> OneOf<FoldInMethod> {
     one_of([FoldInMethod::FixedPoint, FoldInMethod::Gibbs].map(|m| (m.name(), m)))

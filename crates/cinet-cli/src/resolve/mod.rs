@@ -247,6 +247,8 @@ pub struct Fit {
     pub truth: Option<PathBuf>,
     /// Learn alpha and beta while sampling.
     pub learn_priors: bool,
+    /// The one-thread sampler (`--sampler`).
+    pub sampler: cinet_lda::Sampler,
     /// Where the LDA model goes.
     pub out: Option<PathBuf>,
     /// `--json`.
@@ -264,6 +266,10 @@ pub fn fit(a: FitArgs) -> Result<Fit> {
         ..LdaParams::new(a.contexts)
     }
     .check()?;
+    if a.threads.is_some() && a.sampler != cinet_lda::Sampler::Exact {
+        let reason = "runs on one thread: leave out --threads (the block sampler) to use it";
+        return Err(cinet_lda::Error::param("sampler", a.sampler.name(), reason).into());
+    }
     if let Some(out) = &a.out {
         check_out(out)?;
     }
@@ -272,6 +278,7 @@ pub fn fit(a: FitArgs) -> Result<Fit> {
         lda,
         truth: a.truth,
         learn_priors: a.learn_priors,
+        sampler: a.sampler,
         out: a.out,
         json: a.json,
     })

@@ -313,6 +313,9 @@ fn sweep_scalar(rng: &mut Rng, pr: Priors, c: Counts, t: Tokens, first: usize) {
 /// The block sweep for threads (`blocks.rs`).
 pub(crate) mod blocks;
 
+/// The interleaved sampler, two scenes in flight (`interleaved.rs`).
+pub(crate) mod interleaved;
+
 /// The vector kernels (`simd.rs`).
 #[cfg(target_arch = "x86_64")]
 mod simd;
@@ -517,6 +520,55 @@ mod timing {
                     "round {round} k {k} {p:?}: {:.1} M tok/s (cpu)",
                     100.0 * m.tokens() as f64 / s / 1e6
                 );
+            }
+        }
+    }
+}
+
+/// An A/B harness, not a test: the exact and the interleaved sampler in
+/// turns, timed by the thread's CPU time, on the benchmark's synthetic
+/// corpus or on `CORPUS` (JSON Lines with `objects`), e.g. `K=25
+/// CORPUS=../shared/data/sunrgbd/scenes.jsonl cargo test --release -p
+/// cinet-lda --lib sampler_timings -- --ignored --nocapture`. It asserts
+/// nothing.
+#[cfg(test)]
+mod sampler_timing {
+    use crate::{LdaModel, LdaParams, Sampler};
+
+    fn cpu_ns() -> u64 {
+        let s = std::fs::read_to_string("/proc/thread-self/schedstat").unwrap();
+        s.split_whitespace().next().unwrap().parse().unwrap()
+    }
+
+    #[test]
+    #[ignore]
+    fn sampler_timings() {
+        let var =
+            |n: &str, d: usize| std::env::var(n).ok().and_then(|s| s.parse().ok()).unwrap_or(d);
+        let (k, sweeps, rounds) = (var("K", 10), var("SWEEPS", 100), var("ROUNDS", 3));
+        let corpus = match std::env::var("CORPUS") {
+            Ok(p) => {
+                let opts = crate::scenes::ReadOptions::new("objects");
+                crate::scenes::read_corpus(std::path::Path::new(&p), &opts).unwrap().corpus
+            }
+            Err(_) => {
+                let w = crate::synth::WorldParams {
+                    seed: 1,
+                    ..crate::synth::WorldParams::new(k, 1440)
+                };
+                crate::synth::sample_world(&w).unwrap().corpus
+            }
+        };
+        let params = LdaParams { sweeps: 0, seed: 1, ..LdaParams::new(k) }.check().unwrap();
+        let m0 = LdaModel::init(&corpus, &params);
+        for round in 0..rounds {
+            for s in Sampler::ALL {
+                let mut m = m0.clone();
+                let t0 = cpu_ns();
+                m.run_sweeps_with(s, sweeps);
+                let secs = (cpu_ns() - t0) as f64 / 1e9;
+                let rate = sweeps as f64 * m.tokens() as f64 / secs / 1e6;
+                println!("round {round} k {k} {}: {rate:.1} M tok/s (cpu)", s.name());
             }
         }
     }

@@ -145,14 +145,14 @@ pub(super) fn sweep_padded(
 
 #[target_feature(enable = "sse2")]
 #[inline]
-fn load(a: &[u32; 4]) -> __m128i {
+pub(super) fn load(a: &[u32; 4]) -> __m128i {
     // SAFETY: `a` is 16 readable bytes; loadu has no alignment demand.
     unsafe { _mm_loadu_si128(a.as_ptr().cast()) }
 }
 
 #[target_feature(enable = "sse2")]
 #[inline]
-fn store(a: &mut [u32; 4], v: __m128i) {
+pub(super) fn store(a: &mut [u32; 4], v: __m128i) {
     // SAFETY: `a` is 16 writable bytes; storeu has no alignment demand.
     unsafe { _mm_storeu_si128(a.as_mut_ptr().cast(), v) }
 }
