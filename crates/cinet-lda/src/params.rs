@@ -45,9 +45,11 @@ pub enum Sampler {
     /// sees every earlier one. Every committed result was made with it.
     #[default]
     Exact,
-    /// Two scenes in flight, their tokens taken in turns, so the CPU runs
-    /// two chains of draws at once: faster, and not the exact chain (n_k is
-    /// up to 32 draws stale; n_dk and n_wk are exact). Same seed, same fit.
+    /// Two scenes in flight, a draw from each at a time, both computed from
+    /// the counts before the pair, so the CPU runs two chains of draws at
+    /// once: faster, and not the exact chain (n_k up to 32 draws stale, and
+    /// a pair's second draw misses the first's move when both tokens are the
+    /// same object; the counts stay exact). Same seed, same fit.
     Interleaved,
 }
 

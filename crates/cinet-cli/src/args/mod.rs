@@ -296,8 +296,9 @@ pub struct FitArgs {
     #[arg(long, value_name = "N", value_parser = values::at_least(1))]
     pub threads: Option<usize>,
     /// The one-thread sampler: `exact` (the sequential chain) or
-    /// `interleaved` (two scenes in flight: faster, n_k up to 32 draws
-    /// stale, not the exact chain). Not with `--threads`.
+    /// `interleaved` (two scenes in flight, a draw from each at a time:
+    /// faster, n_k up to 32 draws stale, not the exact chain). Not with
+    /// `--threads`.
     #[arg(long, value_name = "NAME", default_value = "exact", value_parser = values::sampler())]
     pub sampler: cinet_lda::Sampler,
     /// Dirichlet prior of each scene's context mixture (> 0).
