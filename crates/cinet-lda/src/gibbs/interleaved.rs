@@ -26,9 +26,9 @@
 //! exact kernel does), the two chains of the pair hiding each other's wait.
 //!
 //! The arithmetic, defined by [`sweep_scalar`]: weight_k = ((n_dk + alpha) *
-//! (n_wk + beta)) * inv_k, then [`super::block_prefix`], u = uniform_f32 *
-//! total (stream A's number first), and the draw counted as in the exact
-//! step. The register kernel does the same operations lane by lane, so the
+//! (n_wk + beta)) * inv_k, then [`super::block_prefix`], u = uniform *
+//! total (a pair's two uniforms from one 64-bit number, `two_uniforms`),
+//! and the draw counted as in the exact step. The register kernel does the same operations lane by lane, so the
 //! two agree bit for bit (tested), and a seed gives the same chain on every
 //! machine.
 
@@ -77,6 +77,16 @@ impl Cursor {
         }
         true
     }
+}
+
+/// A pair's two uniforms in [0, 1), 24 bits each, from one 64-bit number:
+/// its top 24 bits for stream A, the next 24 for B (xoshiro256++'s bits are
+/// all of one quality).
+#[inline(always)]
+fn two_uniforms(rng: &mut Rng) -> (f32, f32) {
+    let x = rng.next_u64();
+    let scale = 1.0 / (1u32 << 24) as f32;
+    ((x >> 40) as f32 * scale, ((x >> 16) & 0xFF_FFFF) as f32 * scale)
 }
 
 /// `n` interleaved sweeps: the register kernel where the CPU has AVX2 (and
@@ -189,8 +199,9 @@ pub(crate) fn sweep_scalar(rng: &mut Rng, pr: Priors, c: Counts, mut t: Tokens, 
         // Both from the counts before the pair.
         let ta = p.weights(&t, da, ja, &mut ca);
         let tb = p.weights(&t, db, jb, &mut cb);
-        let na = count_below(&ca, rng.uniform_f32() * ta);
-        let nb = count_below(&cb, rng.uniform_f32() * tb);
+        let (ua, ub) = two_uniforms(rng);
+        let na = count_below(&ca, ua * ta);
+        let nb = count_below(&cb, ub * tb);
         p.count(&mut t, da, ja, na);
         p.count(&mut t, db, jb, nb);
     }
@@ -284,7 +295,7 @@ mod simd {
         nd: &mut [u32],
         nw: &mut [u32],
         nk: &mut [u32],
-        mut t: Tokens,
+        t: Tokens,
         first: usize,
     ) {
         use std::array::from_fn;
@@ -314,10 +325,12 @@ mod simd {
         let zi = _mm256_setzero_si256();
         let mut r = rng.clone();
 
+        // The token slices out of `t`, so the loop keeps them in registers.
+        let Tokens { objects, z, starts } = t;
         // The scene bounds index the tokens unchecked below.
-        assert!(t.starts.windows(2).all(|w| w[0] <= w[1]), "scene bounds out of order");
-        let n_tok = t.starts.last().copied().unwrap_or(0);
-        assert!(n_tok <= t.z.len() && n_tok <= t.objects.len(), "scene bounds past the tokens");
+        assert!(starts.windows(2).all(|w| w[0] <= w[1]), "scene bounds out of order");
+        let n_tok = starts.last().copied().unwrap_or(0);
+        assert!(n_tok <= z.len() && n_tok <= objects.len(), "scene bounds past the tokens");
         let rows: &mut [[[u32; 4]; NB]] = nw.as_chunks_mut::<4>().0.as_chunks_mut::<NB>().0;
         // n_k as of the last refresh, and its changes since in four arrays
         // (each stream's removals and additions): one array would chain every
@@ -328,8 +341,8 @@ mod simd {
         let mut inv = [zero; NB];
         let mut invm = [zero; NB];
         let mut until_refresh = 0usize;
-        let h = split(t.starts);
-        let (mut a, mut b) = (Cursor::new(0, h), Cursor::new(h, t.starts.len() - 1));
+        let h = split(starts);
+        let (mut a, mut b) = (Cursor::new(0, h), Cursor::new(h, starts.len() - 1));
         // The two scenes' rows, A's in the low halves, B's in the high ones,
         // from their first draw to their end; `la`, `lb`: whether loaded.
         let mut ndv = [zi; NB];
@@ -373,7 +386,7 @@ mod simd {
                     store_half!($cur, $half);
                     $loaded = false;
                 }
-                let more = $cur.advance(t.starts);
+                let more = $cur.advance(starts);
                 if more {
                     load_half!($cur, $half);
                     $loaded = true;
@@ -418,10 +431,10 @@ mod simd {
             // SAFETY: j < hi <= the tokens (checked above).
             let (oa, wa, ob, wb) = unsafe {
                 (
-                    *t.z.get_unchecked(ja) as usize & 31,
-                    *t.objects.get_unchecked(ja) as usize,
-                    *t.z.get_unchecked(jb) as usize & 31,
-                    *t.objects.get_unchecked(jb) as usize,
+                    *z.get_unchecked(ja) as usize & 31,
+                    *objects.get_unchecked(ja) as usize,
+                    *z.get_unchecked(jb) as usize & 31,
+                    *objects.get_unchecked(jb) as usize,
                 )
             };
             // (Contexts are below K <= 32; the masks only spare checks.)
@@ -459,7 +472,7 @@ mod simd {
                 carry[i] = if i == 1 { tot[0] } else { _mm256_add_ps(carry[i - 1], tot[i - 1]) };
             }
             let total = if NB == 1 { tot[0] } else { _mm256_add_ps(carry[NB - 1], tot[NB - 1]) };
-            let (ua, ub) = (r.uniform_f32(), r.uniform_f32());
+            let (ua, ub) = super::two_uniforms(&mut r);
             let uni = _mm256_set_m128(_mm_set1_ps(ub), _mm_set1_ps(ua));
             let u = _mm256_mul_ps(uni, total);
             let u_last = _mm256_mul_ps(_mm256_or_ps(uni, uncounted), total);
@@ -516,8 +529,8 @@ mod simd {
             delta[3][nb] = delta[3][nb].wrapping_add(1);
             // SAFETY: as above.
             unsafe {
-                *t.z.get_unchecked_mut(ja) = na as u32;
-                *t.z.get_unchecked_mut(jb) = nb as u32;
+                *z.get_unchecked_mut(ja) = na as u32;
+                *z.get_unchecked_mut(jb) = nb as u32;
             }
         }
         // The rows in registers back; n_k exact; the rest draw by draw.
@@ -545,6 +558,7 @@ mod simd {
             out
         };
         let (inv, invm) = (lanes_of(&inv), lanes_of(&invm));
+        let mut t = Tokens { objects, z, starts };
         let mut p = Plain {
             pr,
             k,
