@@ -256,6 +256,28 @@ mod simd {
         }
     }
 
+    /// `cnt` plus the four arrays of changes, which are left zero.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn fold(cnt: &mut [u32; 32], delta: &mut [[u32; 32]; 4]) {
+        for i in 0..4 {
+            let at = |a: &[u32; 32]| {
+                // SAFETY: 8 lanes of 32 (i < 4).
+                unsafe { _mm256_loadu_si256(a.as_ptr().add(8 * i).cast()) }
+            };
+            let mut c = at(cnt);
+            for d in delta.iter_mut() {
+                c = _mm256_add_epi32(c, at(d));
+                // SAFETY: as above.
+                unsafe {
+                    _mm256_storeu_si256(d.as_mut_ptr().add(8 * i).cast(), _mm256_setzero_si256())
+                };
+            }
+            // SAFETY: as above.
+            unsafe { _mm256_storeu_si256(cnt.as_mut_ptr().add(8 * i).cast(), c) };
+        }
+    }
+
     /// Block `b` of an unpadded row of `k` counts (zero past `k`).
     #[target_feature(enable = "avx2")]
     #[inline]
@@ -403,15 +425,9 @@ mod simd {
                 break;
             }
             if until_refresh == 0 {
-                // n_k exact again, and its inverses in both halves.
-                for (i, c) in cnt.iter_mut().enumerate() {
-                    *c = c
-                        .wrapping_add(delta[0][i])
-                        .wrapping_add(delta[1][i])
-                        .wrapping_add(delta[2][i])
-                        .wrapping_add(delta[3][i]);
-                }
-                delta = [[0; 32]; 4];
+                // n_k exact again (in registers: as a loop, LLVM calls
+                // memset), and its inverses in both halves.
+                fold(&mut cnt, &mut delta);
                 for i in 0..NB {
                     // SAFETY: 4 lanes of 32 (i < 8).
                     let c = unsafe { _mm_loadu_si128(cnt.as_ptr().add(4 * i).cast()) };
@@ -540,13 +556,7 @@ mod simd {
         if lb {
             store_half!(b, 1);
         }
-        for (i, c) in cnt.iter_mut().enumerate() {
-            *c = c
-                .wrapping_add(delta[0][i])
-                .wrapping_add(delta[1][i])
-                .wrapping_add(delta[2][i])
-                .wrapping_add(delta[3][i]);
-        }
+        fold(&mut cnt, &mut delta);
         nk.copy_from_slice(&cnt[..k]);
         let lanes_of = |v: &[__m256; NB]| {
             let mut out = vec![0.0f32; 4 * NB];
