@@ -278,31 +278,44 @@ mod simd {
         }
     }
 
-    /// Block `b` of an unpadded row of `k` counts (zero past `k`).
+    /// Lanes below `n` (of 4): the real lanes of a row's last block.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn first_lanes(n: usize) -> __m128i {
+        _mm_cmpgt_epi32(_mm_set1_epi32(n as i32), _mm_setr_epi32(0, 1, 2, 3))
+    }
+
+    /// Block `b` of an unpadded row of `k` counts (zero past `k`); the last
+    /// block by a masked load (a copy of a few lanes would call memcpy, at
+    /// every scene's end).
     #[target_feature(enable = "avx2")]
     #[inline]
     fn load_block<const NB: usize>(row: &[u32], b: usize) -> __m128i {
-        let mut tmp = [0u32; 4];
-        let src: &[u32] = if b + 1 < NB {
-            &row[4 * b..4 * b + 4]
+        let q = &row[4 * b..];
+        if b + 1 < NB {
+            let q: &[u32; 4] = q[..4].try_into().unwrap();
+            // SAFETY: 4 readable lanes.
+            unsafe { _mm_loadu_si128(q.as_ptr().cast()) }
         } else {
-            let n = row.len() - 4 * b;
-            tmp[..n].copy_from_slice(&row[4 * b..]);
-            &tmp
-        };
-        // SAFETY: `src` has 4 readable lanes.
-        unsafe { _mm_loadu_si128(src.as_ptr().cast()) }
+            // SAFETY: only the lanes below q.len() (<= 4) are read.
+            unsafe { _mm_maskload_epi32(q.as_ptr().cast(), first_lanes(q.len().min(4))) }
+        }
     }
 
     /// Stores block `b` into an unpadded row of `k` counts.
     #[target_feature(enable = "avx2")]
     #[inline]
     fn store_block<const NB: usize>(row: &mut [u32], b: usize, v: __m128i) {
-        let mut tmp = [0u32; 4];
-        // SAFETY: `tmp` has 4 writable lanes.
-        unsafe { _mm_storeu_si128(tmp.as_mut_ptr().cast(), v) };
-        let n = (row.len() - 4 * b).min(4);
-        row[4 * b..4 * b + n].copy_from_slice(&tmp[..n]);
+        let q = &mut row[4 * b..];
+        if b + 1 < NB {
+            let q: &mut [u32; 4] = (&mut q[..4]).try_into().unwrap();
+            // SAFETY: 4 writable lanes.
+            unsafe { _mm_storeu_si128(q.as_mut_ptr().cast(), v) }
+        } else {
+            let n = q.len().min(4);
+            // SAFETY: only the lanes below q.len() (<= 4) are written.
+            unsafe { _mm_maskstore_epi32(q.as_mut_ptr().cast(), first_lanes(n), v) }
+        }
     }
 
     /// One sweep: NB blocks of four contexts (K <= 4 NB < K + 4), each in a
