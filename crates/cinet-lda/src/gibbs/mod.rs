@@ -26,7 +26,10 @@
 //! 1 to 40 on every path the machine runs.
 //!
 //! [`blocks`] runs the same step on blocks of scenes in parallel (AD-LDA):
-//! another chain, the same at any thread count.
+//! another chain, the same at any thread count. [`interleaved`] is the
+//! opt-in one-thread sampler with two scenes in flight
+//! ([`crate::Sampler::Interleaved`]): another chain too, with its own plain
+//! definition that its register kernel matches bit for bit.
 
 use crate::rng::Rng;
 
