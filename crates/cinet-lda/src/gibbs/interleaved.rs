@@ -256,6 +256,16 @@ mod simd {
         }
     }
 
+    /// The logged new contexts `added` into the additions of `delta` (A's
+    /// and B's alternate).
+    #[inline]
+    fn count_added(delta: &mut [[u32; 32]; 4], added: &[u8]) {
+        for (i, &c) in added.iter().enumerate() {
+            let d = &mut delta[1 + 2 * (i & 1)][c as usize & 31];
+            *d = d.wrapping_add(1);
+        }
+    }
+
     /// `cnt` plus the four arrays of changes, which are left zero.
     #[target_feature(enable = "avx2")]
     #[inline]
@@ -373,6 +383,9 @@ mod simd {
         let mut cnt = [0u32; 32];
         cnt[..k].copy_from_slice(nk);
         let mut delta = [[0u32; 32]; 4];
+        // The pairs' new contexts since the last refresh (at most REFRESH).
+        let mut added = [0u8; REFRESH];
+        let mut n_added = 0usize;
         let mut inv = [zero; NB];
         let mut invm = [zero; NB];
         let mut until_refresh = 0usize;
@@ -440,6 +453,8 @@ mod simd {
             if until_refresh == 0 {
                 // n_k exact again (in registers: as a loop, LLVM calls
                 // memset), and its inverses in both halves.
+                count_added(&mut delta, &added[..n_added]);
+                n_added = 0;
                 fold(&mut cnt, &mut delta);
                 for i in 0..NB {
                     // SAFETY: 4 lanes of 32 (i < 8).
@@ -552,10 +567,15 @@ mod simd {
                 }
             }
             ndv = from_fn(|i| _mm256_sub_epi32(nd0[i], e[i]));
+            // The removals now (their counters are known early); the
+            // additions logged and counted at the refresh: a count bumped
+            // at an address known only at the draw's end holds up the
+            // loads after it.
             delta[0][oa] = delta[0][oa].wrapping_sub(1);
-            delta[1][na] = delta[1][na].wrapping_add(1);
             delta[2][ob] = delta[2][ob].wrapping_sub(1);
-            delta[3][nb] = delta[3][nb].wrapping_add(1);
+            added[n_added & 31] = na as u8;
+            added[(n_added + 1) & 31] = nb as u8;
+            n_added += 2;
             // SAFETY: as above.
             unsafe {
                 *z.get_unchecked_mut(ja) = na as u32;
@@ -569,6 +589,7 @@ mod simd {
         if lb {
             store_half!(b, 1);
         }
+        count_added(&mut delta, &added[..n_added]);
         fold(&mut cnt, &mut delta);
         nk.copy_from_slice(&cnt[..k]);
         let lanes_of = |v: &[__m256; NB]| {
