@@ -225,8 +225,29 @@ mod simd {
         t
     };
 
-    /// `n` sweeps on a padded copy of nw (rows of whole blocks).
+    /// Scenes shorter than this on average (SUN RGB-D's are 8.4 long, the
+    /// synthetic benchmark's 100) run the kernel that keeps the two scene
+    /// rows apart (`SPLIT`); the same draws either way.
+    const SPLIT_BELOW: usize = 24;
+
+    /// `n` sweeps on a padded copy of nw (rows of whole blocks); `split`
+    /// forces a kernel variant (else by [`SPLIT_BELOW`]).
     pub(super) fn sweeps(n: usize, rng: &mut Rng, pr: Priors, c: Counts, t: Tokens, first: usize) {
+        let scenes = t.starts.len().saturating_sub(1).max(1);
+        let split = t.objects.len() < SPLIT_BELOW * scenes;
+        sweeps_split(split, n, rng, pr, c, t, first)
+    }
+
+    /// [`sweeps`] with the kernel variant given.
+    pub(super) fn sweeps_split(
+        split: bool,
+        n: usize,
+        rng: &mut Rng,
+        pr: Priors,
+        c: Counts,
+        t: Tokens,
+        first: usize,
+    ) {
         let k = c.k;
         let nb = k.div_ceil(4);
         assert!((1..=8).contains(&nb), "k = {k} out of the kernel's range");
@@ -243,7 +264,13 @@ mod simd {
                     match nb {
                         $(
                             // SAFETY: the CPU has AVX2 (asserted above).
-                            $n => unsafe { kernel::<$n>(rng, pr, k, c.nd, &mut nw, c.nk, t, first) },
+                            $n if split => unsafe {
+                                kernel::<$n, true>(rng, pr, k, c.nd, &mut nw, c.nk, t, first)
+                            },
+                            // SAFETY: as above.
+                            $n => unsafe {
+                                kernel::<$n, false>(rng, pr, k, c.nd, &mut nw, c.nk, t, first)
+                            },
                         )*
                         _ => unreachable!(),
                     }
@@ -333,7 +360,7 @@ mod simd {
     /// one. `nw` rows are 4 NB wide, zero past K; fewer than 2^24 tokens.
     #[allow(clippy::too_many_arguments)]
     #[target_feature(enable = "avx2,bmi1")]
-    fn kernel<const NB: usize>(
+    fn kernel<const NB: usize, const SPLIT: bool>(
         rng: &mut Rng,
         pr: Priors,
         k: usize,
@@ -393,7 +420,12 @@ mod simd {
         let (mut a, mut b) = (Cursor::new(0, h), Cursor::new(h, starts.len() - 1));
         // The two scenes' rows, A's in the low halves, B's in the high ones,
         // from their first draw to their end; `la`, `lb`: whether loaded.
-        let mut ndv = [zi; NB];
+        // With SPLIT each half apart, joined for a pair: a 128-bit write into
+        // a spilled 256-bit register at a scene's end would stall the next
+        // pair's load of it, which costs where scenes are short; the join
+        // costs an instruction a block where they are long.
+        let mut ndv = [[_mm_setzero_si128(); NB]; 2];
+        let mut ndj = [zi; NB];
         let (mut la, mut lb) = (false, false);
 
         // The scene of `$cur` back into nd from half `$half`.
@@ -402,10 +434,12 @@ mod simd {
                 let d = first + $cur.scene;
                 let row_d = &mut nd[d * k..(d + 1) * k];
                 for i in 0..NB {
-                    let v = if $half == 0 {
-                        _mm256_castsi256_si128(ndv[i])
+                    let v = if SPLIT {
+                        ndv[$half][i]
+                    } else if $half == 0 {
+                        _mm256_castsi256_si128(ndj[i])
                     } else {
-                        _mm256_extracti128_si256::<1>(ndv[i])
+                        _mm256_extracti128_si256::<1>(ndj[i])
                     };
                     store_block::<NB>(row_d, i, v);
                 }
@@ -418,11 +452,13 @@ mod simd {
                 let row_d = &nd[d * k..(d + 1) * k];
                 for i in 0..NB {
                     let v = load_block::<NB>(row_d, i);
-                    ndv[i] = if $half == 0 {
-                        _mm256_inserti128_si256::<0>(ndv[i], v)
+                    if SPLIT {
+                        ndv[$half][i] = v;
+                    } else if $half == 0 {
+                        ndj[i] = _mm256_inserti128_si256::<0>(ndj[i], v);
                     } else {
-                        _mm256_inserti128_si256::<1>(ndv[i], v)
-                    };
+                        ndj[i] = _mm256_inserti128_si256::<1>(ndj[i], v);
+                    }
                 }
             }};
         }
@@ -491,7 +527,10 @@ mod simd {
             let eo: [__m256i; NB] = from_fn(|i| unsafe {
                 _mm256_loadu2_m128i(hb.add(4 * i).cast(), ha.add(4 * i).cast())
             });
-            let nd0: [__m256i; NB] = from_fn(|i| _mm256_add_epi32(ndv[i], eo[i]));
+            let nd0: [__m256i; NB] = from_fn(|i| {
+                let n = if SPLIT { _mm256_set_m128i(ndv[1][i], ndv[0][i]) } else { ndj[i] };
+                _mm256_add_epi32(n, eo[i])
+            });
             // SAFETY: blocks i < NB of two rows of NB blocks.
             let row0: [__m256i; NB] = from_fn(|i| unsafe {
                 _mm256_add_epi32(_mm256_loadu2_m128i(pb.add(i).cast(), pa.add(i).cast()), eo[i])
@@ -566,7 +605,15 @@ mod simd {
                     }
                 }
             }
-            ndv = from_fn(|i| _mm256_sub_epi32(nd0[i], e[i]));
+            for i in 0..NB {
+                let n = _mm256_sub_epi32(nd0[i], e[i]);
+                if SPLIT {
+                    ndv[0][i] = _mm256_castsi256_si128(n);
+                    ndv[1][i] = _mm256_extracti128_si256::<1>(n);
+                } else {
+                    ndj[i] = n;
+                }
+            }
             // The removals now (their counters are known early); the
             // additions logged and counted at the refresh: a count bumped
             // at an address known only at the draw's end holds up the
@@ -674,7 +721,7 @@ mod tests {
                 let pr = Priors { alpha: 0.9, beta: 0.01, vbeta: 0.01 * v as f32 };
                 // The plain sweep, or `sweeps` (the register kernel where
                 // the CPU has AVX2 and K <= 32).
-                let run = |plain: bool| {
+                let run = |plain: bool, split: Option<bool>| {
                     let mut z = z0.clone();
                     let [mut nd, mut nw, mut nk] = counts(k, v, &objects, &z, &starts);
                     let mut rng = Rng::new(11);
@@ -689,12 +736,18 @@ mod tests {
                         } else {
                             let c = Counts { k, nd: &mut nd, nw: &mut nw, nk: &mut nk };
                             let t = Tokens { objects: &objects, z: &mut z, starts: &starts };
-                            sweeps(n, &mut rng, pr, c, t, 0);
+                            match split {
+                                #[cfg(target_arch = "x86_64")]
+                                Some(split) if k <= 32 && crate::gibbs::simd::has_avx2() => {
+                                    simd::sweeps_split(split, n, &mut rng, pr, c, t, 0)
+                                }
+                                _ => sweeps(n, &mut rng, pr, c, t, 0),
+                            }
                         }
                     }
                     (z, nd, nw, nk, rng)
                 };
-                let want = run(true);
+                let want = run(true, None);
                 if k > 1 {
                     assert_ne!(want.0, z0, "k = {k}: nothing moved");
                 }
@@ -703,7 +756,10 @@ mod tests {
                     [want.1.clone(), want.2.clone(), want.3.clone()],
                     "k = {k}: the counts left the assignments"
                 );
-                assert!(run(false) == want, "k = {k}, v = {v}");
+                // The dispatch, and both kernel variants.
+                for split in [None, Some(false), Some(true)] {
+                    assert!(run(false, split) == want, "k = {k}, v = {v}, split {split:?}");
+                }
             }
         }
     }
