@@ -30,7 +30,7 @@ class LDA:
 
     def __new__(
         cls, k: int, alpha: float = 0.9, beta: float = 0.01, seed: int = 0,
-        threads: Optional[int] = None,
+        threads: Optional[int] = None, sampler: str = "exact",
     ) -> "LDA": ...
     def add_scene(self, scene: _Scene) -> int:
         """Adds one scene before the first fit; returns its index."""

@@ -6,7 +6,7 @@ use crate::check_states;
 use std::path::PathBuf;
 
 use cinet::reasoning::{missing::top_n, FoldInMethod, Reasoner};
-use cinet_lda::{Corpus, LdaModel, LdaParams};
+use cinet_lda::{Corpus, LdaModel, LdaParams, Sampler};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 
@@ -27,6 +27,8 @@ const FIT_CHUNK: usize = 10;
 #[pyclass(module = "cinet", name = "LDA")]
 pub struct Lda {
     params: LdaParams,
+    /// The one-thread sampler of `fit` (`cinet fit --sampler`).
+    sampler: Sampler,
     /// Scenes added before the first fit.
     corpus: Corpus,
     /// The fitted state, from the first `fit` (or a file) on.
@@ -44,7 +46,8 @@ impl Lda {
             beta: model.beta(),
             ..LdaParams::new(model.contexts())
         };
-        Lda { params, corpus: Corpus::new(), model: Some(model), reasoner: None }
+        let sampler = Sampler::Exact;
+        Lda { params, sampler, corpus: Corpus::new(), model: Some(model), reasoner: None }
     }
 
     fn fitted(&self) -> PyResult<&LdaModel> {
@@ -64,7 +67,7 @@ impl Lda {
 #[pymethods]
 impl Lda {
     #[new]
-    #[pyo3(signature = (k, alpha = 0.9, beta = 0.01, seed = 0, threads = None))]
+    #[pyo3(signature = (k, alpha = 0.9, beta = 0.01, seed = 0, threads = None, sampler = "exact"))]
     fn new(
         py: Python<'_>,
         k: usize,
@@ -72,10 +75,16 @@ impl Lda {
         beta: f64,
         seed: u64,
         threads: Option<usize>,
+        sampler: &str,
     ) -> PyResult<Self> {
         let params = LdaParams { alpha, beta, seed, threads, ..LdaParams::new(k) };
         params.clone().check().py_err(py)?;
-        Ok(Lda { params, corpus: Corpus::new(), model: None, reasoner: None })
+        let sampler = sampler.parse::<Sampler>().py_err(py)?;
+        if threads.is_some() && sampler != Sampler::Exact {
+            let reason = "runs on one thread: leave out threads (the block sampler) to use it";
+            return Err(cinet_lda::Error::param("sampler", sampler.name(), reason)).py_err(py);
+        }
+        Ok(Lda { params, sampler, corpus: Corpus::new(), model: None, reasoner: None })
     }
 
     /// Adds one scene, a sequence of object labels (a label twice counts
@@ -136,13 +145,13 @@ impl Lda {
         // one run of all of them), so that a signal is answered between.
         // With `threads`, the block sampler of `cinet fit --threads`, its
         // corpus cut once.
-        let threads = self.params.threads;
+        let (threads, sampler) = (self.params.threads, self.sampler);
         let mut blocks = threads.map(|_| model.block_sweeps());
         for done in (0..sweeps).step_by(FIT_CHUNK) {
             let n = FIT_CHUNK.min(sweeps - done);
             py.detach(|| match (&mut blocks, threads) {
                 (Some(b), Some(t)) => cinet_lda::with_threads(t, || b.run(model, n)),
-                _ => model.run_sweeps(n),
+                _ => model.run_sweeps_with(sampler, n),
             });
             py.check_signals()?;
         }

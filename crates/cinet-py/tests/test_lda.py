@@ -55,6 +55,25 @@ def test_threads_run_the_block_sampler_of_cinet_fit(cli, corpus, tmp_path):
         cinet.LDA(4, threads=0)
 
 
+def test_the_interleaved_sampler_is_the_clis(cli, corpus, tmp_path):
+    out = tmp_path / "cli.interleaved.json"
+    cli("fit", "--scenes", corpus, "--contexts", 4, "--seed", 7, "--sweeps", 50,
+        "--sampler", "interleaved", "--out", out)
+    lda = cinet.LDA(4, seed=7, sampler="interleaved")
+    lda.add_scenes(corpus)
+    lda.fit(20)
+    lda.fit(30)
+    mine = tmp_path / "py.interleaved.json"
+    lda.save(mine)
+    assert mine.read_bytes() == out.read_bytes()
+    # Not the exact chain.
+    assert not np.array_equal(lda.phi, fitted(corpus).phi)
+    with pytest.raises(ValueError, match="exact or interleaved"):
+        cinet.LDA(4, sampler="fast")
+    with pytest.raises(ValueError, match="one thread"):
+        cinet.LDA(4, threads=2, sampler="interleaved")
+
+
 def test_another_seed_is_another_fit(corpus):
     assert not np.array_equal(fitted(corpus, seed=7).phi, fitted(corpus, seed=8).phi)
 
