@@ -13,17 +13,17 @@ except ImportError:
     run_tomotopy = None
 
 
-def run_cli(exe, corpus, sweeps, seed):
+def run_cli(exe, corpus, sweeps, seed, sampler):
     out = subprocess.run([exe, "fit", "--scenes", corpus, "--contexts", "10", "--sweeps",
-                          str(sweeps), "--seed", str(seed), "--json"],
+                          str(sweeps), "--seed", str(seed), "--sampler", sampler, "--json"],
                          check=True, capture_output=True, text=True).stdout
     v = json.loads(out)
     return v["tokens_per_second"], np.array(v["p_object_given_context"])
 
 
-def run_python(corpus, sweeps, seed):
+def run_python(corpus, sweeps, seed, sampler):
     """Timed as the CLI times itself: the sweeps, not reading or the random start."""
-    lda = cinet.LDA(10, seed=seed)
+    lda = cinet.LDA(10, seed=seed, sampler=sampler)
     lda.add_scenes(corpus)
     lda.fit(0)
     start = time.perf_counter()
@@ -39,9 +39,10 @@ def main():
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--sweeps", default="200,500")
     ap.add_argument("--rounds", type=int, default=4, help="CLI and Python runs per row")
+    ap.add_argument("--sampler", default="exact", help="cinet's sampler: exact or interleaved")
     a = ap.parse_args()
     tomotopy = run_tomotopy is not None
-    print(f"# cinet.LDA.fit (Python) vs cinet fit (CLI)"
+    print(f"# cinet.LDA.fit (Python) vs cinet fit (CLI), sampler {a.sampler}"
           f"{' vs tomotopy LDAModel (Python)' if tomotopy else ''}, one thread, k = 10, "
           f"1440 x 100 objects, median of {a.rounds} runs each in turns; {platform.processor() or platform.machine()}, "
           f"{time.strftime('%Y-%m-%d')}")
@@ -60,10 +61,10 @@ def main():
             for r in range(a.rounds):
                 for side in (("cli", "py") if r % 2 == 0 else ("py", "cli")):
                     if side == "cli":
-                        c_tps, c_phi = run_cli(a.cinet, corpus, sweeps, seed)
+                        c_tps, c_phi = run_cli(a.cinet, corpus, sweeps, seed, a.sampler)
                         c_runs.append(c_tps)
                     else:
-                        p_tps, p_phi = run_python(corpus, sweeps, seed)
+                        p_tps, p_phi = run_python(corpus, sweeps, seed, a.sampler)
                         p_runs.append(p_tps)
                 assert np.array_equal(c_phi, p_phi), "Python's fit is not the CLI's"
             c_tps, p_tps = statistics.median(c_runs), statistics.median(p_runs)

@@ -7,6 +7,7 @@
 # of each and the ratios; checks that Python's phi is the CLI's.
 #
 #   bash bench/py_vs_cli.sh       # the bindings and tomotopy go into bench/.venv-py
+#   bash bench/py_vs_cli.sh --sampler interleaved   # cinet's interleaved sampler on both sides
 #
 # Not run by CI: it installs from PyPI and takes a few minutes.
 set -euo pipefail
