@@ -219,11 +219,20 @@ macro_rules! define_kernel {
                 }
                 let d = first + i;
                 let row_d = &mut nd[d * k..(d + 1) * k];
+                // Whole blocks straight from the row, the last one from
+                // its lanes in registers: a copy through a buffer (four-byte
+                // stores, a sixteen-byte load) cannot be forwarded, and
+                // would hold up the scene's first draw.
+                let mut nd_v: [__m128i; NB] = from_fn(|b| {
+                    if b + 1 < NB {
+                        let q: &[u32; 4] = row_d[4 * b..4 * b + 4].try_into().unwrap();
+                        load(q)
+                    } else {
+                        let g = |i: usize| row_d.get(4 * b + i).copied().unwrap_or(0) as i32;
+                        _mm_setr_epi32(g(0), g(1), g(2), g(3))
+                    }
+                });
                 let mut buf = [[0u32; 4]; NB];
-                for (j, &n) in row_d.iter().enumerate() {
-                    buf[j / 4][j % 4] = n;
-                }
-                let mut nd_v: [__m128i; NB] = from_fn(|b| load(&buf[b]));
                 // Once this scene has a draw, the previous draw is in its
                 // nd too: `same` is then all ones, `same_f` 1.0.
                 let mut same = _mm_setzero_si128();
