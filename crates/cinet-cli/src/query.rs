@@ -5,7 +5,7 @@
 use std::io::{self, Write};
 
 use anyhow::{Context, Result};
-use cinet::reasoning::Reasoner;
+use cinet::reasoning::{Ensemble, Missing, Outlier, Reasoner};
 use cinet_lda::scenes::{RawScene, ReadOptions};
 use cinet_lda::Error;
 use serde_json::Value;
@@ -16,9 +16,41 @@ use crate::resolve::Query;
 /// (`cinet fit --out`) or a context model file (`cinet estimate --out`,
 /// `cinet run --out`), whose LDA state is used; a network file is refused
 /// with a pointer to `--net`.
-pub fn reasoner(q: &Query) -> Result<Reasoner> {
+pub fn reasoner(q: &Query) -> Result<Answerer> {
     let model = cinet::context_model::load_lda(&q.model)?;
-    Ok(Reasoner::averaged(&model, q.states, q.fold_in))
+    let (chains, sweeps) = q.chains;
+    if chains <= 1 {
+        return Ok(Answerer::One(Reasoner::averaged(&model, q.states, q.fold_in)));
+    }
+    let corpus = Ensemble::model_corpus(&model);
+    Ok(Answerer::Many(Ensemble::fit(&model, &corpus, chains, q.states, sweeps, q.seed)))
+}
+
+/// What answers `missing` and `outlier`: the model alone, or it and more
+/// chains (`--chains`).
+pub enum Answerer {
+    /// The model's contexts.
+    One(Reasoner),
+    /// Several chains' answers averaged.
+    Many(Ensemble),
+}
+
+impl Answerer {
+    /// The objects most likely missing from the scene `labels`.
+    pub fn missing(&self, labels: &[String], top: usize, seed: u64) -> Missing {
+        match self {
+            Answerer::One(r) => r.missing(labels, top, seed),
+            Answerer::Many(e) => e.missing(labels, top),
+        }
+    }
+
+    /// The object of the scene `labels` least explained by the rest.
+    pub fn outlier(&self, labels: &[String], seed: u64) -> Outlier {
+        match self {
+            Answerer::One(r) => r.outlier(labels, seed),
+            Answerer::Many(e) => e.outlier(labels),
+        }
+    }
 }
 
 /// Calls `answer(i, scene)` for each scene of `q`'s input in order (its

@@ -155,6 +155,33 @@ fn states_average_the_contexts_leave_the_file_alone_and_one_is_the_saved_state()
 }
 
 #[test]
+fn chains_average_their_answers_the_same_way_twice_and_infer_refuses_them() {
+    let d = fitted("chains");
+    let args = ["missing", "--model", "model.json", "--scenes", "-", "--top", "2", "--json"];
+    let run = |extra: &[&str]| json_lines(&d.run(&[&args[..], extra].concat(), QUERIES));
+    let many = run(&["--chains", "3", "--chain-sweeps", "50"]);
+    assert_eq!(many, run(&["--chains", "3", "--chain-sweeps", "50"]), "the same answers twice");
+    assert_ne!(many, run(&[]), "three chains are not the model alone");
+    // The scene k0 k1 k2 misses k3, whichever chains answer.
+    assert_eq!(many[0]["missing"][0]["object"], "k3");
+    assert_eq!(keys(&many[1]), keys(&run(&[])[1]), "the contract's fields");
+    let out = d.run(
+        &["outlier", "--model", "model.json", "--scenes", "-", "--chains", "2", "--json"],
+        QUERIES,
+    );
+    let v = json_lines(&out);
+    assert_eq!(v[1]["outlier"], "b2", "k0, k1 and b2: the bath object is out of place");
+    for (cmd, extra) in
+        [("infer", vec!["--chains", "2"]), ("missing", vec!["--chains", "2", "--fold-in", "gibbs"])]
+    {
+        let base = [cmd, "--model", "model.json", "--scenes", "-"];
+        let out = d.run(&[&base[..], &extra].concat(), QUERIES);
+        assert!(!out.status.success(), "{cmd} {extra:?}");
+        assert!(String::from_utf8_lossy(&out.stderr).contains("--chains"), "{cmd} {extra:?}");
+    }
+}
+
+#[test]
 fn bad_lines_fail_or_are_skipped_and_reported() {
     let d = fitted("bad");
     let input = "{\"objects\": [\"k0\", \"k1\"]}\nnot json\n{\"objects\": [\"b0\", \"b1\"]}\n";

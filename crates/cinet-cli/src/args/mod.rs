@@ -369,6 +369,15 @@ pub struct QueryArgs {
     #[arg(long, value_name = "N", default_value_t = cinet::reasoning::DEFAULT_STATES,
           value_parser = values::at_least(1))]
     pub states: usize,
+    /// Chains whose answers are averaged (`missing`, `outlier`): the model's
+    /// and N - 1 more fitted from random starts on the model's own scenes at
+    /// its K and priors (`--chain-sweeps` each, seeded by `--seed`), every
+    /// one averaged over `--states` states. 1 asks the model alone.
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = values::at_least(1))]
+    pub chains: usize,
+    /// Gibbs sweeps of each chain `--chains` adds.
+    #[arg(long, value_name = "N", default_value_t = 300, value_parser = values::at_least(1))]
+    pub chain_sweeps: usize,
     /// Seed of the gibbs fold-in (one seed per scene is derived from it).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,

@@ -467,6 +467,8 @@ pub struct Query {
     pub fold_in: FoldInMethod,
     /// States of the chain the contexts are averaged over (`--states`).
     pub states: usize,
+    /// Chains whose answers are averaged (`--chains`) and the sweeps of each added one.
+    pub chains: (usize, usize),
     /// Seed of the gibbs fold-in.
     pub seed: u64,
     /// `--json`.
@@ -474,8 +476,13 @@ pub struct Query {
 }
 
 fn query(a: QueryArgs) -> Result<Query> {
+    if a.chains > 1 && a.fold_in == FoldInMethod::Gibbs {
+        let reason = "--chains folds in by the fixed point; drop --fold-in gibbs";
+        return Err(cinet::Error::param("fold-in", "gibbs", reason).into());
+    }
     let (model, fold_in, states, seed, json) = (a.model, a.fold_in, a.states, a.seed, a.json);
-    Ok(Query { model, scenes: stream(a.input)?, fold_in, states, seed, json })
+    let chains = (a.chains, a.chain_sweeps);
+    Ok(Query { model, scenes: stream(a.input)?, fold_in, states, chains, seed, json })
 }
 
 /// `cinet missing`, resolved.
@@ -506,6 +513,11 @@ pub struct Infer {
 
 /// Resolves `cinet infer`.
 pub fn infer(a: InferArgs) -> Result<Infer> {
+    if a.query.chains > 1 {
+        let reason = "the chains' contexts are not one another's, so their thetas cannot be \
+                      averaged; --chains is for missing and outlier";
+        return Err(cinet::Error::param("chains", a.query.chains, reason).into());
+    }
     if a.weigh_scores && a.query.fold_in == FoldInMethod::Gibbs {
         let reason = "--weigh-scores folds in by the fixed point; drop --fold-in gibbs";
         return Err(cinet::Error::param("fold-in", "gibbs", reason).into());

@@ -12,7 +12,6 @@
 //! | `category` | the scene-category classifiers (kNN, centroid, majority) |
 //! | [`baselines`] | popularity and co-occurrence, the model-free references |
 //! | [`neighbours`] | the nearest training scenes, the third of them |
-//! | [`ensemble`] | several chains' answers averaged |
 //! | `report` | the Markdown and CSV texts ([`Report::markdown`], [`Report::csv`]) |
 //!
 //! Owns the protocol. Not for: reading scene files (the CLI's), or answering
@@ -22,7 +21,7 @@ use std::time::Instant;
 
 use cinet::context_model::ContextModelParams;
 use cinet::policy::{CinetPolicy, Decider};
-use cinet::reasoning::{distinct, FoldInMethod, Reasoner};
+use cinet::reasoning::{distinct, Ensemble, FoldInMethod, Reasoner};
 use cinet_lda::rng::{derive_seed, Rng};
 use cinet_lda::{deveaud_2014, Corpus, LdaModel, LdaParams};
 
@@ -30,14 +29,12 @@ use crate::Result;
 use baselines::{Cooccurrence, Popularity};
 use category::{category_baselines, category_from_theta};
 use data::{corpus_of, to_ids};
-use ensemble::Ensemble;
 use neighbours::Neighbours;
 use trials::{make_trials, missing_accuracy, outlier_accuracy, Trial};
 
 pub mod baselines;
 mod category;
 mod data;
-pub mod ensemble;
 pub mod neighbours;
 mod report;
 mod trials;
@@ -243,7 +240,7 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Result<Report> {
     }
     // The held-out criterion's model with more chains at its K beside it.
     let (_, held) = models.last().expect("models() returns the held-out model last");
-    let ens = Ensemble::at(held, &train, p.chains, p.states, p.sweeps, derive_seed(p.seed, 5));
+    let ens = Ensemble::fit(held, &train, p.chains, p.states, p.sweeps, derive_seed(p.seed, 5));
     let mut r = Row::named(format!(
         "heldout-grown and {} more chains at K = {}, {} states each, fixed-point fold-in",
         p.chains.saturating_sub(1),

@@ -8,12 +8,14 @@
 //! experiment and the model-free baselines it measures these answers against
 //! are `cinet-experiments`'.
 
+pub mod ensemble;
 pub mod missing;
 pub mod outlier;
 
 use cinet_lda::incremental::fold_in_ids;
 use cinet_lda::{LdaModel, Vocabulary};
 
+pub use ensemble::Ensemble;
 pub use missing::Missing;
 pub use outlier::Outlier;
 

@@ -1,0 +1,160 @@
+//! Several chains at one K answering together: each answer about objects is
+//! the mean of the chains' p(o|s). Owns the chains and the averaging; each
+//! chain's answer is [`Reasoner`]'s. Not for theta or `infer`: the chains'
+//! contexts are not one another's (context 3 of one chain is no context of
+//! another), so only answers about objects can be averaged.
+
+use cinet_lda::rng::derive_seed;
+use cinet_lda::{Corpus, LdaModel, LdaParams};
+
+use super::missing::top_n;
+use super::outlier::argmin;
+use super::{distinct, FoldInMethod, Missing, Outlier, Reasoner};
+
+/// Chains whose object answers are averaged.
+#[derive(Debug, Clone)]
+pub struct Ensemble {
+    members: Vec<Reasoner>,
+}
+
+impl Ensemble {
+    /// `model` and `chains - 1` more chains fitted on `corpus` from random
+    /// starts at its K, alpha and beta (`sweeps` each, seeds from `seed`),
+    /// every one averaged over `states` states ([`Reasoner::averaged`],
+    /// fixed-point fold-in). `corpus` is the one the model was fitted on
+    /// ([`Ensemble::model_corpus`] rebuilds it from a model).
+    pub fn fit(
+        model: &LdaModel,
+        corpus: &Corpus,
+        chains: usize,
+        states: usize,
+        sweeps: usize,
+        seed: u64,
+    ) -> Self {
+        let mut members = vec![Reasoner::averaged(model, states, FoldInMethod::FixedPoint)];
+        for c in 1..chains {
+            let params = LdaParams {
+                alpha: model.alpha(),
+                beta: model.beta(),
+                sweeps,
+                seed: derive_seed(seed, c as u64),
+                ..LdaParams::new(model.contexts())
+            };
+            let fit = LdaModel::fit(corpus, &params.check().expect("a fitted model's priors"));
+            members.push(Reasoner::averaged(&fit, states, FoldInMethod::FixedPoint));
+        }
+        Ensemble { members }
+    }
+
+    /// The scenes a model holds, over its vocabulary in its id order: the
+    /// corpus it was fitted on, as [`Ensemble::fit`] takes it.
+    pub fn model_corpus(model: &LdaModel) -> Corpus {
+        let mut corpus = Corpus::new();
+        let v = model.vocabulary();
+        (0..v.len() as u32).for_each(|o| {
+            corpus.add_label(v.label(o));
+        });
+        for d in 0..model.scenes() {
+            corpus.push_labels(model.scene_objects(d).iter().map(|&o| v.label(o)), None);
+        }
+        corpus
+    }
+
+    /// The number of chains.
+    pub fn chains(&self) -> usize {
+        self.members.len()
+    }
+
+    /// [`Reasoner::missing`] with p(o|s) the chains' mean.
+    pub fn missing<S: AsRef<str>>(&self, labels: &[S], top: usize) -> Missing {
+        let r = self.members[0].resolve(labels);
+        let v = self.members[0].vocabulary();
+        let missing = self.missing_ids(&r.ids, top);
+        Missing {
+            missing: missing.into_iter().map(|(o, p)| (v.label(o).to_owned(), p)).collect(),
+            unknown: r.unknown,
+        }
+    }
+
+    /// [`Reasoner::outlier`] with p(o | s∖o) the chains' mean.
+    pub fn outlier<S: AsRef<str>>(&self, labels: &[S]) -> Outlier {
+        let r = self.members[0].resolve(labels);
+        let v = self.members[0].vocabulary();
+        let scores = self.outlier_scores_ids(&r.ids);
+        Outlier {
+            outlier: argmin(&scores).map(|o| v.label(o).to_owned()),
+            scores: scores.into_iter().map(|(o, s)| (v.label(o).to_owned(), s)).collect(),
+            unknown: r.unknown,
+        }
+    }
+
+    /// The `top` objects not in `ids` of largest mean p(o|s), as (id, mean).
+    pub fn missing_ids(&self, ids: &[u32], top: usize) -> Vec<(u32, f64)> {
+        let v = self.members[0].vocabulary().len();
+        let mut mean = vec![0.0; v];
+        for r in &self.members {
+            let theta = r.theta_ids(ids, 0);
+            for (o, m) in mean.iter_mut().enumerate() {
+                *m += r.p_object(o as u32, &theta) / self.members.len() as f64;
+            }
+        }
+        let mut present = vec![false; v];
+        ids.iter().for_each(|&o| present[o as usize] = true);
+        top_n(&mean, top, |o| !present[o as usize])
+    }
+
+    /// (id, mean p(o | s∖o)) per distinct id of `ids`, in scene order; empty
+    /// with fewer than two distinct ids.
+    pub fn outlier_scores_ids(&self, ids: &[u32]) -> Vec<(u32, f64)> {
+        if distinct(ids).len() < 2 {
+            return vec![];
+        }
+        let mut mean = self.members[0].outlier_scores_ids(ids, 0);
+        for r in &self.members[1..] {
+            for (m, (_, s)) in mean.iter_mut().zip(r.outlier_scores_ids(ids, 0)) {
+                m.1 += s;
+            }
+        }
+        let n = self.members.len() as f64;
+        mean.iter_mut().for_each(|m| m.1 /= n);
+        mean
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::test_world;
+    use super::*;
+
+    #[test]
+    fn one_chain_is_the_averaged_reasoner_and_more_chains_answer_alike() {
+        let (world, model) = test_world::world_and_model(4, 31);
+        let corpus = Ensemble::model_corpus(&model);
+        assert_eq!(corpus.vocabulary(), model.vocabulary());
+        assert_eq!(corpus.tokens(), model.tokens());
+        let one = Ensemble::fit(&model, &corpus, 1, 5, 50, 0);
+        let alone = Reasoner::averaged(&model, 5, FoldInMethod::FixedPoint);
+        let three = Ensemble::fit(&model, &corpus, 3, 5, 50, 0);
+        assert_eq!(three.chains(), 3);
+        for (labels, _) in world.scenes.iter().take(30) {
+            assert_eq!(one.missing(labels, 3), alone.missing(labels, 3, 0));
+            assert_eq!(one.outlier(labels), alone.outlier(labels, 0));
+        }
+        // A well-separated world: every chain finds the same contexts, so the
+        // mean names what each names: the missing objects of the scene's
+        // context, and the object from another context.
+        for c in 0..4 {
+            let mut labels: Vec<String> = (0..4).map(|j| test_world::label(c, j)).collect();
+            let missing = three.missing(&labels, 4);
+            let want: Vec<String> = (4..8).map(|j| test_world::label(c, j)).collect();
+            let mut got: Vec<String> = missing.missing.into_iter().map(|m| m.0).collect();
+            got.sort();
+            assert_eq!(got, want, "context {c}");
+            labels.push(test_world::label((c + 1) % 4, 0));
+            assert_eq!(three.outlier(&labels).outlier, Some(test_world::label((c + 1) % 4, 0)));
+        }
+        let none = three.outlier(&["c0o1", "zebra"]);
+        assert_eq!((none.outlier, none.scores.len()), (None, 0));
+        assert_eq!(none.unknown, ["zebra"]);
+    }
+}
