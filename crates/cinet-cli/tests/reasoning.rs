@@ -148,8 +148,8 @@ fn states_average_the_contexts_leave_the_file_alone_and_one_is_the_saved_state()
     );
     assert_eq!(json_lines(&default).len(), one.len());
     assert_eq!(std::fs::read(d.path("model.json")).unwrap(), before, "the file is not changed");
-    let out =
-        d.run(&["outlier", "--model", "model.json", "--scenes", "-", "--states", "0"], QUERIES);
+    // Refused before any input is read: no standard input to write into a closed pipe.
+    let out = d.run(&["outlier", "--model", "model.json", "--scenes", "-", "--states", "0"], "");
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("--states"));
 }
@@ -175,7 +175,7 @@ fn chains_average_their_answers_the_same_way_twice_and_infer_refuses_them() {
         [("infer", vec!["--chains", "2"]), ("missing", vec!["--chains", "2", "--fold-in", "gibbs"])]
     {
         let base = [cmd, "--model", "model.json", "--scenes", "-"];
-        let out = d.run(&[&base[..], &extra].concat(), QUERIES);
+        let out = d.run(&[&base[..], &extra].concat(), "");
         assert!(!out.status.success(), "{cmd} {extra:?}");
         assert!(String::from_utf8_lossy(&out.stderr).contains("--chains"), "{cmd} {extra:?}");
     }
