@@ -323,12 +323,19 @@ pub(crate) mod interleaved;
 #[cfg(target_arch = "x86_64")]
 mod simd;
 
+/// What the samplers' tests share: a random state and its counts.
 #[cfg(test)]
-mod tests {
-    use super::*;
+pub(crate) mod test_state {
+    use crate::rng::Rng;
 
-    /// A small random state: scenes of the given lengths, random assignments.
-    fn state(k: usize, v: usize, lens: &[usize], seed: u64) -> (Vec<u32>, Vec<u32>, Vec<usize>) {
+    /// A small random state: scenes of the given lengths over `v` objects,
+    /// random assignments; (objects, z, starts).
+    pub(crate) fn state(
+        k: usize,
+        v: usize,
+        lens: &[usize],
+        seed: u64,
+    ) -> (Vec<u32>, Vec<u32>, Vec<usize>) {
         let mut rng = Rng::new(seed);
         let mut objects = vec![];
         let mut z = vec![];
@@ -343,7 +350,14 @@ mod tests {
         (objects, z, starts)
     }
 
-    fn counts(k: usize, v: usize, objects: &[u32], z: &[u32], starts: &[usize]) -> [Vec<u32>; 3] {
+    /// n_dk, n_wk and n_k of a state.
+    pub(crate) fn counts(
+        k: usize,
+        v: usize,
+        objects: &[u32],
+        z: &[u32],
+        starts: &[usize],
+    ) -> [Vec<u32>; 3] {
         let d = starts.len() - 1;
         let (mut nd, mut nw, mut nk) = (vec![0; d * k], vec![0; v * k], vec![0; k]);
         for s in 0..d {
@@ -356,6 +370,12 @@ mod tests {
         }
         [nd, nw, nk]
     }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::test_state::{counts, state};
+    use super::*;
 
     /// Every path the machine can run, plus the dispatching `sweep_fast`.
     fn paths(k: usize) -> Vec<Option<Path>> {

@@ -69,14 +69,25 @@ pub(super) fn sweep(
 ) {
     let k = c.k;
     let kp = row_width(isa, k);
-    // Padded copies: every row a whole number of blocks, padding zero.
-    let mut nw = vec![0u32; c.nw.len() / k * kp];
-    for (dst, src) in nw.chunks_exact_mut(kp).zip(c.nw.chunks_exact(k)) {
-        dst[..k].copy_from_slice(src);
-    }
+    let mut nw = pad_rows(c.nw, k, kp);
     let padded = Counts { k, nd: &mut *c.nd, nw: &mut nw, nk: &mut *c.nk };
     sweep_padded(isa, n, rng, pr, padded, tokens, first);
-    for (src, dst) in nw.chunks_exact(kp).zip(c.nw.chunks_exact_mut(k)) {
+    unpad_rows(&nw, kp, c.nw, k);
+}
+
+/// `nw` (rows of `k`) copied into rows of `kp >= k`, the padding zero: the
+/// register kernels load and store whole blocks.
+pub(super) fn pad_rows(nw: &[u32], k: usize, kp: usize) -> Vec<u32> {
+    let mut padded = vec![0u32; nw.len() / k * kp];
+    for (dst, src) in padded.chunks_exact_mut(kp).zip(nw.chunks_exact(k)) {
+        dst[..k].copy_from_slice(src);
+    }
+    padded
+}
+
+/// The first `k` counts of each row of `padded` (rows of `kp`) back into `nw`.
+pub(super) fn unpad_rows(padded: &[u32], kp: usize, nw: &mut [u32], k: usize) {
+    for (src, dst) in padded.chunks_exact(kp).zip(nw.chunks_exact_mut(k)) {
         dst.copy_from_slice(&src[..k]);
     }
 }
