@@ -2,13 +2,12 @@
 //! policy, and the scene questions (the library calls of `cinet estimate`,
 //! `run`, `inspect`, `missing` and `outlier`, in the same files).
 
-use crate::check_states;
 use std::path::PathBuf;
 use std::sync::Mutex;
 
 use cinet::context_model::{ContextModelParams, PolicyState};
 use cinet::policy::{Decider, Policy};
-use cinet::reasoning::{FoldInMethod, Reasoner};
+use cinet::reasoning::Reasoner;
 use cinet::{online, ContextModel, IncrementNet, PolicySpec, Schedule};
 use numpy::PyArray1;
 use pyo3::prelude::*;
@@ -49,12 +48,7 @@ pub struct PyContextModel {
 
 impl PyContextModel {
     fn reasoner(&mut self, states: usize) -> PyResult<&Reasoner> {
-        check_states(states)?;
-        if self.reasoner.as_ref().is_none_or(|r| r.0 != states) {
-            let r = Reasoner::averaged(self.model.lda(), states, FoldInMethod::FixedPoint);
-            self.reasoner = Some((states, r));
-        }
-        Ok(&self.reasoner.as_ref().expect("built above").1)
+        crate::averaged(&mut self.reasoner, self.model.lda(), states)
     }
 
     fn online_policy(

@@ -2,10 +2,9 @@
 //! sampler of `cinet fit` (same corpus, seed and sweeps: the same state, bit
 //! for bit).
 
-use crate::check_states;
 use std::path::PathBuf;
 
-use cinet::reasoning::{missing::top_n, FoldInMethod, Reasoner};
+use cinet::reasoning::{missing::top_n, Reasoner};
 use cinet_lda::{Corpus, LdaModel, LdaParams, Sampler};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
@@ -15,6 +14,9 @@ use crate::{arrays, scenes};
 
 /// Sweeps `LDA.fit` runs between two looks for a signal (Ctrl-C).
 const FIT_CHUNK: usize = 10;
+
+/// What a query on an unfitted model raises.
+const NOT_FITTED: &str = "the model is not fitted yet: call fit() first";
 
 /// LDA with `k` contexts (topics) over object labels, fitted by collapsed
 /// Gibbs sampling: the sampler of `cinet fit`. Add scenes with `add_scene`
@@ -51,7 +53,7 @@ impl Lda {
     }
 
     fn fitted(&self) -> PyResult<&LdaModel> {
-        self.model.as_ref().ok_or_else(|| refused("the model is not fitted yet: call fit() first"))
+        self.model.as_ref().ok_or_else(|| refused(NOT_FITTED))
     }
 
     fn unfitted_corpus(&mut self) -> PyResult<&mut Corpus> {
@@ -250,12 +252,8 @@ impl Lda {
         states: usize,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let labels = scenes::labels(scene)?;
-        check_states(states)?;
-        if self.reasoner.as_ref().is_none_or(|r| r.0 != states) {
-            let r = Reasoner::averaged(self.fitted()?, states, FoldInMethod::FixedPoint);
-            self.reasoner = Some((states, r));
-        }
-        let reasoner = &self.reasoner.as_ref().expect("built above").1;
+        let model = self.model.as_ref().ok_or_else(|| refused(NOT_FITTED))?;
+        let reasoner = crate::averaged(&mut self.reasoner, model, states)?;
         Ok(arrays::vector(py, reasoner.context(&labels, 0).theta))
     }
 

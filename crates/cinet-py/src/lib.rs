@@ -22,14 +22,24 @@ use pyo3::prelude::*;
 // stubs can read it; it is the CLI's default.
 const _: () = assert!(cinet::reasoning::DEFAULT_STATES == 50);
 
-/// Refuses `states` of 0, as the CLI's `--states` does.
-fn check_states(states: usize) -> PyResult<()> {
+/// The queries' reasoner in `slot`, rebuilt from `model` unless it was built
+/// for the same `states` (the slot is emptied whenever the model changes).
+/// `states` of 0 is refused, as the CLI's `--states` refuses it.
+fn averaged<'a>(
+    slot: &'a mut Option<(usize, cinet::reasoning::Reasoner)>,
+    model: &cinet_lda::LdaModel,
+    states: usize,
+) -> PyResult<&'a cinet::reasoning::Reasoner> {
+    use cinet::reasoning::{FoldInMethod, Reasoner};
     if states == 0 {
         return Err(pyo3::exceptions::PyValueError::new_err(
             "states must be at least 1 (1: the model's current state alone)",
         ));
     }
-    Ok(())
+    if slot.as_ref().is_none_or(|r| r.0 != states) {
+        *slot = Some((states, Reasoner::averaged(model, states, FoldInMethod::FixedPoint)));
+    }
+    Ok(&slot.as_ref().expect("built above").1)
 }
 
 fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {

@@ -9,7 +9,7 @@ use cinet_lda::{Corpus, LdaModel, LdaParams};
 
 use super::missing::top_n;
 use super::outlier::argmin;
-use super::{distinct, FoldInMethod, Missing, Outlier, Reasoner};
+use super::{FoldInMethod, Missing, Outlier, Reasoner};
 
 /// Chains whose object answers are averaged.
 #[derive(Debug, Clone)]
@@ -106,9 +106,6 @@ impl Ensemble {
     /// (id, mean p(o | s∖o)) per distinct id of `ids`, in scene order; empty
     /// with fewer than two distinct ids.
     pub fn outlier_scores_ids(&self, ids: &[u32]) -> Vec<(u32, f64)> {
-        if distinct(ids).len() < 2 {
-            return vec![];
-        }
         let mut mean = self.members[0].outlier_scores_ids(ids, 0);
         for r in &self.members[1..] {
             for (m, (_, s)) in mean.iter_mut().zip(r.outlier_scores_ids(ids, 0)) {

@@ -118,13 +118,7 @@ pub struct Reasoner {
 impl Reasoner {
     /// A reasoner over `model`'s contexts, folding scenes in by `method`.
     pub fn new(model: &LdaModel, method: FoldInMethod) -> Self {
-        Reasoner {
-            vocabulary: model.vocabulary().clone(),
-            phi: model.phi_by_object(),
-            k: model.contexts(),
-            alpha: model.alpha(),
-            method,
-        }
+        Reasoner::with_phi(model, model.phi_by_object(), method)
     }
 
     /// A reasoner over `model`'s vocabulary and alpha with contexts `phi`
@@ -137,7 +131,13 @@ impl Reasoner {
     #[track_caller]
     pub fn with_phi(model: &LdaModel, phi: Vec<f64>, method: FoldInMethod) -> Self {
         assert_eq!(phi.len(), model.vocabulary().len() * model.contexts(), "phi is not V x K");
-        Reasoner { phi, ..Reasoner::new(model, method) }
+        Reasoner {
+            vocabulary: model.vocabulary().clone(),
+            phi,
+            k: model.contexts(),
+            alpha: model.alpha(),
+            method,
+        }
     }
 
     /// A reasoner over `model`'s contexts averaged over `states` states of
