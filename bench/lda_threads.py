@@ -1,5 +1,6 @@
-"""cinet fit (serial, --threads 1, --threads 2) against tomotopy LDAModel
-(workers = 1, workers = 2) in turns on the same corpora. See lda_threads.sh.
+"""cinet fit (serial, --threads 1, --threads 2, each with the exact and the
+interleaved sampler) against tomotopy LDAModel (workers = 1, workers = 2) in
+turns on the same corpora. See lda_threads.sh.
 
 cinet is timed by its own `sampling_seconds` (the sweeps alone), tomotopy by
 `train()` alone. Quality: recovery TV against the synthetic truth on the
@@ -27,9 +28,9 @@ def log_p_w_given_z(nkw):
             - gammaln(nk + v * BETA).sum())
 
 
-def cinet(exe, corpus, k, sweeps, seed, threads):
+def cinet(exe, corpus, k, sweeps, seed, threads, sampler):
     args = [exe, "fit", "--scenes", corpus, "--contexts", str(k), "--sweeps", str(sweeps),
-            "--seed", str(seed), "--json"]
+            "--seed", str(seed), "--sampler", sampler, "--json"]
     if threads:
         args += ["--threads", str(threads)]
     v = json.loads(subprocess.run(args, check=True, capture_output=True, text=True).stdout)
@@ -56,20 +57,22 @@ def tomotopy(scenes, k, sweeps, seed, workers):
             "ll": log_p_w_given_z(nkw) / tokens}
 
 
-RUNS = [("cinet serial", "c", None), ("cinet --threads 1", "c", 1), ("cinet --threads 2", "c", 2),
-        ("tomotopy workers=1", "t", 1), ("tomotopy workers=2", "t", 2)]
+RUNS = [("cinet serial", "c", None, "exact"), ("cinet --threads 1", "c", 1, "exact"),
+        ("cinet --threads 2", "c", 2, "exact"), ("cinet interleaved", "c", None, "interleaved"),
+        ("cinet interleaved --threads 2", "c", 2, "interleaved"),
+        ("tomotopy workers=1", "t", 1, None), ("tomotopy workers=2", "t", 2, None)]
 
 
 def bench(a, corpora, k, sweeps, quality):
     """corpora: (seed, path, scenes, truth or None). Prints one row per run and seed."""
     load0 = os.getloadavg()
-    rows = {name: [] for name, _, _ in RUNS}
-    print(f"| seed | {' | '.join(n + ' M tok/s' for n, _, _ in RUNS)} | {quality} (same order) |")
+    rows = {name: [] for name, _, _, _ in RUNS}
+    print(f"| seed | {' | '.join(n + ' M tok/s' for n, _, _, _ in RUNS)} | {quality} (same order) |")
     print("|---" * (len(RUNS) + 2) + "|")
     for seed, path, scenes, truth in corpora:
         got = []
-        for name, tool, n in RUNS:
-            r = (cinet(a.cinet, path, k, sweeps, seed, n) if tool == "c"
+        for name, tool, n, sampler in RUNS:
+            r = (cinet(a.cinet, path, k, sweeps, seed, n, sampler) if tool == "c"
                  else tomotopy(scenes, k, sweeps, seed, n))
             q = recovery(r["phi"], r["labels"], truth)[0] if truth else r["ll"]
             rows[name].append((r["tps"], q))
@@ -87,6 +90,10 @@ def bench(a, corpora, k, sweeps, quality):
     print(f"ratios (medians): --threads 2 / serial {b2/c1:.2f}, --threads 2 / --threads 1 "
           f"{b2/b1:.2f}, --threads 1 / serial {b1/c1:.2f}, serial / tomotopy w1 {c1/t1:.2f}, "
           f"--threads 2 / tomotopy w2 {b2/t2:.2f}, tomotopy w2 / w1 {t2/t1:.2f}")
+    i1, i2 = med["cinet interleaved"], med["cinet interleaved --threads 2"]
+    print(f"interleaved (medians): --threads 2 / one thread {i2/i1:.2f}, --threads 2 / exact "
+          f"serial {i2/c1:.2f}, one thread / tomotopy w1 {i1/t1:.2f}, --threads 2 / tomotopy w2 "
+          f"{i2/t2:.2f}")
     print(f"load average (1, 5, 15 min): before {load0[0]:.2f} {load0[1]:.2f} {load0[2]:.2f}, "
           f"after {load1[0]:.2f} {load1[1]:.2f} {load1[2]:.2f}; {os.cpu_count()} CPUs")
 

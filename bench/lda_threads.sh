@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # cinet's samplers on one and two threads against tomotopy 0.14 with one and
 # two workers, side by side in one run: `cinet fit` (the serial sampler),
-# `cinet fit --threads 1` and `--threads 2` (the block sampler), tomotopy
+# `cinet fit --threads 1` and `--threads 2` (the partitioned sampler), the
+# same two with `--sampler interleaved` (one thread and two), tomotopy
 # workers = 1 and workers = 2. Prints tokens per second, the ratios, and the
 # quality of each: topic recovery (mean TV after Hungarian matching) on the
 # dense corpus (k = 10, 1,440 scenes of 100 objects, 500 sweeps), log p(w|z)

@@ -18,7 +18,7 @@ pub fn run(f: Fit) -> Result<()> {
     let start = Instant::now();
     let progress = crate::progress::Progress::new("fit", sweeps as u64, "sweeps");
     let threads = f.lda.threads;
-    let mut blocks = threads.map(|_| model.block_sweeps());
+    let mut blocks = threads.map(|_| model.block_sweeps_with(f.sampler));
     let mut sample = || {
         // Ten sweeps at a time (the same chain as one run of all of them), for progress.
         for done in (0..sweeps).step_by(10) {
@@ -34,7 +34,7 @@ pub fn run(f: Fit) -> Result<()> {
             progress.set((done + 10).min(sweeps) as u64);
         }
     };
-    // One pool for the whole fit; the block sweeps share their blocks out on it.
+    // One pool for the whole fit; its size is the partitioned sweep's team.
     match threads {
         None => sample(),
         Some(t) => cinet_lda::with_threads(t, sample),

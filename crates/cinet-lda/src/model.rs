@@ -117,7 +117,7 @@ impl LdaModel {
     }
 
     /// Fits `params.contexts` contexts to `corpus` with `params.sweeps`
-    /// sweeps: serial ones, or with `params.threads` set, block sweeps
+    /// sweeps: serial ones, or with `params.threads` set, partitioned sweeps
     /// ([`LdaModel::run_block_sweeps`]) on a pool of that many threads.
     pub fn fit(corpus: &Corpus, params: &LdaValidParams) -> Self {
         let mut m = Self::init(corpus, params);
@@ -128,32 +128,44 @@ impl LdaModel {
         m
     }
 
-    /// Runs `n` block sweeps (AD-LDA, Newman et al. 2009) on the current
-    /// rayon pool, its threads sharing the blocks out: one
-    /// [`LdaModel::block_sweeps`] run. [`LdaModel::fit`] with
+    /// Runs `n` partitioned sweeps (Yan, Xu and Qi 2009; tomotopy's
+    /// `ParallelScheme.PARTITION`) on as many threads as the current rayon
+    /// pool has: one [`LdaModel::block_sweeps`] run. [`LdaModel::fit`] with
     /// [`crate::LdaParams::threads`] set runs this on a pool of its own.
     ///
-    /// The scenes are cut into up to 16 blocks of contiguous scenes, each
-    /// cut into up to 16 pieces, by the corpus size alone; a sweep is a round
-    /// per piece index, in which the blocks' pieces sample their tokens at
-    /// once, each against the counts as they stood at the round's start plus
-    /// its own changes, and the changes are summed after it. Each sweep takes
-    /// one number from the model's generator, and piece i draws from a
-    /// generator seeded by that number and i, so the model is the same bit
-    /// for bit at any thread count (run it inside [`crate::with_threads`],
-    /// or any rayon pool). It is not the chain of [`LdaModel::run_sweeps`]: a
-    /// piece sees the draws of the others in its round one round late.
+    /// Scene d is in group d mod P and the objects are dealt into P groups
+    /// of about equal tokens, P fixed by the corpus size alone (2, or 1
+    /// below 8,192 tokens). A sweep is P rounds; in each, P cells (a scene
+    /// group's tokens of one object group) sample at once, no two sharing a
+    /// scene or an object, so n_dk and n_wk are exact and only n_k is the
+    /// round's start plus the cell's own changes. Each sweep takes one
+    /// number from the model's generator, and each cell of each round draws
+    /// from a generator seeded by it and the cell, so the model is the same
+    /// bit for bit at any thread count (run it inside
+    /// [`crate::with_threads`], or any rayon pool). It is not the chain of
+    /// [`LdaModel::run_sweeps`]: a scene's tokens are visited object group
+    /// by object group, and n_k is a round stale. Not from inside another
+    /// job of the same pool's threads: its threads wait for one another.
     pub fn run_block_sweeps(&mut self, n: usize) {
         if n > 0 {
             self.block_sweeps().run(self, n);
         }
     }
 
-    /// The block sampler's cut of this model's corpus, to run block sweeps
-    /// with ([`BlockSweeps::run`]) without cutting it anew each time.
+    /// The partition of this model's corpus, to run partitioned sweeps with
+    /// ([`BlockSweeps::run`]) without cutting it anew each time; the cells
+    /// sampled by the exact kernel.
     pub fn block_sweeps(&self) -> BlockSweeps {
+        self.block_sweeps_with(Sampler::Exact)
+    }
+
+    /// [`LdaModel::block_sweeps`] with each cell sampled by `sampler`'s
+    /// kernel: with [`Sampler::Interleaved`], two scenes of a cell in flight
+    /// (the same model at any thread count too).
+    pub fn block_sweeps_with(&self, sampler: Sampler) -> BlockSweeps {
         let v = self.vocabulary.len();
-        let blocks = gibbs::blocks::Blocks::new(&self.objects, &self.starts, self.k, v);
+        let blocks =
+            gibbs::partition::Partition::new(&self.objects, &self.starts, self.k, v, sampler);
         BlockSweeps { blocks, shape: (self.k, self.tokens(), self.scenes(), v) }
     }
 
@@ -396,17 +408,17 @@ impl LdaModel {
     }
 }
 
-/// A model's corpus cut into the block sampler's blocks
-/// ([`LdaModel::block_sweeps`]), with their scratch counts.
+/// A model's corpus cut into the partitioned sampler's cells
+/// ([`LdaModel::block_sweeps`]), with their counts.
 #[derive(Debug)]
 pub struct BlockSweeps {
-    blocks: gibbs::blocks::Blocks,
+    blocks: gibbs::partition::Partition,
     /// K, tokens, scenes and objects of the model it was cut from.
     shape: (usize, usize, usize, usize),
 }
 
 impl BlockSweeps {
-    /// Runs `n` block sweeps ([`LdaModel::run_block_sweeps`]) on `model`,
+    /// Runs `n` partitioned sweeps ([`LdaModel::run_block_sweeps`]) on `model`,
     /// the model this was cut from (or one over the same corpus).
     ///
     /// # Panics
@@ -415,16 +427,14 @@ impl BlockSweeps {
     pub fn run(&mut self, model: &mut LdaModel, n: usize) {
         let m = &mut *model;
         let shape = (m.k, m.tokens(), m.scenes(), m.vocabulary.len());
-        assert_eq!(shape, self.shape, "block sweeps cut from another model");
+        assert_eq!(shape, self.shape, "a partition cut from another model");
         if n == 0 {
             return;
         }
-        self.blocks.load(&m.nw);
-        for _ in 0..n {
-            let (seed, pr) = (m.rng.next_u64(), m.priors());
-            self.blocks.sweep(seed, pr, &mut m.z, &mut m.nd, &mut m.nk);
-        }
-        self.blocks.store(&mut m.nw);
+        self.blocks.load(&m.nw, &m.nd, &m.z);
+        let seeds: Vec<u64> = (0..n).map(|_| m.rng.next_u64()).collect();
+        self.blocks.sweeps(&seeds, m.priors(), &mut m.nk);
+        self.blocks.store(&mut m.nw, &mut m.nd, &mut m.z);
         m.sweeps += n;
     }
 }

@@ -16,7 +16,7 @@ pub const MAX_CONTEXTS: usize = 4096;
 /// | `beta` | 0.01 | symmetric Dirichlet prior on each context's objects (the paper's generator) | > 0 |
 /// | `sweeps` | 200 | Gibbs sweeps over every token | >= 0 |
 /// | `seed` | 0 | the fit follows from it, bit for bit | any |
-/// | `threads` | `None` | `None`: the serial sampler; `Some(n)`: the block sampler on n threads | >= 1 |
+/// | `threads` | `None` | `None`: the serial sampler; `Some(n)`: the partitioned sampler on n threads | >= 1 |
 #[derive(Debug, Clone, PartialEq)]
 pub struct LdaParams {
     /// Number of contexts.
@@ -30,15 +30,16 @@ pub struct LdaParams {
     /// Seed of the sampler.
     pub seed: u64,
     /// `None` (the default) runs the serial sweep, whose draws the
-    /// bit-for-bit tests pin. `Some(n)` runs the block sweep
+    /// bit-for-bit tests pin. `Some(n)` runs the partitioned sweep
     /// ([`crate::LdaModel::run_block_sweeps`]) on a pool of n threads: a
     /// different chain from the serial one, but the same model for a seed at
-    /// every n, since the blocks do not depend on it.
+    /// every n, since the partition does not depend on it.
     pub threads: Option<usize>,
 }
 
-/// Which one-thread Gibbs sampler runs a fit's sweeps
-/// ([`crate::LdaModel::run_sweeps_with`]).
+/// Which Gibbs kernel runs a fit's sweeps: on one thread
+/// ([`crate::LdaModel::run_sweeps_with`]), or in each cell of the
+/// partitioned sweep ([`crate::LdaModel::block_sweeps_with`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Sampler {
     /// The exact sequential chain of collapsed Gibbs sampling: every draw

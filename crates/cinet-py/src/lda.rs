@@ -24,8 +24,9 @@ const NOT_FITTED: &str = "the model is not fitted yet: call fit() first";
 /// sweeps the fit is the CLI's, bit for bit. `alpha` is the Dirichlet prior
 /// of each scene's context mixture, `beta` that of each context's objects.
 /// The model file (`save`, `LDA.load`) is `cinet fit --out`'s. `threads`
-/// runs the block sampler of `cinet fit --threads` on that many threads
-/// (the same model at any number of them; None, the serial sampler).
+/// runs the partitioned sampler of `cinet fit --threads` on that many
+/// threads (the same model at any number of them; None, one thread), each
+/// cell with the kernel `sampler` names.
 #[pyclass(module = "cinet", name = "LDA")]
 pub struct Lda {
     params: LdaParams,
@@ -82,10 +83,6 @@ impl Lda {
         let params = LdaParams { alpha, beta, seed, threads, ..LdaParams::new(k) };
         params.clone().check().py_err(py)?;
         let sampler = sampler.parse::<Sampler>().py_err(py)?;
-        if threads.is_some() && sampler != Sampler::Exact {
-            let reason = "runs on one thread: leave out threads (the block sampler) to use it";
-            return Err(cinet_lda::Error::param("sampler", sampler.name(), reason)).py_err(py);
-        }
         Ok(Lda { params, sampler, corpus: Corpus::new(), model: None, reasoner: None })
     }
 
@@ -145,10 +142,10 @@ impl Lda {
         let model = self.model.as_mut().expect("initialised above");
         // Ten sweeps at a time, as `cinet fit` runs them (the same chain as
         // one run of all of them), so that a signal is answered between.
-        // With `threads`, the block sampler of `cinet fit --threads`, its
-        // corpus cut once.
+        // With `threads`, the partitioned sampler of `cinet fit --threads`,
+        // its corpus cut once.
         let (threads, sampler) = (self.params.threads, self.sampler);
-        let mut blocks = threads.map(|_| model.block_sweeps());
+        let mut blocks = threads.map(|_| model.block_sweeps_with(sampler));
         for done in (0..sweeps).step_by(FIT_CHUNK) {
             let n = FIT_CHUNK.min(sweeps - done);
             py.detach(|| match (&mut blocks, threads) {

@@ -33,13 +33,14 @@ def test_a_fit_is_the_clis_bit_for_bit(cli, corpus, tmp_path):
     assert mine.read_bytes() == out.read_bytes()
 
 
-def test_threads_run_the_block_sampler_of_cinet_fit(cli, corpus, tmp_path):
+@pytest.mark.parametrize("sampler", ["exact", "interleaved"])
+def test_threads_run_the_partitioned_sampler_of_cinet_fit(cli, corpus, tmp_path, sampler):
     out = tmp_path / "cli.threads.json"
     cli("fit", "--scenes", corpus, "--contexts", 4, "--seed", 7, "--sweeps", 50,
-        "--threads", 2, "--out", out)
+        "--threads", 2, "--sampler", sampler, "--out", out)
     fits = []
     for threads in (1, 2):
-        lda = cinet.LDA(4, seed=7, threads=threads)
+        lda = cinet.LDA(4, seed=7, threads=threads, sampler=sampler)
         lda.add_scenes(corpus)
         lda.fit(20)
         lda.fit(30)
@@ -49,8 +50,11 @@ def test_threads_run_the_block_sampler_of_cinet_fit(cli, corpus, tmp_path):
     mine = tmp_path / "py.threads.json"
     fits[1].save(mine)
     assert mine.read_bytes() == out.read_bytes()
-    # A chain of its own: not the serial sampler's.
-    assert not np.array_equal(fits[0].phi, fitted(corpus).phi)
+    # A chain of its own: not the one-thread sampler's.
+    one = cinet.LDA(4, seed=7, sampler=sampler)
+    one.add_scenes(corpus)
+    one.fit(50)
+    assert not np.array_equal(fits[0].phi, one.phi)
     with pytest.raises(ValueError, match="threads"):
         cinet.LDA(4, threads=0)
 
@@ -70,8 +74,6 @@ def test_the_interleaved_sampler_is_the_clis(cli, corpus, tmp_path):
     assert not np.array_equal(lda.phi, fitted(corpus).phi)
     with pytest.raises(ValueError, match="exact or interleaved"):
         cinet.LDA(4, sampler="fast")
-    with pytest.raises(ValueError, match="one thread"):
-        cinet.LDA(4, threads=2, sampler="interleaved")
 
 
 def test_another_seed_is_another_fit(corpus):

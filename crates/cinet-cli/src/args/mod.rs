@@ -290,15 +290,16 @@ pub struct FitArgs {
     /// Seed of the sampler; same seed, same fit.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Sample blocks of scenes on N threads (AD-LDA): the same model for a
-    /// seed at any N, but not the one-thread sampler's model used without
-    /// the flag.
+    /// Sample on N threads, scenes and objects cut into two groups each, the
+    /// cells that share neither sampled at once (Yan et al. 2009): the same
+    /// model for a seed at any N, but not the model of the sampler run
+    /// without the flag. More than two threads gain nothing.
     #[arg(long, value_name = "N", value_parser = values::at_least(1))]
     pub threads: Option<usize>,
-    /// The one-thread sampler: `exact` (the sequential chain) or
+    /// The sampler's kernel: `exact` (the sequential chain) or
     /// `interleaved` (two scenes in flight, a draw from each at a time:
-    /// faster, n_k up to 32 draws stale, not the exact chain). Not with
-    /// `--threads`.
+    /// faster, n_k up to 32 draws stale, not the exact chain). With
+    /// `--threads`, the kernel each cell of the partition runs.
     #[arg(long, value_name = "NAME", default_value = "exact", value_parser = values::sampler())]
     pub sampler: cinet_lda::Sampler,
     /// Dirichlet prior of each scene's context mixture (> 0).

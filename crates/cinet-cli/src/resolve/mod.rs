@@ -266,10 +266,6 @@ pub fn fit(a: FitArgs) -> Result<Fit> {
         ..LdaParams::new(a.contexts)
     }
     .check()?;
-    if a.threads.is_some() && a.sampler != cinet_lda::Sampler::Exact {
-        let reason = "runs on one thread: leave out --threads (the block sampler) to use it";
-        return Err(cinet_lda::Error::param("sampler", a.sampler.name(), reason).into());
-    }
     if let Some(out) = &a.out {
         check_out(out)?;
     }

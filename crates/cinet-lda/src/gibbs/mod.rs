@@ -25,8 +25,9 @@
 //! draws of [`resample_plain`], which the test at the foot checks for K from
 //! 1 to 40 on every path the machine runs.
 //!
-//! [`blocks`] runs the same step on blocks of scenes in parallel (AD-LDA):
-//! another chain, the same at any thread count. [`interleaved`] is the
+//! [`partition`] runs the same step on threads, scenes and objects cut into
+//! groups so that the cells sampled at once share neither (Yan et al.
+//! 2009): another chain, the same at any thread count. [`interleaved`] is the
 //! opt-in one-thread sampler with two scenes in flight
 //! ([`crate::Sampler::Interleaved`]): another chain too, with its own plain
 //! definition that its register kernel matches bit for bit.
@@ -313,8 +314,8 @@ fn sweep_scalar(rng: &mut Rng, pr: Priors, c: Counts, t: Tokens, first: usize) {
     }
 }
 
-/// The block sweep for threads (`blocks.rs`).
-pub(crate) mod blocks;
+/// The partitioned sweep for threads (`partition.rs`).
+pub(crate) mod partition;
 
 /// The interleaved sampler, two scenes in flight (`interleaved.rs`).
 pub(crate) mod interleaved;

@@ -32,7 +32,7 @@
 //! two agree bit for bit (tested), and a seed gives the same chain on every
 //! machine.
 
-use super::{block_prefix, count_below, Counts, Priors, Tokens};
+use super::{block_prefix, count_below, Counts, Layout, Path, Priors, Tokens};
 use crate::rng::Rng;
 
 /// Draws between refreshes of the stale 1 / (n_k + V beta).
@@ -96,6 +96,41 @@ pub(crate) fn sweeps(n: usize, rng: &mut Rng, pr: Priors, c: Counts, t: Tokens, 
     if c.k <= 32 && super::simd::fits(c.nk) && super::simd::has_avx2() {
         return simd::sweeps(n, rng, pr, c, t, first);
     }
+    for _ in 0..n {
+        let c = Counts { k: c.k, nd: &mut *c.nd, nw: &mut *c.nw, nk: &mut *c.nk };
+        let t = Tokens { objects: t.objects, z: &mut *t.z, starts: t.starts };
+        sweep_scalar(rng, pr, c, t, first);
+    }
+}
+
+/// The rows of nw [`sweeps_laid_out`] reads for `k` contexts and `tokens`
+/// tokens: the register kernel's whole blocks of four where it runs, else
+/// unpadded.
+pub(crate) fn layout(k: usize, tokens: usize) -> Layout {
+    #[cfg(target_arch = "x86_64")]
+    if k <= 32 && tokens < 1 << 24 && super::simd::has_avx2() {
+        return Layout { path: Path::Avx2, width: 4 * k.div_ceil(4) };
+    }
+    let _ = tokens;
+    Layout { path: Path::Scalar, width: k }
+}
+
+/// `n` sweeps with `c.nw` in the rows of `layout` (from [`layout`]): the
+/// draws of [`sweeps`].
+pub(crate) fn sweeps_laid_out(
+    layout: Layout,
+    n: usize,
+    rng: &mut Rng,
+    pr: Priors,
+    c: Counts,
+    t: Tokens,
+    first: usize,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if layout.path != Path::Scalar {
+        return simd::sweeps_padded(simd::short_scenes(&t), n, rng, pr, c, t, first);
+    }
+    let _ = layout;
     for _ in 0..n {
         let c = Counts { k: c.k, nd: &mut *c.nd, nw: &mut *c.nw, nk: &mut *c.nk };
         let t = Tokens { objects: t.objects, z: &mut *t.z, starts: t.starts };

@@ -23,9 +23,13 @@ const SPLIT_BELOW: usize = 24;
 /// `n` sweeps on a padded copy of nw (rows of whole blocks); `split`
 /// forces a kernel variant (else by [`SPLIT_BELOW`]).
 pub(super) fn sweeps(n: usize, rng: &mut Rng, pr: Priors, c: Counts, t: Tokens, first: usize) {
+    sweeps_split(short_scenes(&t), n, rng, pr, c, t, first)
+}
+
+/// Whether `t`'s scenes are short enough for the `SPLIT` variant.
+pub(super) fn short_scenes(t: &Tokens) -> bool {
     let scenes = t.starts.len().saturating_sub(1).max(1);
-    let split = t.objects.len() < SPLIT_BELOW * scenes;
-    sweeps_split(split, n, rng, pr, c, t, first)
+    t.objects.len() < SPLIT_BELOW * scenes
 }
 
 /// [`sweeps`] with the kernel variant given.
@@ -38,12 +42,30 @@ pub(super) fn sweeps_split(
     t: Tokens,
     first: usize,
 ) {
+    let (k, kp) = (c.k, 4 * c.k.div_ceil(4));
+    let mut nw = super::super::simd::pad_rows(c.nw, k, kp);
+    let padded = Counts { k, nd: c.nd, nw: &mut nw, nk: c.nk };
+    sweeps_padded(split, n, rng, pr, padded, t, first);
+    super::super::simd::unpad_rows(&nw, kp, c.nw, k);
+}
+
+/// [`sweeps_split`] with `c.nw` already in rows of whole blocks of four
+/// (padding zero, and left so).
+pub(super) fn sweeps_padded(
+    split: bool,
+    n: usize,
+    rng: &mut Rng,
+    pr: Priors,
+    c: Counts,
+    t: Tokens,
+    first: usize,
+) {
     let k = c.k;
     let nb = k.div_ceil(4);
     assert!((1..=8).contains(&nb), "k = {k} out of the kernel's range");
     assert!(super::super::simd::has_avx2(), "no AVX2");
-    let kp = 4 * nb;
-    let mut nw = super::super::simd::pad_rows(c.nw, k, kp);
+    assert!(c.nw.len().is_multiple_of(4 * nb), "nw is not in whole padded rows");
+    let nw = c.nw;
     for _ in 0..n {
         let t = Tokens { objects: t.objects, z: &mut *t.z, starts: t.starts };
         macro_rules! dispatch {
@@ -52,11 +74,11 @@ pub(super) fn sweeps_split(
                     $(
                         // SAFETY: the CPU has AVX2 (asserted above).
                         $n if split => unsafe {
-                            kernel::<$n, true>(rng, pr, k, c.nd, &mut nw, c.nk, t, first)
+                            kernel::<$n, true>(rng, pr, k, c.nd, nw, c.nk, t, first)
                         },
                         // SAFETY: as above.
                         $n => unsafe {
-                            kernel::<$n, false>(rng, pr, k, c.nd, &mut nw, c.nk, t, first)
+                            kernel::<$n, false>(rng, pr, k, c.nd, nw, c.nk, t, first)
                         },
                     )*
                     _ => unreachable!(),
@@ -65,7 +87,6 @@ pub(super) fn sweeps_split(
         }
         dispatch!(1 2 3 4 5 6 7 8);
     }
-    super::super::simd::unpad_rows(&nw, kp, c.nw, k);
 }
 
 /// The logged new contexts `added` into the additions of `delta` (A's
