@@ -43,15 +43,17 @@ pub fn sigmoid(z: f64) -> f64 {
     }
 }
 
-/// Mean weighted BCE over the batch (labels in the same order as the logits), writing
-/// `dlogits[k] = w_y (σ(z_k) - y_k) / B`.
+/// Weighted BCE summed over these logits and divided by `total`, the batch's size (these
+/// logits may be a part of it; labels in the same order as the logits), writing
+/// `dlogits[k] = w_y (σ(z_k) - y_k) / total`.
 pub(crate) fn batch_loss<T: Scalar>(
     obj: &Objective,
     logits: &[T],
     labels: impl Iterator<Item = bool>,
     dlogits: &mut [T],
+    total: usize,
 ) -> f64 {
-    let b = logits.len() as f64;
+    let b = total as f64;
     let mut total = 0.0;
     for ((&z, y), dz) in logits.iter().zip(labels).zip(dlogits.iter_mut()) {
         let (z, w) = (z.to_f64(), obj.weight(y));

@@ -99,9 +99,10 @@ pub struct TensorSpec {
 /// `T` is `f32` for real use; `f64` exists for gradient checks. Sequences are `&[f32]` of
 /// `len × input` values (steps concatenated); a batch may mix lengths.
 ///
-/// Batch methods take a thread count for their large matrix products: 0 means
-/// `min(2, available cores)`, 1 the calling thread only, 2 or more two threads (a product is
-/// never split in more than two row blocks). Results are bit-identical whatever the count.
+/// Batch methods take a thread count: 0 means `min(2, available cores)`, 1 the calling
+/// thread only, 2 or more two threads. Training cuts a batch of [`SPLIT_BATCH`] or more in two
+/// halves, one a thread; otherwise large matrix products are split in two row blocks. Either
+/// cut depends on the shapes alone, so results are bit-identical whatever the count.
 ///
 /// ```
 /// use cinet_nn::{CellKind, Network, NetworkConfig};
@@ -125,7 +126,19 @@ pub(crate) struct Tape<T> {
     layers: Vec<LayerTape<T>>,
     logits: Vec<T>,
     dlogits: Vec<T>,
+    /// The second half of a batch split in two ([`SPLIT_BATCH`]): its tape
+    /// and its gradient.
+    twin: Option<Box<(Tape<T>, Vec<T>)>>,
 }
+
+/// Batches of at least this many sequences are cut in two halves for
+/// training, each with its own forward and backward pass and the second
+/// half's gradient added to the first's: the halves run on two threads when
+/// there are two, one after the other when not, so the result depends on
+/// the batch alone. On two threads this shares all of the work; split
+/// products alone left the recurrent steps to one thread (LSTM-3 on
+/// `performance.md`'s workload ran 1.31x its one-thread rate).
+pub const SPLIT_BATCH: usize = 32;
 
 impl<T: Scalar> Network<T> {
     /// A network with PyTorch's default initialisation, every parameter uniform in
@@ -240,12 +253,57 @@ impl<T: Scalar> Network<T> {
     ) -> Result<f64> {
         assert_eq!(labels.len(), seqs.len(), "one label per sequence");
         assert_eq!(grad.len(), self.params.len(), "gradient length");
+        let n = seqs.len();
+        let loss = if n < SPLIT_BATCH {
+            self.part_loss_and_grad(tape, seqs, labels, obj, grad, n, threads)?
+        } else {
+            let h = n.div_ceil(2);
+            let mut twin = tape.twin.take().unwrap_or_default();
+            let (tape_b, grad_b) = &mut *twin;
+            grad_b.resize(grad.len(), T::ZERO);
+            let (sa, sb) = seqs.split_at(h);
+            let (la, lb) = labels.split_at(h);
+            let part = |tape: &mut Tape<T>, s: &[&[f32]], l: &[bool], g: &mut [T]| {
+                self.part_loss_and_grad(tape, s, l, obj, g, n, 1)
+            };
+            let (a, b) = if threads > 1 {
+                std::thread::scope(|scope| {
+                    let b = scope.spawn(|| part(tape_b, sb, lb, grad_b));
+                    let a = part(tape, sa, la, grad);
+                    (a, b.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+                })
+            } else {
+                (part(tape, sa, la, grad), part(tape_b, sb, lb, grad_b))
+            };
+            for (g, &gb) in grad.iter_mut().zip(grad_b.iter()) {
+                *g += gb;
+            }
+            tape.twin = Some(twin);
+            a? + b?
+        };
+        Ok(loss + self.add_l2(obj.l2, grad))
+    }
+
+    /// The loss over `seqs`, a part of a batch of `total` sequences, and its
+    /// gradient (`grad` overwritten), both as shares of the whole batch's
+    /// mean; without the L2 term.
+    #[allow(clippy::too_many_arguments)]
+    fn part_loss_and_grad(
+        &self,
+        tape: &mut Tape<T>,
+        seqs: &[&[f32]],
+        labels: &[bool],
+        obj: &Objective,
+        grad: &mut [T],
+        total: usize,
+        threads: usize,
+    ) -> Result<f64> {
         self.run(seqs, tape, true, threads)?;
         let Tape { pk, logits, dlogits, .. } = tape;
         let sorted = pk.order.iter().map(|&i| labels[i]);
-        let loss = batch_loss(obj, logits, sorted, dlogits);
+        let loss = batch_loss(obj, logits, sorted, dlogits, total);
         self.backprop(tape, grad, threads);
-        Ok(loss + self.add_l2(obj.l2, grad))
+        Ok(loss)
     }
 
     /// Adds `2λW` to the weight gradients and returns `λ Σ W²`.

@@ -92,6 +92,36 @@ fn batch_gradient_is_the_mean_of_single_sequence_gradients() {
     }
 }
 
+/// A batch of 40 is cut in two halves, each with its own passes (on two threads when
+/// there are two): its gradient is still the mean of the single-sequence gradients, on one
+/// thread and on two alike.
+#[test]
+fn a_batch_cut_in_halves_has_the_whole_batch_gradient() {
+    let obj = Objective { l2: 0.0, class_weights: None };
+    let lens: Vec<usize> = (0..40).map(|i| 1 + (i * 7) % 6).collect();
+    for cell in CellKind::ALL {
+        let net: Network<f64> = Network::new(config(cell, 2), 3).unwrap();
+        let seqs = common::sequences(3, &lens, 4);
+        let labels = common::labels(seqs.len());
+        let n = net.params().len();
+        let (mut one, mut two) = (vec![0.0; n], vec![0.0; n]);
+        let l1 = net.loss_and_grad(&seqs, &labels, &obj, &mut one, 1).unwrap();
+        let l2 = net.loss_and_grad(&seqs, &labels, &obj, &mut two, 2).unwrap();
+        assert_eq!((l1.to_bits(), &one), (l2.to_bits(), &two), "{cell}: threads changed it");
+        let (mut mean, mut loss) = (vec![0.0; n], 0.0);
+        for (s, &y) in seqs.iter().zip(&labels) {
+            let mut g = vec![0.0; n];
+            loss += net.loss_and_grad(&[s], &[y], &obj, &mut g, 1).unwrap() / 40.0;
+            for (m, g) in mean.iter_mut().zip(g) {
+                *m += g / 40.0;
+            }
+        }
+        let gap = one.iter().zip(&mean).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(gap < 1e-13, "{cell}: gap {gap:e}");
+        assert!((l1 - loss).abs() < 1e-12, "{cell}: loss {l1} against {loss}");
+    }
+}
+
 /// The f32 path against the f64 one at the paper's sizes (hidden 50) and input 200, lengths up to
 /// 10. Tolerances: logits 1e-4 absolute; gradients 1e-3 of the largest gradient entry.
 #[test]

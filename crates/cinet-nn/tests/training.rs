@@ -128,12 +128,15 @@ fn one_or_two_threads_give_the_same_weights() {
         let seq: Vec<f32> = (0..5 * 1000).map(|_| rng.next_f64() as f32).collect();
         data.push(seq, i % 2 == 0).unwrap();
     }
-    let run = |threads| {
-        let cfg = NetworkConfig { cell: CellKind::Lstm, layers: 2, hidden: 50, input: 1000 };
-        let mut n: Network = Network::new(cfg, 1).unwrap();
-        let tc = TrainConfig { max_epochs: 2, batch: 20, threads, ..TrainConfig::default() };
-        train(&mut n, &tc, &data, None).unwrap();
-        n.params().iter().map(|x| x.to_bits()).collect::<Vec<u32>>()
-    };
-    assert!(run(1) == run(2), "thread count changed the weights");
+    // Batches of 20 split their products; a batch of 40 is cut in two halves.
+    for batch in [20, 40] {
+        let run = |threads| {
+            let cfg = NetworkConfig { cell: CellKind::Lstm, layers: 2, hidden: 50, input: 1000 };
+            let mut n: Network = Network::new(cfg, 1).unwrap();
+            let tc = TrainConfig { max_epochs: 2, batch, threads, ..TrainConfig::default() };
+            train(&mut n, &tc, &data, None).unwrap();
+            n.params().iter().map(|x| x.to_bits()).collect::<Vec<u32>>()
+        };
+        assert!(run(1) == run(2), "batch {batch}: thread count changed the weights");
+    }
 }
