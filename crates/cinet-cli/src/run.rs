@@ -57,9 +57,10 @@ pub fn run(mut a: Run) -> Result<()> {
     let mut model = match &a.start {
         Start::New(params) => ContextModel::new(params.clone())?,
         Start::Resume { path, given } => {
-            let m = ContextModel::load(path)?;
+            let mut m = ContextModel::load(path)?;
             given.check_against(m.params(), path)?;
             restore_policy(&m, a.policy.as_mut(), path)?;
+            m.set_threads(given.threads);
             m
         }
     };

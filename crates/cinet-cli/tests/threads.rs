@@ -1,5 +1,6 @@
-//! `cinet fit --threads N`: the same model file at any N for a seed, and a
-//! bad N refused with the flag named (issue 11, item 2).
+//! `cinet fit --threads N`, and `estimate` and `run` with it: the same model
+//! file at any N for a seed, and a bad N refused with the flag named (issue
+//! 11, item 2).
 
 #[allow(dead_code)] // each test binary uses a part of the helpers
 mod util;
@@ -41,4 +42,34 @@ fn a_bad_thread_count_names_the_flag_and_exits_2() {
         assert!(err.contains("--threads"), "--threads {bad:?}: {err}");
         assert!(!err.contains("panicked"), "--threads {bad:?}: {err}");
     }
+}
+
+#[test]
+fn estimate_and_run_on_threads_give_the_same_model_at_any_count() {
+    let d = Dir::new("threads-estimate-run");
+    let synth = ["synth", "--contexts", "3", "--scenes", "300", "--objects", "200", "--seed", "4"];
+    assert!(d
+        .run(&[&synth[..], &["--scene-size", "40", "--out", "c.jsonl"]].concat(), "")
+        .status
+        .success());
+    // 12,000 tokens: two scene groups and two object groups, two cells a round.
+    let file = |name: &str| std::fs::read(d.path(name)).unwrap();
+    for cmd in ["estimate", "run"] {
+        let mut models = vec![];
+        for threads in [None, Some("1"), Some("2")] {
+            let out = format!("{cmd}-{}.json", threads.unwrap_or("none"));
+            let mut args = vec![cmd, "--scenes", "c.jsonl", "--out", &out];
+            if let Some(t) = threads {
+                args.extend(["--threads", t]);
+            }
+            let o = d.run(&args, "");
+            assert!(o.status.success(), "{cmd}: {}", String::from_utf8_lossy(&o.stderr));
+            models.push(file(&out));
+        }
+        assert_eq!(models[1], models[2], "{cmd}: one thread and two");
+        assert_ne!(models[0], models[1], "{cmd}: the partitioned sweeps are another chain");
+    }
+    let o = d.run(&["estimate", "--scenes", "c.jsonl", "--threads", "0"], "");
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("threads"));
 }

@@ -43,6 +43,9 @@ pub struct LdaModel {
     pub(crate) nk: Vec<u32>,
     pub(crate) rng: Rng,
     pub(crate) sweeps: usize,
+    /// With `Some(n)`, [`LdaModel::run_sweeps`] runs partitioned sweeps on n
+    /// threads ([`LdaModel::set_threads`]); not saved in the model file.
+    pub(crate) threads: Option<usize>,
 }
 
 /// Above this Vβ, [`LdaModel::log_likelihood`] sums logs instead of
@@ -66,6 +69,7 @@ impl LdaModel {
             nk: vec![0; k],
             rng: Rng::new(params.seed),
             sweeps: 0,
+            threads: None,
         };
         for (d, scene) in corpus.scenes().iter().enumerate() {
             for &w in &scene.objects {
@@ -170,10 +174,29 @@ impl LdaModel {
     }
 
     /// Runs `n` Gibbs sweeps over every token (the same chain as `n` calls
-    /// of [`LdaModel::sweep`], with the kernel's set-up paid once).
+    /// of [`LdaModel::sweep`], with the kernel's set-up paid once); after
+    /// [`LdaModel::set_threads`] with `Some(t)`, `n` partitioned sweeps on t
+    /// threads instead ([`LdaModel::run_block_sweeps`]: the same model at
+    /// any t, not the one-thread chain).
     pub fn run_sweeps(&mut self, n: usize) {
+        if let Some(t) = self.threads.filter(|_| n > 0) {
+            return self.block_sweeps().run_on(self, n, t);
+        }
         self.sweep_scenes_n(0..self.scenes(), n);
         self.sweeps += n;
+    }
+
+    /// Makes every later [`LdaModel::run_sweeps`] (the sweeps of a growth,
+    /// of a shed context, of a refit) partitioned sweeps on `threads`
+    /// threads, or, with `None`, the one-thread chain again. A setting of
+    /// this run, not of the model: the model file does not keep it.
+    pub fn set_threads(&mut self, threads: Option<usize>) {
+        self.threads = threads.map(|t| t.max(1));
+    }
+
+    /// What [`LdaModel::set_threads`] set.
+    pub fn threads(&self) -> Option<usize> {
+        self.threads
     }
 
     /// Runs `n` sweeps of `sampler` over every token: with
@@ -425,6 +448,16 @@ impl BlockSweeps {
     /// If `model` has another number of contexts, tokens, scenes or objects.
     #[track_caller]
     pub fn run(&mut self, model: &mut LdaModel, n: usize) {
+        self.run_on(model, n, rayon::current_num_threads());
+    }
+
+    /// [`BlockSweeps::run`] on `threads` threads (the calling one and
+    /// scoped others), whatever the current rayon pool.
+    ///
+    /// # Panics
+    /// As [`BlockSweeps::run`].
+    #[track_caller]
+    pub fn run_on(&mut self, model: &mut LdaModel, n: usize, threads: usize) {
         let m = &mut *model;
         let shape = (m.k, m.tokens(), m.scenes(), m.vocabulary.len());
         assert_eq!(shape, self.shape, "a partition cut from another model");
@@ -433,7 +466,7 @@ impl BlockSweeps {
         }
         self.blocks.load(&m.nw, &m.nd, &m.z);
         let seeds: Vec<u64> = (0..n).map(|_| m.rng.next_u64()).collect();
-        self.blocks.sweeps(&seeds, m.priors(), &mut m.nk);
+        self.blocks.sweeps(&seeds, m.priors(), &mut m.nk, threads);
         self.blocks.store(&mut m.nw, &mut m.nd, &mut m.z);
         m.sweeps += n;
     }

@@ -330,6 +330,7 @@ impl ModelFile {
             nk: vec![0; k],
             rng: f.rng,
             sweeps: f.sweeps,
+            threads: None,
         };
         m.starts.push(0);
         for (s, (objs, zs)) in f.scenes.iter().zip(&f.assignments).enumerate() {

@@ -28,6 +28,7 @@ use crate::scene_cache::SceneCache;
 /// | `max_contexts` | 60 | never grow past this |
 /// | `retest_change` | 0.25 | re-run a context's split test once its token count has changed by this share |
 /// | `seed` | 0 | everything follows from it |
+/// | `threads` | `None` | threads of the whole-corpus sweeps (not saved) |
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ContextModelParams {
     /// Scene-context prior.
@@ -48,6 +49,13 @@ pub struct ContextModelParams {
     pub retest_change: f64,
     /// Seed.
     pub seed: u64,
+    /// Threads of every whole-corpus sweep (the batch fit, the sweeps after a
+    /// growth or a shed): `None`, the one-thread chain; `Some(n)`, the
+    /// partitioned sampler on n threads, the same model at any n
+    /// ([`cinet_lda::LdaModel::set_threads`]). A setting of the run, not kept in
+    /// the model file.
+    #[serde(skip)]
+    pub threads: Option<usize>,
 }
 
 impl Default for ContextModelParams {
@@ -63,6 +71,7 @@ impl Default for ContextModelParams {
             max_contexts: 60,
             retest_change: 0.25,
             seed: 0,
+            threads: None,
         }
     }
 }
@@ -86,6 +95,9 @@ impl ContextModelParams {
         if !(self.retest_change >= 0.0 && self.retest_change.is_finite()) {
             let reason = "must be a finite share >= 0";
             return Err(Error::param("retest-change", self.retest_change, reason));
+        }
+        if self.threads == Some(0) {
+            return Err(Error::param("threads", 0, "must be at least 1"));
         }
         Ok(())
     }
@@ -139,6 +151,7 @@ impl ContextModel {
             beta: params.beta,
             sweeps: params.fit_sweeps,
             seed: params.seed,
+            threads: params.threads,
             ..LdaParams::new(1)
         };
         Self::from_lda(LdaModel::fit(corpus, &lp.check()?), params)
@@ -148,8 +161,9 @@ impl ContextModel {
     ///
     /// # Errors
     /// [`Error::InvalidParam`] for parameters out of range.
-    pub fn from_lda(lda: LdaModel, params: ContextModelParams) -> Result<Self> {
+    pub fn from_lda(mut lda: LdaModel, params: ContextModelParams) -> Result<Self> {
         params.check()?;
+        lda.set_threads(params.threads);
         let cache = SceneCache::build(&lda);
         let (gains, policy) = (vec![], None);
         let names = BTreeMap::new();
@@ -157,6 +171,13 @@ impl ContextModel {
             ContextModel { lda, params, gains, tests: 0, grown_at: None, policy, cache, names };
         m.retest_all();
         Ok(m)
+    }
+
+    /// Runs the whole-corpus sweeps from now on on `threads` threads
+    /// ([`ContextModelParams::threads`]), as for a model read from a file.
+    pub fn set_threads(&mut self, threads: Option<usize>) {
+        self.params.threads = threads;
+        self.lda.set_threads(threads);
     }
 
     /// The LDA state.

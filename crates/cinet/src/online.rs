@@ -226,6 +226,7 @@ fn estimate_at_count(
         beta: params.beta,
         sweeps: params.fit_sweeps,
         seed: params.seed,
+        threads: params.threads,
         ..cinet_lda::LdaParams::new(count.clamp(1, params.max_contexts))
     };
     let lda = cinet_lda::LdaModel::fit(corpus, &lp.check()?);

@@ -159,6 +159,12 @@ pub struct ModelArgs {
     /// Seed of the sampler and of every split test; same seed, same model [default: 0]
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Run the whole-corpus sweeps (the first fit, those after each growth
+    /// or shed) on N threads, as `fit --threads` samples: the same model at
+    /// any N, but not the one made without the flag. Not saved in the model
+    /// file; with `--resume`, the resumed model's sweeps run on N.
+    #[arg(long, value_name = "N", value_parser = values::at_least(1))]
+    pub threads: Option<usize>,
 }
 
 /// `cinet estimate`.

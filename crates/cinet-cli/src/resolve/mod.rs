@@ -105,6 +105,7 @@ fn context_model(m: &ModelArgs) -> Result<ContextModelParams> {
         beta: m.beta.unwrap_or(d.beta),
         max_contexts: m.max_contexts.unwrap_or(d.max_contexts),
         seed: m.seed.unwrap_or(d.seed),
+        threads: m.threads,
         ..d
     };
     p.check()?;
@@ -119,6 +120,8 @@ pub struct GivenParams {
     beta: Option<f64>,
     max_contexts: Option<usize>,
     seed: Option<u64>,
+    /// `--threads`: a setting of the run, applied to the resumed model, never checked.
+    pub threads: Option<usize>,
 }
 
 impl GivenParams {
@@ -396,6 +399,7 @@ fn start(m: &ModelArgs, resume: Option<PathBuf>) -> Result<Start> {
                 beta: m.beta,
                 max_contexts: m.max_contexts,
                 seed: m.seed,
+                threads: m.threads,
             };
             Start::Resume { path, given }
         }

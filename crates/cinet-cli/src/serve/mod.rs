@@ -124,8 +124,9 @@ pub fn run(s: Serve) -> Result<()> {
     let model = match &s.start {
         Start::New(params) => ContextModel::new(params.clone())?,
         Start::Resume { path, given } => {
-            let m = ContextModel::load(path)?;
+            let mut m = ContextModel::load(path)?;
             given.check_against(m.params(), path)?;
+            m.set_threads(given.threads);
             m
         }
     };

@@ -194,13 +194,13 @@ impl Partition {
     }
 
     /// One sweep a seed over every token, between [`Partition::load`] and
-    /// [`Partition::store`], on as many threads as the current rayon pool
-    /// has (the calling one and scoped others, kept for all the sweeps and
+    /// [`Partition::store`], on `threads` threads, at most P (the calling
+    /// one and scoped others, kept for all the sweeps and
     /// meeting at a barrier after each round; a pool's workers woken anew
     /// each round cost a third of a round's time). `nk` comes out with every
     /// cell's changes.
-    pub(crate) fn sweeps(&mut self, seeds: &[u64], pr: Priors, nk: &mut [u32]) {
-        let team = rayon::current_num_threads().clamp(1, self.p);
+    pub(crate) fn sweeps(&mut self, seeds: &[u64], pr: Priors, nk: &mut [u32], threads: usize) {
+        let team = threads.clamp(1, self.p);
         let barrier = SpinBarrier::new(team);
         // The cells' changes to n_k in a round, by scene group; two sets, so
         // that a thread on to the next round does not overwrite what a slower
