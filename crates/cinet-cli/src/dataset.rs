@@ -12,7 +12,9 @@ use crate::resolve::{Dataset, DatasetJob};
 pub fn run(a: Dataset) -> Result<()> {
     let start = Instant::now();
     let d = match a.job {
-        DatasetJob::Build { params, shard, threads } => build(&params, shard, threads)?,
+        DatasetJob::Build { params, shard, threads, real } => {
+            build(&params, shard, threads, real.as_deref())?
+        }
         DatasetJob::Merge(paths) => {
             let shards = paths.iter().map(|p| store::load(p)).collect::<cinet::Result<Vec<_>>>()?;
             dataset::merge(shards)?
@@ -47,6 +49,7 @@ pub fn build(
     params: &DatasetParams,
     shard: Shard,
     threads: Option<usize>,
+    real: Option<&cinet_lda::Corpus>,
 ) -> Result<dataset::Dataset> {
     let total = (shard.index..params.worlds()).step_by(shard.count).count();
     let bar = crate::progress::Progress::new("dataset", total as u64, "worlds");
@@ -55,7 +58,14 @@ pub fn build(
         .build()
         .context("thread pool")?;
     let bounds = (shard.index, shard.count);
-    let d = pool.install(|| dataset::build(params, bounds, &|done, _| bar.set(done as u64)));
+    // The calibrations first (one fit per k), then the worlds.
+    let calibrations = match real {
+        Some(r) => Some(pool.install(|| dataset::Calibrations::fit(params, r))?),
+        None => None,
+    };
+    let d = pool.install(|| {
+        dataset::build_with(params, bounds, calibrations.as_ref(), &|done, _| bar.set(done as u64))
+    });
     bar.finish();
     Ok(d?)
 }

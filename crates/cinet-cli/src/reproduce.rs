@@ -56,7 +56,7 @@ fn run_table1(a: Table1) -> Result<()> {
         Some(p) => store::load(p)?,
         None => {
             eprintln!("cinet: building the paper-scale dataset (use --dataset to reuse one)");
-            let d = crate::dataset::build(&DatasetParams::paper(), Shard::WHOLE, None)?;
+            let d = crate::dataset::build(&DatasetParams::paper(), Shard::WHOLE, None, None)?;
             store::save(&d, &a.out.join("dataset.bin"))?;
             d
         }

@@ -42,6 +42,17 @@ pub struct BuildArgs {
     /// Vary each world: corpus size, Poisson scene sizes from 8 objects up, presence-only, alpha.
     #[arg(long)]
     pub varied: bool,
+    /// Draw a share of the worlds (--like-share) from LDA models of these real scenes (JSON
+    /// Lines, labels under `objects`), one per k, alpha and beta learned, as `synth --like`
+    /// samples: the real scene sizes, each object once, false detections.
+    #[arg(long, value_name = "FILE")]
+    pub like: Option<PathBuf>,
+    /// The share of worlds drawn from the --like calibrations, in [0, 1].
+    #[arg(long, value_name = "X", default_value_t = 1.0 / 3.0, requires = "like")]
+    pub like_share: f64,
+    /// Gibbs sweeps of each --like calibration.
+    #[arg(long, value_name = "N", default_value_t = 300, requires = "like")]
+    pub like_sweeps: usize,
     /// Seed of every world and fit; the dataset follows from it.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,

@@ -2,8 +2,8 @@
 
 use std::path::PathBuf;
 
-use anyhow::Result;
-use cinet::dataset::{DatasetParams, Split};
+use anyhow::{Context, Result};
+use cinet::dataset::{DatasetParams, Like, Split};
 use cinet::IncrementNet;
 use cinet_experiments::train::NetSpec;
 
@@ -20,6 +20,8 @@ pub enum DatasetJob {
         shard: Shard,
         /// Worker threads; `None` for all cores.
         threads: Option<usize>,
+        /// The real scenes of `--like`, read.
+        real: Option<Box<cinet_lda::Corpus>>,
     },
     /// Joins these shard files.
     Merge(Vec<PathBuf>),
@@ -52,9 +54,31 @@ pub fn dataset(a: DatasetArgs) -> Result<Dataset> {
     }
     super::check_out(&a.out)?;
     let job = if a.merge.is_empty() {
-        let params = build(&a.build);
+        let mut params = build(&a.build);
+        let real = match &a.build.like {
+            None => None,
+            Some(path) => {
+                let bytes =
+                    std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+                params.like = Some(Like {
+                    file: path.display().to_string(),
+                    digest: Like::digest_of(&bytes),
+                    share: a.build.like_share,
+                    sweeps: a.build.like_sweeps,
+                });
+                let scenes = super::Scenes {
+                    path: path.clone(),
+                    options: cinet_lda::ReadOptions::new("objects"),
+                    cleanup: Default::default(),
+                };
+                let (report, _) = crate::input::read(&scenes)?;
+                crate::input::require_objects(&scenes, &report)?;
+                Some(Box::new(report.corpus))
+            }
+        };
         params.check()?;
-        DatasetJob::Build { params, shard: a.shard.unwrap_or(Shard::WHOLE), threads: a.threads }
+        let shard = a.shard.unwrap_or(Shard::WHOLE);
+        DatasetJob::Build { params, shard, threads: a.threads, real }
     } else {
         DatasetJob::Merge(a.merge)
     };
