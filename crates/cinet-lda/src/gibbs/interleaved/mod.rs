@@ -96,6 +96,11 @@ pub(crate) fn sweeps(n: usize, rng: &mut Rng, pr: Priors, c: Counts, t: Tokens, 
     if c.k <= 32 && super::simd::fits(c.nk) && super::simd::has_avx2() {
         return simd::sweeps(n, rng, pr, c, t, first);
     }
+    sweeps_scalar(n, rng, pr, c, t, first)
+}
+
+/// `n` of [`sweep_scalar`].
+fn sweeps_scalar(n: usize, rng: &mut Rng, pr: Priors, c: Counts, t: Tokens, first: usize) {
     for _ in 0..n {
         let c = Counts { k: c.k, nd: &mut *c.nd, nw: &mut *c.nw, nk: &mut *c.nk };
         let t = Tokens { objects: t.objects, z: &mut *t.z, starts: t.starts };
@@ -131,11 +136,7 @@ pub(crate) fn sweeps_laid_out(
         return simd::sweeps_padded(simd::short_scenes(&t), n, rng, pr, c, t, first);
     }
     let _ = layout;
-    for _ in 0..n {
-        let c = Counts { k: c.k, nd: &mut *c.nd, nw: &mut *c.nw, nk: &mut *c.nk };
-        let t = Tokens { objects: t.objects, z: &mut *t.z, starts: t.starts };
-        sweep_scalar(rng, pr, c, t, first);
-    }
+    sweeps_scalar(n, rng, pr, c, t, first)
 }
 
 /// The plain state of a sweep: the counts (nw in rows `kp` wide, the first
