@@ -42,7 +42,7 @@ sparse() { # NET BASE -> answers, exact, MAE on the 12 sparse corpora
 }
 evaluate() { # NET SPLIT -> exact k and MAE on the dataset's worlds of SPLIT
   "$cinet" evaluate --dataset "$work/like30.bin" --net "$1" --split "$2" --json 2>/dev/null \
-    | python3 -c 'import json,sys; e=json.load(sys.stdin)["estimate"]; print(f"exact {e[\"exact\"]:.3f} MAE {e[\"mean_abs_error\"]:.2f}")'
+    | python3 -c 'import json,sys; e=json.load(sys.stdin)["estimate"]; print("exact %.3f MAE %.2f" % (e["exact"], e["mean_abs_error"]))'
 }
 echo "== validation: the dataset's validation worlds; sparse corpora of seeds 7,000,000"
 printf '%-8s %s | %s\n' default "$(evaluate "$default" validation)" "$(sparse "$default" 7000000)"
