@@ -30,10 +30,10 @@ use crate::rng::{derive_seed, Rng};
 use crate::Sampler;
 
 /// The most groups: 2 x 2 cells, two at a time, so threads past two gain
-/// nothing. Chosen for two cores, by `bench/lda_threads.sh` rows made with
-/// P fixed: two threads ran 1-12% slower at P = 4 than at P = 2 (P = 4
-/// visits each scene four times a sweep, in pieces of two objects on
-/// SUN RGB-D), and P = 8 slower again. The code takes any P.
+/// nothing. Chosen for two cores by `cinet fit --threads 2` in a build that
+/// fixed P: 5-17% slower at P = 4 than at P = 2 on the dense corpus and on
+/// SUN RGB-D (P = 4 visits each scene four times a sweep, in pieces of two
+/// objects on SUN RGB-D), and P = 8 slower still. The code takes any P.
 pub(crate) const MAX_GROUPS: usize = 2;
 
 /// The fewest tokens a cell is given on average: below it, one group (the
