@@ -22,7 +22,7 @@
 //! one-thread sweep and kept two threads at 1.4x one; here nothing but K
 //! counts is copied.
 
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 use super::{Counts, Layout, Priors, Tokens};
@@ -209,17 +209,26 @@ impl Partition {
             std::array::from_fn(|_| (0..self.p).map(|_| Mutex::new(vec![0; self.k])).collect());
         let this = &*self;
         let start = &*nk;
-        let member = |me: usize| this.member(me, team, seeds, pr, start, &barrier, &changes);
+        // A member that panics (a bug) breaks the barrier first, so that the
+        // others stop waiting for it; the panic then goes on to the caller.
+        let member = |me: usize| {
+            let run = || this.member(me, team, seeds, pr, start, &barrier, &changes);
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(run)).inspect_err(|_| {
+                barrier.broken.store(true, Ordering::Release);
+            })
+        };
         let out = std::thread::scope(|s| {
             let others: Vec<_> = (1..team).map(|me| s.spawn(move || member(me))).collect();
             let mine = member(0);
-            for o in others {
-                // A panic in a member is a bug; pass it on.
-                if let Err(e) = o.join() {
-                    std::panic::resume_unwind(e);
+            let theirs: Vec<_> = others.into_iter().map(|o| o.join()).collect();
+            // The first panic is passed on, not a waiter's "another panicked".
+            let mut out = mine;
+            for r in theirs {
+                if let (true, Err(e) | Ok(Err(e))) = (out.is_ok(), r) {
+                    out = Err(e);
                 }
             }
-            mine
+            out.unwrap_or_else(|e| std::panic::resume_unwind(e))
         });
         nk.copy_from_slice(&out);
     }
@@ -322,11 +331,14 @@ struct SpinBarrier {
     n: usize,
     arrived: AtomicUsize,
     generation: AtomicUsize,
+    /// Set when a member panicked: waiting members panic too.
+    broken: AtomicBool,
 }
 
 impl SpinBarrier {
     fn new(n: usize) -> Self {
-        SpinBarrier { n, arrived: AtomicUsize::new(0), generation: AtomicUsize::new(0) }
+        let (arrived, generation) = (AtomicUsize::new(0), AtomicUsize::new(0));
+        SpinBarrier { n, arrived, generation, broken: AtomicBool::new(false) }
     }
 
     /// Returns once all `n` members have called it (for this generation).
@@ -339,6 +351,7 @@ impl SpinBarrier {
         }
         let mut spins = 0u32;
         while self.generation.load(Ordering::Acquire) == generation {
+            assert!(!self.broken.load(Ordering::Acquire), "another member of the team panicked");
             if spins < 1 << 16 {
                 spins += 1;
                 std::hint::spin_loop();
@@ -392,6 +405,20 @@ pub fn with_threads<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_member_that_panics_breaks_the_barrier_and_the_panic_reaches_the_caller() {
+        let barrier = SpinBarrier::new(2);
+        let got = std::panic::catch_unwind(|| {
+            std::thread::scope(|s| {
+                let waiting = s.spawn(|| barrier.wait());
+                barrier.broken.store(true, Ordering::Release);
+                waiting.join()
+            })
+        });
+        // The waiting member gave up with a panic instead of waiting forever.
+        assert!(matches!(got, Ok(Err(_))), "{got:?}");
+    }
 
     #[test]
     fn group_counts_are_powers_of_two_by_size_alone() {
