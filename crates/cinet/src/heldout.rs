@@ -273,10 +273,13 @@ fn walk_folds(
     mut visit: impl FnMut(Option<&ContextModel>, &HeldOutPoint),
 ) -> Result<Vec<HeldOutPoint>> {
     let sweeps = ho.sweeps_for(corpus.tokens());
+    // The folds share the cores out among them (rayon), so their own sweeps
+    // stay on one thread each, whatever `params.threads` asks of the model.
     let fit_params = |seed| ContextModelParams {
         fit_sweeps: sweeps,
         grow_sweeps: sweeps,
         seed,
+        threads: None,
         ..params.clone()
     };
     let mut folds: Vec<Fold> = deal(corpus, params, ho)?
