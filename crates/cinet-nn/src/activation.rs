@@ -9,8 +9,10 @@
 #[inline(always)]
 pub fn exp_f32(x: f32) -> f32 {
     let x = x.clamp(-87.3, 88.3);
-    // n = round(x / ln 2) by the 1.5·2^23 trick (round to nearest even; |x / ln 2| < 2^22).
-    let n = (x * std::f32::consts::LOG2_E + 12_582_912.0) - 12_582_912.0;
+    // n = round(x / ln 2) by the 1.5·2^23 trick (round to nearest even; |x / ln 2| < 2^22):
+    // `shifted` is 1.5·2^23 + n exactly, so its low mantissa bits hold n as an integer.
+    let shifted = x * std::f32::consts::LOG2_E + 12_582_912.0;
+    let n = shifted - 12_582_912.0;
     let r = x - n * 0.693_359_4 - n * -2.121_944_4e-4;
     let p = 1.987_569_1e-4_f32;
     let p = p * r + 1.398_199_9e-3;
@@ -19,7 +21,10 @@ pub fn exp_f32(x: f32) -> f32 {
     let p = p * r + 1.666_666_5e-1;
     let p = p * r + 0.5; // Cephes: 5.0000001e-1, which rounds to 0.5 in f32
     let y = p * r * r + r + 1.0;
-    y * f32::from_bits(((n as i32 + 127) as u32) << 23)
+    // 2^n from those bits, not from `n as i32`: that cast saturates and maps NaN to 0,
+    // which does not vectorise (a compare and a move a lane).
+    let n_int = shifted.to_bits().wrapping_sub(0x4B40_0000);
+    y * f32::from_bits(n_int.wrapping_add(127) << 23)
 }
 
 /// 1 / (1 + e^-x).
@@ -37,6 +42,33 @@ pub fn tanh_f32(x: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// [`exp_f32`] as first written, with 2^n from `n as i32`.
+    fn exp_f32_by_cast(x: f32) -> f32 {
+        let x = x.clamp(-87.3, 88.3);
+        let n = (x * std::f32::consts::LOG2_E + 12_582_912.0) - 12_582_912.0;
+        let r = x - n * 0.693_359_4 - n * -2.121_944_4e-4;
+        let p = 1.987_569_1e-4_f32;
+        let p = p * r + 1.398_199_9e-3;
+        let p = p * r + 8.333_452e-3;
+        let p = p * r + 4.166_579_6e-2;
+        let p = p * r + 1.666_666_5e-1;
+        let p = p * r + 0.5;
+        let y = p * r * r + r + 1.0;
+        y * f32::from_bits(((n as i32 + 127) as u32) << 23)
+    }
+
+    #[test]
+    fn two_to_the_n_from_the_bits_is_the_cast_bit_for_bit() {
+        // Every f32 from -100 to 100 on a fine grid, the clamp's edges and the odd values:
+        // trained networks and files hold activations computed the first way.
+        let odd = [f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 0.0, -0.0, 1e-40, -87.3, 88.3];
+        let grid = (-2_000_000..=2_000_000).map(|i| i as f32 * 5e-5);
+        for x in grid.chain(odd) {
+            let (new, old) = (exp_f32(x), exp_f32_by_cast(x));
+            assert!(new.to_bits() == old.to_bits() || (new.is_nan() && old.is_nan()), "{x}");
+        }
+    }
 
     #[test]
     fn close_to_f64_everywhere() {
