@@ -1,13 +1,15 @@
-//! The product of a few rows, C (m×n) = A (m×k) · B (n×k)ᵀ + beta·C for m of
-//! at most four: the one-sequence inference of the online loop, where the
-//! GEMM library's packing of B costs some 20 times the arithmetic.
+//! The product C (m×n) = A (m×k) · B (n×k)ᵀ + beta·C by dot products: the
+//! few rows of a step's recurrent product (m of at most four), and every
+//! product of a one-sequence inference, where the GEMM library's packing of
+//! B costs more than the arithmetic (some 20 times at one row; at ten rows,
+//! the paper's first layer spent 61% of its time packing `weight_ih`).
 //!
 //! Owns: the dot products, [`generic`] for any [`Scalar`] and [`f32`], which
 //! runs an AVX2 kernel where the CPU has it. Both compute every entry as
 //! [`dot8`] does, eight partial sums in a fixed order, a multiply then an add
 //! (no fused multiply-add), so every build and every CPU gives the same bits.
-//! Does not own: which products are few-rows (`scalar::gemm_nt` decides by
-//! shape alone).
+//! Does not own: which products are by dot products (`scalar::Products`
+//! decides, by shape alone or for one sequence).
 
 use crate::scalar::Scalar;
 
@@ -72,59 +74,118 @@ pub(crate) fn f32(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], beta: f32,
 
 /// [`generic`]'s sums for f32 in 256-bit registers: lane l of a register is
 /// partial sum l of [`dot8`] (the tail masked in, a product of zeros adding
-/// nothing); four rows of `b` at a time share each load of the row of `a`,
-/// and two rounds of horizontal adds then one add make dot8's tree, pair by
-/// pair, for the four at once.
+/// nothing). A tile of two rows of `a` by four rows of `b` shares each load
+/// between the products that use it, and four rows of `b` are the outer
+/// loop, so `b` (a weight matrix, 800 KB for the paper's first layer) is
+/// read once from memory while the few rows of `a` stay in L1; [`reduce4`]
+/// makes dot8's tree.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn f32_avx2(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], beta: f32, c: &mut [f32]) {
     use std::arch::x86_64::*;
     assert!(a.len() >= m * k && b.len() >= n * k && c.len() >= m * n, "slices below their shapes");
-    let (full, rem) = (k / 8 * 8, k % 8);
-    let lanes: [i32; 8] = std::array::from_fn(|l| if l < rem { -1 } else { 0 });
+    let lanes: [i32; 8] = std::array::from_fn(|l| if l < k % 8 { -1 } else { 0 });
     // SAFETY: `lanes` is 8 readable i32s; loadu has no alignment demand.
     let tail = unsafe { _mm256_loadu_si256(lanes.as_ptr().cast()) };
-    let quads = n / 4 * 4;
-    for i in 0..m {
-        let ai = &a[i * k..(i + 1) * k];
-        for j in (0..quads).step_by(4) {
-            let rows = [0, 1, 2, 3].map(|q| &b[(j + q) * k..(j + q + 1) * k]);
-            let mut acc = [_mm256_setzero_ps(); 4];
-            for o in (0..full).step_by(8) {
-                // SAFETY: o + 8 <= full <= k, the length of `ai` and of every row.
-                let x = unsafe { _mm256_loadu_ps(ai.as_ptr().add(o)) };
-                for (acc, row) in acc.iter_mut().zip(&rows) {
-                    // SAFETY: as above.
-                    let y = unsafe { _mm256_loadu_ps(row.as_ptr().add(o)) };
-                    *acc = _mm256_add_ps(*acc, _mm256_mul_ps(x, y));
-                }
-            }
-            if rem > 0 {
-                // SAFETY: full < k; the masked loads read lanes below rem only, inside the rows.
-                let x = unsafe { _mm256_maskload_ps(ai.as_ptr().add(full), tail) };
-                for (acc, row) in acc.iter_mut().zip(&rows) {
-                    // SAFETY: as above.
-                    let y = unsafe { _mm256_maskload_ps(row.as_ptr().add(full), tail) };
-                    *acc = _mm256_add_ps(*acc, _mm256_mul_ps(x, y));
-                }
-            }
-            let h = _mm256_hadd_ps(_mm256_hadd_ps(acc[0], acc[1]), _mm256_hadd_ps(acc[2], acc[3]));
-            let mut dots = _mm_add_ps(_mm256_castps256_ps128(h), _mm256_extractf128_ps::<1>(h));
-            let out = &mut c[i * n + j..i * n + j + 4];
-            if beta != 0.0 {
-                // SAFETY: `out` is 4 readable f32s.
-                let old = unsafe { _mm_loadu_ps(out.as_ptr()) };
-                dots = _mm_add_ps(_mm_mul_ps(_mm_set1_ps(beta), old), dots);
-            }
-            // SAFETY: `out` is 4 writable f32s.
-            unsafe { _mm_storeu_ps(out.as_mut_ptr(), dots) };
+    let store = |c: &mut [f32], at: usize, dots: __m128| {
+        let out = &mut c[at..at + 4];
+        // SAFETY (both blocks): `out` is 4 readable and writable f32s.
+        let dots = if beta == 0.0 {
+            dots
+        } else {
+            let old = unsafe { _mm_loadu_ps(out.as_ptr()) };
+            _mm_add_ps(_mm_mul_ps(_mm_set1_ps(beta), old), dots)
+        };
+        unsafe { _mm_storeu_ps(out.as_mut_ptr(), dots) };
+    };
+    let row = |x: &[f32], i: usize| x[i * k..(i + 1) * k].as_ptr();
+    for j in (0..n / 4 * 4).step_by(4) {
+        let bj = [row(b, j), row(b, j + 1), row(b, j + 2), row(b, j + 3)];
+        for i in (0..m / 2 * 2).step_by(2) {
+            // SAFETY: every pointer starts a row of k f32s inside its slice (asserted above).
+            let [d0, d1] = unsafe { tile::<2>([row(a, i), row(a, i + 1)], bj, k, tail) };
+            store(c, i * n + j, d0);
+            store(c, (i + 1) * n + j, d1);
         }
-        for j in quads..n {
-            let dot = dot8(ai, &b[j * k..(j + 1) * k]);
+        if m % 2 == 1 {
+            // SAFETY: as above.
+            let [d] = unsafe { tile::<1>([row(a, m - 1)], bj, k, tail) };
+            store(c, (m - 1) * n + j, d);
+        }
+    }
+    for j in n / 4 * 4..n {
+        for i in 0..m {
+            let dot = dot8(&a[i * k..(i + 1) * k], &b[j * k..(j + 1) * k]);
             let cij = &mut c[i * n + j];
             *cij = if beta == 0.0 { dot } else { beta * *cij + dot };
         }
     }
+}
+
+/// The dot8 sums of `R` rows of `a` with four rows of `b`, each row `k`
+/// f32s: four dots a row of `a`, in `b`'s order.
+///
+/// # Safety
+/// The CPU has AVX2, and every pointer is valid for reading `k` f32s.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn tile<const R: usize>(
+    a: [*const f32; R],
+    b: [*const f32; 4],
+    k: usize,
+    tail: std::arch::x86_64::__m256i,
+) -> [std::arch::x86_64::__m128; R] {
+    use std::arch::x86_64::*;
+    let mut acc = [[_mm256_setzero_ps(); 4]; R];
+    let mut o = 0;
+    while o + 8 <= k {
+        let mut y = [_mm256_setzero_ps(); 4];
+        for (y, p) in y.iter_mut().zip(b) {
+            // SAFETY: o + 8 <= k, inside every row.
+            *y = unsafe { _mm256_loadu_ps(p.add(o)) };
+        }
+        for (acc, p) in acc.iter_mut().zip(a) {
+            // SAFETY: as above.
+            let x = unsafe { _mm256_loadu_ps(p.add(o)) };
+            for (acc, y) in acc.iter_mut().zip(y) {
+                *acc = _mm256_add_ps(*acc, _mm256_mul_ps(x, y));
+            }
+        }
+        o += 8;
+    }
+    if o < k {
+        let mut y = [_mm256_setzero_ps(); 4];
+        for (y, p) in y.iter_mut().zip(b) {
+            // SAFETY: the masked loads read the k - o < 8 lanes left in every row only.
+            *y = unsafe { _mm256_maskload_ps(p.add(o), tail) };
+        }
+        for (acc, p) in acc.iter_mut().zip(a) {
+            // SAFETY: as above.
+            let x = unsafe { _mm256_maskload_ps(p.add(o), tail) };
+            for (acc, y) in acc.iter_mut().zip(y) {
+                *acc = _mm256_add_ps(*acc, _mm256_mul_ps(x, y));
+            }
+        }
+    }
+    // No `array::map`: its closure, compiled for AVX2, is not inlined into it.
+    let mut dots = [_mm_setzero_ps(); R];
+    for (d, acc) in dots.iter_mut().zip(acc) {
+        *d = reduce4(acc);
+    }
+    dots
+}
+
+/// Four registers of eight partial sums to four dots in [`reduce`]'s tree: two
+/// rounds of horizontal adds pair the lanes as `(0+1)+(2+3)` and `(4+5)+(6+7)`
+/// in each 128-bit half, and one add of the halves finishes the tree.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+fn reduce4(acc: [std::arch::x86_64::__m256; 4]) -> std::arch::x86_64::__m128 {
+    use std::arch::x86_64::*;
+    let h = _mm256_hadd_ps(_mm256_hadd_ps(acc[0], acc[1]), _mm256_hadd_ps(acc[2], acc[3]));
+    _mm_add_ps(_mm256_castps256_ps128(h), _mm256_extractf128_ps::<1>(h))
 }
 
 #[cfg(test)]
@@ -133,8 +194,11 @@ mod tests {
 
     #[test]
     fn every_path_gives_dot8_bit_for_bit() {
-        // n not a multiple of 4, k not of 8: the quads, the leftover rows and the tails.
-        for (m, n, k) in [(1, 203, 50), (4, 7, 1003), (3, 1, 5), (2, 6, 0), (1, 200, 8)] {
+        // n not a multiple of 4, k not of 8: the quads, the leftover rows and the tails;
+        // m odd and even: the row pairs and the last row of a one-sequence inference.
+        let shapes =
+            [(1, 203, 50), (4, 7, 1003), (3, 1, 5), (2, 6, 0), (1, 200, 8), (10, 203, 1003)];
+        for (m, n, k) in shapes.into_iter().chain([(5, 12, 13), (11, 9, 50), (7, 200, 5)]) {
             let a: Vec<f32> =
                 (0..m * k).map(|i| ((i * 7919) % 1000) as f32 / 999.0 - 0.5).collect();
             let b: Vec<f32> =

@@ -8,7 +8,7 @@
 
 use crate::batch::Packing;
 use crate::cell::{gru, lstm, rnn, CellKind};
-use crate::scalar::{gemm_nn, gemm_nt, gemm_tn, Scalar};
+use crate::scalar::{gemm_nn, gemm_tn, Products, Scalar};
 
 /// Shapes of one layer: cell, hidden size H and input size I.
 #[derive(Debug, Clone, Copy)]
@@ -115,19 +115,19 @@ fn col_sums<T: Scalar>(m: &[T], out: &mut [T]) {
     }
 }
 
-/// Runs the layer over the packed input `x` (`rows × I`), leaving outputs in `tp.h`; the large
-/// products use up to `threads` threads (resolved).
+/// Runs the layer over the packed input `x` (`rows × I`), leaving outputs in `tp.h`; `prod`
+/// says how the products are computed.
 pub(crate) fn forward<T: Scalar>(
     d: LayerDims,
     p: &LayerParams<T>,
     x: &[T],
     pk: &Packing,
     tp: &mut LayerTape<T>,
-    threads: usize,
+    prod: Products,
 ) {
     let (hd, gh, rows) = (d.hidden, d.gh(), pk.rows());
     let (x, xp) = (&x[..rows * d.input], &mut tp.xp[..rows * gh]);
-    gemm_nt(rows, gh, d.input, x, p.w_ih, T::ZERO, xp, threads);
+    prod.nt(rows, gh, d.input, x, p.w_ih, T::ZERO, xp);
     add_bias(&mut tp.xp[..rows * gh], p.b_ih);
     for t in 0..pk.steps() {
         let (off, n) = (pk.offsets[t], pk.sizes[t]);
@@ -139,7 +139,7 @@ pub(crate) fn forward<T: Scalar>(
             hp.fill(T::ZERO);
         } else {
             tp.hprev[cur.clone()].copy_from_slice(&tp.h[prev..prev + n * hd]);
-            gemm_nt(n, gh, hd, &tp.hprev[cur.clone()], p.w_hh, T::ZERO, hp, threads);
+            prod.nt(n, gh, hd, &tp.hprev[cur.clone()], p.w_hh, T::ZERO, hp);
         }
         let (xp, hprev) = (&tp.xp[cur_g.clone()], &tp.hprev[cur.clone()]);
         match d.kind {

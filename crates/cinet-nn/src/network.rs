@@ -13,7 +13,7 @@ use crate::layer::{self, LayerDims, LayerGrads, LayerParams, LayerTape};
 use crate::linear;
 use crate::loss::{batch_loss, sigmoid, Objective};
 use crate::rng::SplitMix64;
-use crate::scalar::{resolve_threads, Scalar};
+use crate::scalar::{resolve_threads, Products, Scalar};
 
 /// Shape of a network. The default is the paper's: one LSTM layer of 50 units.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -203,7 +203,8 @@ impl<T: Scalar> Network<T> {
     /// `threads` threads (see [`Network`]).
     pub fn logits<S: AsRef<[f32]>>(&self, seqs: &[S], threads: usize) -> Result<Vec<f64>> {
         let mut tape = Tape::default();
-        self.run(&as_slices(seqs), &mut tape, false, resolve_threads(threads))?;
+        let prod = Products::Batched(resolve_threads(threads));
+        self.run(&as_slices(seqs), &mut tape, false, prod)?;
         let mut out = vec![0.0; seqs.len()];
         for (k, &i) in tape.pk.order.iter().enumerate() {
             out[i] = tape.logits[k].to_f64();
@@ -219,8 +220,15 @@ impl<T: Scalar> Network<T> {
 
     /// P(y = 1) for one sequence of `len × input` values, on the calling thread (one sequence
     /// is too little work to share).
+    ///
+    /// Every product is a plain dot product ([`dot8`'s](crate::few_rows) order, the same bits
+    /// on every CPU), which skips the GEMM library's packing of the weights; so the answer is
+    /// [`Network::predict`]'s to rounding (within 1e-6), and to the bit for sequences of at
+    /// most four steps, where `predict` takes the same dot products.
     pub fn predict_one(&self, seq: &[f32]) -> Result<f32> {
-        Ok(self.predict(&[seq], 1)?[0])
+        let mut tape = Tape::default();
+        self.run(&[seq], &mut tape, false, Products::Dots)?;
+        Ok(sigmoid(tape.logits[0].to_f64()) as f32)
     }
 
     /// The objective on a batch and its gradient with respect to [`Network::params`]
@@ -298,7 +306,7 @@ impl<T: Scalar> Network<T> {
         total: usize,
         threads: usize,
     ) -> Result<f64> {
-        self.run(seqs, tape, true, threads)?;
+        self.run(seqs, tape, true, Products::Batched(threads))?;
         let Tape { pk, logits, dlogits, .. } = tape;
         let sorted = pk.order.iter().map(|&i| labels[i]);
         let loss = batch_loss(obj, logits, sorted, dlogits, total);
@@ -332,14 +340,14 @@ impl<T: Scalar> Network<T> {
         (w, self.params[self.tensors[n - 1].range.start])
     }
 
-    /// Packs `seqs` and runs every layer and the head, leaving the logits in `tape`; the large
-    /// products use up to `threads` threads (resolved).
+    /// Packs `seqs` and runs every layer and the head, leaving the logits in `tape`; `prod`
+    /// says how the products are computed.
     pub(crate) fn run(
         &self,
         seqs: &[&[f32]],
         tape: &mut Tape<T>,
         train: bool,
-        threads: usize,
+        prod: Products,
     ) -> Result<()> {
         let cfg = &self.config;
         pack(seqs, cfg.input, &mut tape.pk, &mut tape.x)?;
@@ -348,7 +356,7 @@ impl<T: Scalar> Network<T> {
             let (lo, hi) = tape.layers.split_at_mut(l);
             let x = if l == 0 { &tape.x } else { &lo[l - 1].h };
             hi[0].resize(cfg.dims(l), &tape.pk, train);
-            layer::forward(cfg.dims(l), &self.layer_params(l), x, &tape.pk, &mut hi[0], threads);
+            layer::forward(cfg.dims(l), &self.layer_params(l), x, &tape.pk, &mut hi[0], prod);
         }
         tape.logits.resize(seqs.len(), T::ZERO);
         tape.dlogits.resize(seqs.len(), T::ZERO);

@@ -307,6 +307,40 @@ pub(crate) fn gemm_nt<T: Scalar>(
     });
 }
 
+/// How a forward pass computes its `A · Bᵀ` products.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Products {
+    /// A batch, for training and [`predict`](crate::Network::predict): [`gemm_nt`] on up to
+    /// this many threads (resolved).
+    Batched(usize),
+    /// One sequence ([`predict_one`](crate::Network::predict_one)): every product by dot
+    /// products (`crate::few_rows`), whatever its rows, on the calling thread. Its length
+    /// makes the rows of the input product, too few to repay the GEMM library's packing of
+    /// the weights, and its sums are the same bits on every CPU.
+    Dots,
+}
+
+impl Products {
+    /// C[m×n] = A[m×k] · B[n×k]ᵀ + beta·C, all row-major and contiguous.
+    #[track_caller]
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn nt<T: Scalar>(
+        self,
+        m: usize,
+        n: usize,
+        k: usize,
+        a: &[T],
+        b: &[T],
+        beta: T,
+        c: &mut [T],
+    ) {
+        match self {
+            Products::Batched(threads) => gemm_nt(m, n, k, a, b, beta, c, threads),
+            Products::Dots => T::few_rows(m, n, k, &a[..m * k], &b[..n * k], beta, &mut c[..m * n]),
+        }
+    }
+}
+
 /// C[m×n] = A[m×k] · B[k×n] + beta·C, all row-major and contiguous, on up to `threads` threads.
 #[track_caller]
 #[allow(clippy::too_many_arguments)]

@@ -110,11 +110,29 @@ fn predict_one_agrees_with_the_batch() {
     let data = toy(20, 11);
     let n = net(CellKind::Lstm, 2, 4);
     let batch = n.predict(data.sequences(), 0).unwrap();
-    // One sequence alone takes the few-rows product path, whose sums run in
-    // another order than the batched GEMM's: equal to rounding, not to the bit.
+    // One sequence alone takes dot products for every product, whose sums run
+    // in another order than the batched GEMM's: equal to rounding, not to the bit.
     for (s, p) in data.sequences().iter().zip(batch) {
         let one = n.predict_one(s).unwrap();
         assert!((one - p).abs() < 1e-6, "alone {one}, in the batch {p}");
+    }
+}
+
+#[test]
+fn predict_one_is_predict_to_the_bit_up_to_four_steps() {
+    // Up to four steps `predict` of one sequence takes dot products too (the few-rows rule),
+    // so `predict_one` must give its very bits: the same cell code and the same sums. Hidden
+    // 13 leaves gate rows outside the kernel's blocks of four (52, 39 and 13 rows).
+    let data = toy(80, 13);
+    let short: Vec<&Vec<f32>> = data.sequences().iter().filter(|s| s.len() <= 4 * INPUT).collect();
+    assert!(short.len() > 20);
+    for cell in [CellKind::Rnn, CellKind::Gru, CellKind::Lstm] {
+        let cfg = NetworkConfig { cell, layers: 3, hidden: 13, input: INPUT };
+        let n: Network = Network::new(cfg, 5).unwrap();
+        for s in &short {
+            let (one, alone) = (n.predict_one(s).unwrap(), n.predict(&[s], 1).unwrap()[0]);
+            assert_eq!(one.to_bits(), alone.to_bits(), "{cell:?}: alone {one}, predict {alone}");
+        }
     }
 }
 
