@@ -99,21 +99,43 @@ fn f32_avx2(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], beta: f32, c: &m
         unsafe { _mm_storeu_ps(out.as_mut_ptr(), dots) };
     };
     let row = |x: &[f32], i: usize| x[i * k..(i + 1) * k].as_ptr();
-    for j in (0..n / 4 * 4).step_by(4) {
+    // Stores the dots of row `i` of `a` with rows j.. of `b`, four at a time.
+    let put = |c: &mut [f32], i: usize, j: usize, acc: &[__m256]| {
+        for (q, acc) in acc.chunks_exact(4).enumerate() {
+            store(c, i * n + j + 4 * q, reduce4([acc[0], acc[1], acc[2], acc[3]]));
+        }
+    };
+    let mut j = 0;
+    if m == 1 {
+        // One row (a step's recurrent product): eight rows of `b` a tile, so that
+        // eight independent sums hide the latency of the adds.
+        while j + 8 <= n {
+            let mut bj = [std::ptr::null(); 8];
+            for (q, p) in bj.iter_mut().enumerate() {
+                *p = row(b, j + q);
+            }
+            // SAFETY: every pointer starts a row of k f32s inside its slice (asserted above).
+            let [acc] = unsafe { tile::<1, 8>([row(a, 0)], bj, k, tail) };
+            put(c, 0, j, &acc);
+            j += 8;
+        }
+    }
+    while j + 4 <= n {
         let bj = [row(b, j), row(b, j + 1), row(b, j + 2), row(b, j + 3)];
         for i in (0..m / 2 * 2).step_by(2) {
-            // SAFETY: every pointer starts a row of k f32s inside its slice (asserted above).
-            let [d0, d1] = unsafe { tile::<2>([row(a, i), row(a, i + 1)], bj, k, tail) };
-            store(c, i * n + j, d0);
-            store(c, (i + 1) * n + j, d1);
+            // SAFETY: as above.
+            let [a0, a1] = unsafe { tile::<2, 4>([row(a, i), row(a, i + 1)], bj, k, tail) };
+            put(c, i, j, &a0);
+            put(c, i + 1, j, &a1);
         }
         if m % 2 == 1 {
             // SAFETY: as above.
-            let [d] = unsafe { tile::<1>([row(a, m - 1)], bj, k, tail) };
-            store(c, (m - 1) * n + j, d);
+            let [acc] = unsafe { tile::<1, 4>([row(a, m - 1)], bj, k, tail) };
+            put(c, m - 1, j, &acc);
         }
+        j += 4;
     }
-    for j in n / 4 * 4..n {
+    for j in j..n {
         for i in 0..m {
             let dot = dot8(&a[i * k..(i + 1) * k], &b[j * k..(j + 1) * k]);
             let cij = &mut c[i * n + j];
@@ -122,25 +144,25 @@ fn f32_avx2(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], beta: f32, c: &m
     }
 }
 
-/// The dot8 sums of `R` rows of `a` with four rows of `b`, each row `k`
-/// f32s: four dots a row of `a`, in `b`'s order.
+/// The eight partial sums of [`dot8`] of each of `R` rows of `a` with each
+/// of `C` rows of `b`, each row `k` f32s, for [`reduce4`] to finish.
 ///
 /// # Safety
 /// The CPU has AVX2, and every pointer is valid for reading `k` f32s.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[inline]
-unsafe fn tile<const R: usize>(
+unsafe fn tile<const R: usize, const C: usize>(
     a: [*const f32; R],
-    b: [*const f32; 4],
+    b: [*const f32; C],
     k: usize,
     tail: std::arch::x86_64::__m256i,
-) -> [std::arch::x86_64::__m128; R] {
+) -> [[std::arch::x86_64::__m256; C]; R] {
     use std::arch::x86_64::*;
-    let mut acc = [[_mm256_setzero_ps(); 4]; R];
+    let mut acc = [[_mm256_setzero_ps(); C]; R];
     let mut o = 0;
     while o + 8 <= k {
-        let mut y = [_mm256_setzero_ps(); 4];
+        let mut y = [_mm256_setzero_ps(); C];
         for (y, p) in y.iter_mut().zip(b) {
             // SAFETY: o + 8 <= k, inside every row.
             *y = unsafe { _mm256_loadu_ps(p.add(o)) };
@@ -155,7 +177,7 @@ unsafe fn tile<const R: usize>(
         o += 8;
     }
     if o < k {
-        let mut y = [_mm256_setzero_ps(); 4];
+        let mut y = [_mm256_setzero_ps(); C];
         for (y, p) in y.iter_mut().zip(b) {
             // SAFETY: the masked loads read the k - o < 8 lanes left in every row only.
             *y = unsafe { _mm256_maskload_ps(p.add(o), tail) };
@@ -168,12 +190,7 @@ unsafe fn tile<const R: usize>(
             }
         }
     }
-    // No `array::map`: its closure, compiled for AVX2, is not inlined into it.
-    let mut dots = [_mm_setzero_ps(); R];
-    for (d, acc) in dots.iter_mut().zip(acc) {
-        *d = reduce4(acc);
-    }
-    dots
+    acc
 }
 
 /// Four registers of eight partial sums to four dots in [`reduce`]'s tree: two
@@ -195,10 +212,12 @@ mod tests {
     #[test]
     fn every_path_gives_dot8_bit_for_bit() {
         // n not a multiple of 4, k not of 8: the quads, the leftover rows and the tails;
-        // m odd and even: the row pairs and the last row of a one-sequence inference.
-        let shapes =
-            [(1, 203, 50), (4, 7, 1003), (3, 1, 5), (2, 6, 0), (1, 200, 8), (10, 203, 1003)];
-        for (m, n, k) in shapes.into_iter().chain([(5, 12, 13), (11, 9, 50), (7, 200, 5)]) {
+        // m odd and even: the row pairs and the last row of a one-sequence inference;
+        // one row: the blocks of eight rows of b, then of four.
+        let shapes = [(1, 203, 50), (4, 7, 1003), (3, 1, 5), (2, 6, 0), (1, 200, 8), (1, 14, 50)];
+        for (m, n, k) in
+            shapes.into_iter().chain([(10, 203, 1003), (5, 12, 13), (11, 9, 50), (7, 200, 5)])
+        {
             let a: Vec<f32> =
                 (0..m * k).map(|i| ((i * 7919) % 1000) as f32 / 999.0 - 0.5).collect();
             let b: Vec<f32> =
