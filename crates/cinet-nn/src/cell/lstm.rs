@@ -8,8 +8,55 @@ use crate::scalar::Scalar;
 
 /// Forward rows. `xp`, `hp`: `n × 4H` projections (`xp` holds `b_ih`, `hp` lacks `b_hh`);
 /// writes activated gates `act` (`n × 4H`), the cell state `c`, `tc = tanh(c)` and `h`.
+///
+/// Compiled twice, for the baseline (SSE2) and for AVX2, which runs where the CPU has it:
+/// the activations take eight lanes instead of four (a third of a default-network step).
+/// Both do the same IEEE operations lane by lane, so they give the same bits.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn forward_rows<T: Scalar>(
+    hd: usize,
+    xp: &[T],
+    hp: &[T],
+    b_hh: &[T],
+    cprev: &[T],
+    act: &mut [T],
+    c: &mut [T],
+    tc: &mut [T],
+    h: &mut [T],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2 (checked just above).
+        return unsafe { forward_rows_avx2(hd, xp, hp, b_hh, cprev, act, c, tc, h) };
+    }
+    forward_rows_any(hd, xp, hp, b_hh, cprev, act, c, tc, h)
+}
+
+/// [`forward_rows_any`] compiled for AVX2.
+///
+/// # Safety
+/// The CPU has AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn forward_rows_avx2<T: Scalar>(
+    hd: usize,
+    xp: &[T],
+    hp: &[T],
+    b_hh: &[T],
+    cprev: &[T],
+    act: &mut [T],
+    c: &mut [T],
+    tc: &mut [T],
+    h: &mut [T],
+) {
+    forward_rows_any(hd, xp, hp, b_hh, cprev, act, c, tc, h)
+}
+
+/// [`forward_rows`] for whatever features its caller is compiled with (always inlined).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn forward_rows_any<T: Scalar>(
     hd: usize,
     xp: &[T],
     hp: &[T],
@@ -76,5 +123,38 @@ pub(crate) fn backward_rows<T: Scalar>(
                 d[j] = dct * f;
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_avx2_build_gives_the_baseline_bits() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        // Two rows of H = 13 (lanes left over), pre-activations out to ±30 (the clamps).
+        let (hd, rows) = (13, 2);
+        let val = |i: usize, s: usize| ((i * s) % 1201) as f32 / 20.0 - 30.0;
+        let (xp, hp): (Vec<f32>, Vec<f32>) =
+            (0..rows * 4 * hd).map(|i| (val(i, 7919), val(i, 104_729) / 3.0)).unzip();
+        let b_hh: Vec<f32> = (0..4 * hd).map(|i| val(i, 31) / 30.0).collect();
+        let cprev: Vec<f32> = (0..rows * hd).map(|i| val(i, 17) / 10.0).collect();
+        let run = |avx2: bool| {
+            let (mut act, mut c) = (vec![0.0f32; rows * 4 * hd], vec![0.0f32; rows * hd]);
+            let (mut tc, mut h) = (c.clone(), c.clone());
+            let (a, cc, t, hh) = (&mut act[..], &mut c[..], &mut tc[..], &mut h[..]);
+            if avx2 {
+                // SAFETY: the CPU has AVX2 (checked above).
+                unsafe { forward_rows_avx2(hd, &xp, &hp, &b_hh, &cprev, a, cc, t, hh) };
+            } else {
+                forward_rows_any(hd, &xp, &hp, &b_hh, &cprev, a, cc, t, hh);
+            }
+            [act, c, tc, h].map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<u32>>())
+        };
+        assert_eq!(run(true), run(false));
     }
 }
