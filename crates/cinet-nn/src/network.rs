@@ -221,10 +221,13 @@ impl<T: Scalar> Network<T> {
     /// P(y = 1) for one sequence of `len × input` values, on the calling thread (one sequence
     /// is too little work to share).
     ///
-    /// Every product is a plain dot product ([`dot8`'s](crate::few_rows) order, the same bits
-    /// on every CPU), which skips the GEMM library's packing of the weights; so the answer is
-    /// [`Network::predict`]'s to rounding (within 1e-6), and to the bit for sequences of at
-    /// most four steps, where `predict` takes the same dot products.
+    /// Every product is a plain dot product, eight partial sums in a fixed order (the same
+    /// bits on every CPU and build), which skips the GEMM library's packing of the weights:
+    /// at ten steps of 1,000 inputs that packing was most of the time. So the answer is
+    /// [`Network::predict`]'s to rounding, not to the bit (the tests hold it within 1e-6):
+    /// `predict` sums batches in the GEMM library's order, which follows the CPU's features.
+    /// For sequences of at most four steps `predict` takes the same dot products, and the
+    /// two agree to the bit.
     pub fn predict_one(&self, seq: &[f32]) -> Result<f32> {
         let mut tape = Tape::default();
         self.run(&[seq], &mut tape, false, Products::Dots)?;

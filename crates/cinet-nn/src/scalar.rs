@@ -1,7 +1,8 @@
 //! The floating-point element type of the networks (`f32` for speed, `f64` for gradient checks)
 //! and, crate-private, the three matrix products the cells need, over `matrixmultiply`.
 //!
-//! Owns: the [`Scalar`] trait (sealed), activation functions, safe row-major GEMM wrappers.
+//! Owns: the [`Scalar`] trait (sealed), activation functions, safe row-major GEMM wrappers,
+//! and `Products`, which tells a forward pass to use them or dot products alone.
 //! Does not own: any layer logic. Large products are split into two fixed row blocks, run on
 //! one or two threads as the caller's thread count says; the split never depends on the thread
 //! count, so results are bit-identical with 1 or 2 threads.
@@ -281,7 +282,7 @@ fn by_rows<T: Scalar>(
 
 /// Products with at most this many rows of A skip the GEMM library: its
 /// packing and register tiles cost some 20x the arithmetic at one row (the
-/// online loop's one-sequence inference). The choice depends on the shape
+/// steps of a batch's last few sequences). The choice depends on the shape
 /// only, so results stay the same whatever the thread count.
 const FEW_ROWS: usize = 4;
 
