@@ -210,7 +210,20 @@ pub fn presence_only(corpus: &Corpus) -> bool {
 /// One fold: a model of the other scenes, and the scenes it predicts.
 struct Fold {
     model: ContextModel,
-    held: Vec<usize>,
+    held: Held,
+}
+
+/// A fold's held-out scenes: their indices in the corpus, and their objects
+/// less those the fold's other scenes never hold. Any model gives an object it
+/// never saw only its smoothing mass, beta / (n_c + V beta), which grows with
+/// K for no reason in the data (each context holds fewer objects): on scenes
+/// with false detections or a long tail of rare labels, the score of unseen
+/// objects alone rose with K without end (a world calibrated to SUN RGB-D at
+/// k = 2 walked to 36; without its false detections, 2). The unseen objects
+/// are the same at every K, so leaving them out keeps every K's score fair.
+struct Held {
+    scenes: Vec<usize>,
+    known: Vec<Vec<u32>>,
 }
 
 /// Walks K = 1 up to `kmax` (or until [`HeldOut`]'s patience runs out),
@@ -297,8 +310,8 @@ fn walk_folds(
     let (mut points, mut best) = (Vec::<HeldOutPoint>::new(), 0usize);
     loop {
         let k = folds[0].model.contexts();
-        let models: Vec<_> = folds.iter().map(|f| (f.model.lda(), &f.held[..])).collect();
-        let point = score_folds(corpus, params, ho, k, presence, &models);
+        let models: Vec<_> = folds.iter().map(|f| (f.model.lda(), &f.held)).collect();
+        let point = score_folds(params, ho, k, presence, &models);
         visit(full.as_ref(), &point);
         if points.is_empty() || point.score > points[best].score {
             best = points.len();
@@ -323,11 +336,7 @@ fn walk_folds(
 /// folds, and a seeded choice of each fold's held-out scenes (the same for
 /// every K and every fit) is scored. Each fold's held-out scenes and the
 /// corpus of its other scenes.
-fn deal(
-    corpus: &Corpus,
-    params: &ContextModelParams,
-    ho: &HeldOut,
-) -> Result<Vec<(Vec<usize>, Corpus)>> {
+fn deal(corpus: &Corpus, params: &ContextModelParams, ho: &HeldOut) -> Result<Vec<(Held, Corpus)>> {
     ho.check()?;
     if corpus.len() < ho.folds {
         let reason = format!("need at least as many scenes as folds ({})", ho.folds);
@@ -342,6 +351,20 @@ fn deal(
             held.truncate(ho.scored.div_ceil(ho.folds));
             held.sort_unstable();
             let scenes: Vec<Scene> = train.iter().map(|&d| corpus.scenes()[d].clone()).collect();
+            let mut seen = vec![false; corpus.vocabulary().len()];
+            scenes.iter().flat_map(|s| &s.objects).for_each(|&o| seen[o as usize] = true);
+            let known = held
+                .iter()
+                .map(|&d| {
+                    corpus.scenes()[d]
+                        .objects
+                        .iter()
+                        .copied()
+                        .filter(|&o| seen[o as usize])
+                        .collect()
+                })
+                .collect();
+            let held = Held { scenes: held, known };
             Ok((held, Corpus::from_parts(corpus.vocabulary().clone(), scenes)?))
         })
         .collect()
@@ -351,12 +374,11 @@ fn deal(
 /// parallel: phi averaged over `ho.average` states of each fold's chain, and
 /// each held-out scene's objects predicted from the rest of the scene.
 fn score_folds(
-    corpus: &Corpus,
     params: &ContextModelParams,
     ho: &HeldOut,
     k: usize,
     presence: bool,
-    folds: &[(&cinet_lda::LdaModel, &[usize])],
+    folds: &[(&cinet_lda::LdaModel, &Held)],
 ) -> HeldOutPoint {
     let scored: Vec<(usize, Vec<(usize, f64)>)> = folds
         .par_iter()
@@ -364,11 +386,10 @@ fn score_folds(
         .map(|(f, &(lda, held))| {
             let mut lda = lda.clone();
             let phi = mean_phi(&mut lda, ho.average);
-            let scenes: Vec<&[u32]> =
-                held.iter().map(|&d| corpus.scenes()[d].objects.as_slice()).collect();
+            let scenes: Vec<&[u32]> = held.known.iter().map(Vec::as_slice).collect();
             let seed = derive_seed(params.seed ^ 0x4E1D_u64, (k * 1000 + f) as u64);
             let (total, by) = leave_one_out(&phi, k, lda.alpha(), &scenes, presence, seed);
-            (total.objects, held.iter().copied().zip(by).collect::<Vec<_>>())
+            (total.objects, held.scenes.iter().copied().zip(by).collect::<Vec<_>>())
         })
         .collect();
     let objects: usize = scored.iter().map(|s| s.0).sum();
@@ -415,8 +436,8 @@ pub fn fixed(
                     Ok(cinet_lda::LdaModel::fit(train, &lp.check()?))
                 })
                 .collect::<Result<_>>()?;
-            let folds: Vec<_> = fits.iter().zip(&dealt).map(|(m, (h, _))| (m, &h[..])).collect();
-            Ok(score_folds(corpus, params, ho, k, presence, &folds))
+            let folds: Vec<_> = fits.iter().zip(&dealt).map(|(m, (h, _))| (m, h)).collect();
+            Ok(score_folds(params, ho, k, presence, &folds))
         })
         .collect()
 }
@@ -502,6 +523,57 @@ mod tests {
         assert_eq!(yard[0].by_scene.len(), pts[0].by_scene.len());
         assert!(yard[1].score > yard[0].score + 0.1, "{} {}", yard[1].score, yard[0].score);
         assert!(fixed(&w.corpus, &ContextModelParams::default(), &ho, &[0]).is_err());
+    }
+
+    #[test]
+    fn false_detections_never_seen_in_training_do_not_make_the_walk_run_on() {
+        // Two contexts over 60 objects, and a false detection in most scenes,
+        // uniform over 3,000 more labels: most of those are seen once, so a
+        // held-out scene's false detection is usually unseen by its fold.
+        let mut p = WorldParams::new(2, 500);
+        p.seed = 4;
+        p.objects = 60;
+        p.alpha = 0.1;
+        p.scene_size = SceneSize::Poisson(8.0);
+        p.presence_only = true;
+        let w = sample_world(&p).unwrap();
+        let labels: Vec<String> = (0..3060).map(|o| format!("o{o}")).collect();
+        let mut rng = cinet_lda::rng::Rng::new(9);
+        let scenes: Vec<Scene> = w
+            .corpus
+            .scenes()
+            .iter()
+            .map(|s| {
+                let mut objects = s.objects.clone();
+                for _ in 0..2 {
+                    if rng.uniform() < 0.6 {
+                        objects.push(60 + (rng.uniform() * 3000.0) as u32 % 3000);
+                    }
+                }
+                objects.sort_unstable();
+                objects.dedup();
+                Scene { objects, category: None }
+            })
+            .collect();
+        let corpus =
+            Corpus::from_parts(cinet_lda::Vocabulary::from_labels(&labels), scenes).unwrap();
+        let ho = HeldOut {
+            folds: 3,
+            sweeps: 200,
+            average: 10,
+            patience: 3,
+            min_walk: 6,
+            budget: usize::MAX,
+            scored: 1000,
+            alphas: vec![0.1],
+            ..HeldOut::default()
+        };
+        let params = ContextModelParams { alpha: 0.1, ..ContextModelParams::default() };
+        let pts = points(&corpus, &params, &ho, 10).unwrap();
+        let scores: Vec<f64> = pts.iter().map(|p| p.score).collect();
+        assert_eq!(pts[choose(&pts).unwrap()].contexts, 2, "{scores:?}");
+        // Past the truth the score falls, rather than rising with the smoothing mass.
+        assert!(scores[5] < scores[1], "{scores:?}");
     }
 
     #[test]
