@@ -8,6 +8,7 @@
 #   ALPHA=0.9 bash bench/sparse_k.sh ...   (--alpha 0.9: heldout then tries no other alpha)
 #   KS="5 10" SEEDS=0 bash bench/sparse_k.sh ...   (a subset of the corpora)
 #   DENSE=1 bash bench/sparse_k.sh ...      (the paper's worlds instead: 100 objects a scene, counted)
+#   EXTRA="--learn-priors" bash bench/sparse_k.sh ...   (more flags for every estimate)
 #
 # SEED_BASE picks the corpora (default 8000000; the held-out criterion's
 # settings were chosen on 7000000, so the default set was not looked at
@@ -29,7 +30,7 @@ for p in "${policies[@]}"; do
       if [ -n "${DENSE:-}" ]; then shape=(--scene-size 100); else shape=(--scene-size 12 --poisson --presence-only); fi
       [ -f "$f" ] || "$bin" synth --contexts "$k" --scenes 1000 "${shape[@]}" \
         --seed $((base + 1000 * k + s)) --out "$f" >/dev/null
-      got=$("$bin" estimate --scenes "$f" --policy "$p" --sweep 40 ${ALPHA:+--alpha "$ALPHA"} --json \
+      got=$("$bin" estimate --scenes "$f" --policy "$p" --sweep 40 ${ALPHA:+--alpha "$ALPHA"} ${EXTRA:-} --json \
         | python3 -c 'import json,sys; print(json.load(sys.stdin)["contexts"])')
       answers+=("k=$k:$got")
       n=$((n + 1)); d=$((got - k)); d=${d#-}; abs=$((abs + d))

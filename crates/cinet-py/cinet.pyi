@@ -94,6 +94,7 @@ class ContextModel:
         net: Optional[Union[str, os.PathLike]] = None,
         warmup: int = 100,
         decide_every: int = 1,
+        learn_priors: bool = False,
     ) -> "ContextModel": ...
     def estimate(
         self,

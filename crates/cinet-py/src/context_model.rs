@@ -77,7 +77,8 @@ fn load_net(py: Python<'_>, net: Option<PathBuf>) -> PyResult<Option<IncrementNe
 impl PyContextModel {
     #[new]
     #[pyo3(signature = (policy = "cinet", *, alpha = None, beta = None, max_contexts = None,
-                        seed = None, threshold = 0.5, net = None, warmup = 100, decide_every = 1))]
+                        seed = None, threshold = 0.5, net = None, warmup = 100, decide_every = 1,
+                        learn_priors = false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -90,6 +91,7 @@ impl PyContextModel {
         net: Option<PathBuf>,
         warmup: usize,
         decide_every: usize,
+        learn_priors: bool,
     ) -> PyResult<Self> {
         let spec = policy.parse::<PolicySpec>().py_err(py)?;
         let d = ContextModelParams::default();
@@ -98,6 +100,7 @@ impl PyContextModel {
             beta: beta.unwrap_or(d.beta),
             max_contexts: max_contexts.unwrap_or(d.max_contexts),
             seed: seed.unwrap_or(d.seed),
+            learn_priors,
             ..d
         };
         params.check().py_err(py)?;
@@ -149,6 +152,10 @@ impl PyContextModel {
         let v = serde_json::json!({
             "contexts": e.contexts,
             "alpha": e.model.params().alpha,
+            "beta": e.model.params().beta,
+            "learned_priors": e.model.params().learn_priors.then(|| {
+                serde_json::json!({"alpha": e.model.lda().alpha(), "beta": e.model.lda().beta()})
+            }),
             "trace": e.trace,
             "assignments": e.model.lda().scene_contexts(),
         });

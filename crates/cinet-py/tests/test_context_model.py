@@ -26,6 +26,20 @@ def test_estimate_is_the_clis(cli, corpus, tmp_path):
     assert again.estimate(cinet.read_scenes(corpus)) == got
 
 
+def test_learned_priors_are_the_clis(cli, corpus, tmp_path):
+    out = tmp_path / "cli.context.json"
+    flags = ("--policy", "fixed:3", "--learn-priors", "--json", "--out", out)
+    want = json.loads(cli("estimate", "--scenes", corpus, *flags))
+    model = cinet.ContextModel(policy="fixed:3", learn_priors=True)
+    got = model.estimate(corpus)
+    assert got["learned_priors"] == want["learned_priors"]
+    assert got["learned_priors"]["alpha"] != 0.9 and got["beta"] == 0.01
+    mine = tmp_path / "py.context.json"
+    model.save(mine)
+    assert mine.read_bytes() == out.read_bytes()
+    assert cinet.ContextModel(policy="fixed:3").estimate(corpus)["learned_priors"] is None
+
+
 def test_the_online_loop_is_cinet_run(cli, corpus, tmp_path):
     out = tmp_path / "cli.run.json"
     lines = json_lines(cli("run", "--scenes", corpus, "--warmup", 20, "--json", "--out", out))

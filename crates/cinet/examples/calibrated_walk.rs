@@ -2,7 +2,8 @@
 //! held-out criterion. `cargo run --release -p cinet --example calibrated_walk
 //! -- REAL.jsonl K FALSE_SHARE|fit ALPHA[,ALPHA] [SEED]`: calibrates K contexts
 //! to the real scenes, samples 1,000 scenes (the false share as fitted, or the
-//! one given), and prints each alpha's walk and the count it picks.
+//! one given), and prints each alpha's walk and the count it picks
+//! (`LEARN=1`: each fit learns its priors, the alpha given the start).
 
 use cinet::heldout::{choose, points, HeldOut};
 use cinet::ContextModelParams;
@@ -36,7 +37,8 @@ fn main() {
     };
     eprintln!("{} scenes, {} tokens, {} objects seen", corpus.len(), corpus.tokens(), used);
     for alpha in a[4].split(',').map(|x| x.parse::<f64>().expect("ALPHA")) {
-        let params = ContextModelParams { alpha, ..ContextModelParams::default() };
+        let learn_priors = std::env::var("LEARN").is_ok_and(|v| v == "1");
+        let params = ContextModelParams { alpha, learn_priors, ..ContextModelParams::default() };
         let pts = points(&corpus, &params, &HeldOut::default(), 40).expect("walk");
         let pick = choose(&pts).unwrap();
         let curve: Vec<String> =

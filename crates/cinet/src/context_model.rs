@@ -56,6 +56,28 @@ pub struct ContextModelParams {
     /// the model file.
     #[serde(skip)]
     pub threads: Option<usize>,
+    /// Learn symmetric alpha and beta (Minka's fixed point, as `fit
+    /// --learn-priors`) after the first fit and after each growth or shed:
+    /// [`LEARN_ROUNDS`] rounds of the fixed point, each followed by
+    /// [`LEARN_SWEEPS`] sweeps at the new values. `alpha` and `beta` above are
+    /// then the start; the model's own ([`LdaModel::alpha`]) are the learned.
+    #[serde(default)]
+    pub learn_priors: bool,
+}
+
+/// Rounds of prior learning after a batch of sweeps ([`ContextModelParams::learn_priors`]).
+pub const LEARN_ROUNDS: usize = 5;
+/// Sweeps after each round of prior learning, so that the state follows the new priors.
+pub const LEARN_SWEEPS: usize = 10;
+
+/// Learns `lda`'s priors, if `learn`, in [`LEARN_ROUNDS`] rounds.
+fn learn_priors(lda: &mut LdaModel, learn: bool) {
+    if learn && lda.tokens() > 0 {
+        for _ in 0..LEARN_ROUNDS {
+            lda.learn_priors(5);
+            lda.run_sweeps(LEARN_SWEEPS);
+        }
+    }
 }
 
 impl Default for ContextModelParams {
@@ -72,6 +94,7 @@ impl Default for ContextModelParams {
             retest_change: 0.25,
             seed: 0,
             threads: None,
+            learn_priors: false,
         }
     }
 }
@@ -154,7 +177,9 @@ impl ContextModel {
             threads: params.threads,
             ..LdaParams::new(1)
         };
-        Self::from_lda(LdaModel::fit(corpus, &lp.check()?), params)
+        let mut lda = LdaModel::fit(corpus, &lp.check()?);
+        learn_priors(&mut lda, params.learn_priors);
+        Self::from_lda(lda, params)
     }
 
     /// A model holding `lda` as it is (its contexts, assignments and priors).
@@ -273,6 +298,7 @@ impl ContextModel {
         let seed = derive_seed(self.params.seed, self.tests);
         crate::growth::add_context(&mut self.lda, &test, self.params.grow_sweeps, seed)
             .expect("a fresh test of the model as it is, below max_contexts");
+        learn_priors(&mut self.lda, self.params.learn_priors);
         self.cache = SceneCache::build(&self.lda);
         self.retest_all();
         self.grown_at = Some(self.lda.scenes());
@@ -294,6 +320,7 @@ impl ContextModel {
         let seed = derive_seed(self.params.seed, self.tests);
         self.lda.remove_context(c, seed).expect("a context of a model of two or more");
         self.lda.run_sweeps(self.params.grow_sweeps);
+        learn_priors(&mut self.lda, self.params.learn_priors);
         self.names = std::mem::take(&mut self.names)
             .into_iter()
             .filter(|&(id, _)| id != c)

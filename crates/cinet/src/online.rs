@@ -153,7 +153,9 @@ fn estimate_heldout(
     on_point: &mut dyn FnMut(&TracePoint),
 ) -> Result<Estimate> {
     let mut kept: Option<KeptWalk> = None;
-    for alpha in ho.alphas_or(params.alpha) {
+    // Learned priors make a walk of their own: the start alpha alone.
+    let alphas = if params.learn_priors { vec![params.alpha] } else { ho.alphas_or(params.alpha) };
+    for alpha in alphas {
         let params = ContextModelParams { alpha, ..params.clone() };
         let (mut trace, mut models) = (vec![], vec![]);
         let points = crate::heldout::walk(corpus, &params, ho, kmax, |model, point| {

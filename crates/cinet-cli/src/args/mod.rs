@@ -165,6 +165,13 @@ pub struct ModelArgs {
     /// file; with `--resume`, the resumed model's sweeps run on N.
     #[arg(long, value_name = "N", value_parser = values::at_least(1))]
     pub threads: Option<usize>,
+    /// Learn symmetric alpha and beta by Minka's fixed point after the first
+    /// fit and after each growth or shed (--alpha, --beta are the start; the
+    /// held-out policy then walks once, at the learned priors); the learned
+    /// values go into the model file and the output (`learned_priors`). With
+    /// `--resume`, refused unless the saved model learned them too.
+    #[arg(long)]
+    pub learn_priors: bool,
 }
 
 /// `cinet estimate`.

@@ -106,6 +106,7 @@ fn context_model(m: &ModelArgs) -> Result<ContextModelParams> {
         max_contexts: m.max_contexts.unwrap_or(d.max_contexts),
         seed: m.seed.unwrap_or(d.seed),
         threads: m.threads,
+        learn_priors: m.learn_priors,
         ..d
     };
     p.check()?;
@@ -120,6 +121,8 @@ pub struct GivenParams {
     beta: Option<f64>,
     max_contexts: Option<usize>,
     seed: Option<u64>,
+    /// `--learn-priors` given.
+    learn_priors: bool,
     /// `--threads`: a setting of the run, applied to the resumed model, never checked.
     pub threads: Option<usize>,
 }
@@ -149,6 +152,9 @@ impl GivenParams {
         }
         if let Some(s) = self.seed.filter(|&s| s != p.seed) {
             clash("seed", s.to_string(), p.seed.to_string())?;
+        }
+        if self.learn_priors && !p.learn_priors {
+            clash("learn-priors", "true".into(), "false".into())?;
         }
         Ok(())
     }
@@ -399,6 +405,7 @@ fn start(m: &ModelArgs, resume: Option<PathBuf>) -> Result<Start> {
                 beta: m.beta,
                 max_contexts: m.max_contexts,
                 seed: m.seed,
+                learn_priors: m.learn_priors,
                 threads: m.threads,
             };
             Start::Resume { path, given }
