@@ -13,6 +13,8 @@
 # (with the alpha its estimate chose) and cinet, and prints where it settled.
 #
 #   bash bench/real_k.sh [SET...] [-- POLICY...]
+#   bash bench/real_k.sh ai2 sun8 -- "heldout --learn-priors --alpha 0.1" "fixed:8 --learn-priors --alpha 0.1"
+#       (a policy word may carry more flags of `estimate`; learned priors are printed)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 data=../shared/data
@@ -64,7 +66,9 @@ by = collections.defaultdict(collections.Counter)
 for x, c in keep:
     by[x][c] += 1
 purity = sum(max(m.values()) for m in by.values()) / n
-print(f"{v['contexts']:3d}  alpha {v.get('alpha', '-')}  NMI {nmi:.3f}  purity {purity:.3f}")
+lp = v.get('learned_priors')
+learned = f"  learned alpha {lp['alpha']:.4f} beta {lp['beta']:.4f}" if lp else ''
+print(f"{v['contexts']:3d}  alpha {v.get('alpha', '-')}  NMI {nmi:.3f}  purity {purity:.3f}{learned}")
 PY
 }
 for s in "${sets[@]}"; do
