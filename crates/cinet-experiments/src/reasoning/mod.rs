@@ -359,6 +359,18 @@ fn models(
         held.contexts,
         held.model.params().alpha
     );
+    // The same criterion with the priors learned, as `cinet estimate --policy
+    // heldout --learn-priors` runs it: one walk from the default start.
+    let mut heldout = Decider::HeldOut(p.heldout.clone());
+    let params = ContextModelParams { seed: p.seed, learn_priors: true, ..Default::default() };
+    let learned = cinet::online::estimate(train, params, &mut heldout, Some(60))?;
+    let learned_name = format!(
+        "learned-priors heldout-grown, K = {} (held-out criterion on train, alpha {:.4} and \
+         beta {:.4} learned)",
+        learned.contexts,
+        learned.model.lda().alpha(),
+        learned.model.lda().beta()
+    );
     let models = vec![
         (format!("LDA, fixed K = {k_cat} (category count)"), fixed),
         (
@@ -369,6 +381,7 @@ fn models(
             format!("cinet-grown, K = {} (default network on train)", grown.contexts),
             grown.model.lda().clone(),
         ),
+        (learned_name, learned.model.lda().clone()),
         (held_name, held.model.lda().clone()),
     ];
     Ok((models, deveaud))
@@ -463,6 +476,9 @@ mod tests {
         assert!(lda.category_knn.unwrap() > 0.9, "{:?}", lda);
         assert!(lda.outlier_popular.unwrap() > 0.7, "{:?}", lda);
         assert!(row("cinet-grown").missing.is_some());
+        let learned = row("learned-priors heldout-grown");
+        assert!(learned.missing.unwrap()[1] > pop.missing.unwrap()[1], "{:?}", learned);
+        assert!(learned.method.contains("alpha 0.") && learned.contexts >= Some(2), "{learned:?}");
         let averaged = row("LDA, fixed K = 3 (category count), 5 states");
         assert!(averaged.outlier_popular.unwrap() > 0.7, "{:?}", averaged);
         let ensemble = row("heldout-grown and 1 more chains");
