@@ -40,7 +40,7 @@ pub fn run(mut a: Estimate) -> Result<()> {
             "contexts": e.contexts,
             "alpha": e.model.params().alpha,
             "beta": e.model.params().beta,
-            "learned_priors": learned(&e.model),
+            "learned_priors": crate::learned_priors(&e.model),
             "trace": e.trace,
             "assignments": assignments,
             "skipped_lines": report.skipped.iter().map(|s| s.line).collect::<Vec<_>>(),
@@ -66,14 +66,4 @@ pub fn run(mut a: Estimate) -> Result<()> {
         }
     }
     Ok(())
-}
-
-/// The priors a model learned (`--learn-priors`), for the JSON output; null
-/// where it kept the given ones.
-pub(crate) fn learned(m: &cinet::ContextModel) -> serde_json::Value {
-    if m.params().learn_priors {
-        json!({"alpha": m.lda().alpha(), "beta": m.lda().beta()})
-    } else {
-        serde_json::Value::Null
-    }
 }

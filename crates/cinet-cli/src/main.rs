@@ -158,6 +158,15 @@ fn init_logging() {
         .try_init();
 }
 
+/// `learned_priors` of the JSON outputs: `{alpha, beta}` where the model
+/// learned them (`--learn-priors`), else null.
+pub(crate) fn learned_priors(m: &cinet::ContextModel) -> serde_json::Value {
+    m.learned_priors().map_or(
+        serde_json::Value::Null,
+        |(alpha, beta)| serde_json::json!({"alpha": alpha, "beta": beta}),
+    )
+}
+
 /// Prints one JSON value on its own line of standard output. A standalone
 /// object gets `"format": "cinet.COMMAND"` and `"version"` where it has none.
 pub(crate) fn print_json(v: &serde_json::Value) {

@@ -210,7 +210,7 @@ fn summary(
         "removals": changes.removals, "settled": changes.settled,
         "skipped_lines": skipped, "seconds": start.elapsed().as_secs_f64(),
         "policy": policy.name(), "max_contexts_reached": max_reached,
-        "learned_priors": crate::estimate::learned(model),
+        "learned_priors": crate::learned_priors(model),
         "format": "cinet.run", "version": crate::OUTPUT_VERSION,
     }})
     .to_string()

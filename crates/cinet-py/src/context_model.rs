@@ -153,8 +153,8 @@ impl PyContextModel {
             "contexts": e.contexts,
             "alpha": e.model.params().alpha,
             "beta": e.model.params().beta,
-            "learned_priors": e.model.params().learn_priors.then(|| {
-                serde_json::json!({"alpha": e.model.lda().alpha(), "beta": e.model.lda().beta()})
+            "learned_priors": e.model.learned_priors().map(|(a, b)| {
+                serde_json::json!({"alpha": a, "beta": b})
             }),
             "trace": e.trace,
             "assignments": e.model.lda().scene_contexts(),

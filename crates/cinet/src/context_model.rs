@@ -220,6 +220,12 @@ impl ContextModel {
         self.lda.contexts()
     }
 
+    /// The (alpha, beta) the model learned ([`ContextModelParams::learn_priors`]);
+    /// `None` where it keeps the given ones.
+    pub fn learned_priors(&self) -> Option<(f64, f64)> {
+        self.params.learn_priors.then(|| (self.lda.alpha(), self.lda.beta()))
+    }
+
     /// The number of scenes the model held when it last grew or shed a
     /// context; `None` if it never did.
     pub fn grown_at(&self) -> Option<usize> {
