@@ -8,7 +8,7 @@
 
 use crate::batch::Packing;
 use crate::cell::{gru, lstm, rnn, CellKind};
-use crate::scalar::{gemm_nn, gemm_tn, Products, Scalar};
+use crate::scalar::{gemm_nn, gemm_tn, transpose, Products, Scalar};
 
 /// Shapes of one layer: cell, hidden size H and input size I.
 #[derive(Debug, Clone, Copy)]
@@ -47,6 +47,10 @@ pub(crate) struct LayerGrads<'a, T> {
 /// Buffers of one layer for one batch (`rows` packed rows, at most `batch` per step).
 #[derive(Debug, Default, Clone)]
 pub(crate) struct LayerTape<T> {
+    /// `I × G·H` and `H × G·H`: `weight_ih` and `weight_hh` transposed, for the batched
+    /// products (the GEMM kernels read B by rows).
+    w_ih_t: Vec<T>,
+    w_hh_t: Vec<T>,
     /// `rows × G·H`: input projections, `b_ih` included.
     xp: Vec<T>,
     /// `batch × G·H`: the recurrent projection of the current step (scratch).
@@ -126,8 +130,12 @@ pub(crate) fn forward<T: Scalar>(
     prod: Products,
 ) {
     let (hd, gh, rows) = (d.hidden, d.gh(), pk.rows());
+    if prod.transposed() {
+        transpose(gh, d.input, p.w_ih, &mut tp.w_ih_t);
+        transpose(gh, hd, p.w_hh, &mut tp.w_hh_t);
+    }
     let (x, xp) = (&x[..rows * d.input], &mut tp.xp[..rows * gh]);
-    prod.nt(rows, gh, d.input, x, p.w_ih, T::ZERO, xp);
+    prod.nt(rows, gh, d.input, x, p.w_ih, &tp.w_ih_t, T::ZERO, xp);
     add_bias(&mut tp.xp[..rows * gh], p.b_ih);
     for t in 0..pk.steps() {
         let (off, n) = (pk.offsets[t], pk.sizes[t]);
@@ -139,7 +147,7 @@ pub(crate) fn forward<T: Scalar>(
             hp.fill(T::ZERO);
         } else {
             tp.hprev[cur.clone()].copy_from_slice(&tp.h[prev..prev + n * hd]);
-            prod.nt(n, gh, hd, &tp.hprev[cur.clone()], p.w_hh, T::ZERO, hp);
+            prod.nt(n, gh, hd, &tp.hprev[cur.clone()], p.w_hh, &tp.w_hh_t, T::ZERO, hp);
         }
         let (xp, hprev) = (&tp.xp[cur_g.clone()], &tp.hprev[cur.clone()]);
         match d.kind {

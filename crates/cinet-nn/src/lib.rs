@@ -19,6 +19,7 @@ mod batch;
 pub mod cell;
 pub mod error;
 mod few_rows;
+mod gemm_avx512;
 mod layer;
 mod linear;
 pub mod loss;

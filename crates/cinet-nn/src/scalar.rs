@@ -100,14 +100,14 @@ pub trait Scalar:
 /// Checks that a strided matrix view with `r` rows and `c` columns fits in `len` elements.
 #[inline]
 #[track_caller]
-fn check_view(len: usize, r: usize, c: usize, (rs, cs): (usize, usize)) {
+pub(crate) fn check_view(len: usize, r: usize, c: usize, (rs, cs): (usize, usize)) {
     if r > 0 && c > 0 {
         assert!((r - 1) * rs + (c - 1) * cs < len, "matrix view {r}x{c} exceeds slice of {len}");
     }
 }
 
 macro_rules! impl_scalar {
-    ($t:ty, $gemm:path, $tanh:path, $sigmoid:path, $few:path) => {
+    ($t:ty, $gemm:path, $wide:expr, $tanh:path, $sigmoid:path, $few:path) => {
         impl Scalar for $t {
             const ZERO: Self = 0.0;
             const ONE: Self = 1.0;
@@ -199,6 +199,9 @@ macro_rules! impl_scalar {
                     }
                     return;
                 }
+                if $wide(m, k, n, a, sa, b, sb, beta, &mut *c, sc) {
+                    return;
+                }
                 let strides = |s: (usize, usize)| (s.0 as isize, s.1 as isize);
                 let ((rsa, csa), (rsb, csb), (rsc, csc)) = (strides(sa), strides(sb), strides(sc));
                 // SAFETY: check_view proved every index (i*rs + j*cs) of the three views lies
@@ -233,11 +236,20 @@ fn sigmoid_f64(x: f64) -> f64 {
 impl_scalar!(
     f32,
     matrixmultiply::sgemm,
+    crate::gemm_avx512::gemm_if_available,
     crate::activation::tanh_f32,
     crate::activation::sigmoid_f32,
     crate::few_rows::f32
 );
-impl_scalar!(f64, matrixmultiply::dgemm, f64::tanh, sigmoid_f64, crate::few_rows::generic);
+// f64 has no kernel of its own: matrixmultiply computes all its products.
+impl_scalar!(
+    f64,
+    matrixmultiply::dgemm,
+    |_, _, _, _, _, _, _, _, _, _| false,
+    f64::tanh,
+    sigmoid_f64,
+    crate::few_rows::generic
+);
 
 /// Products with at least this many multiply-adds are split in two row blocks.
 const SPLIT_WORK: usize = 1 << 24;
@@ -287,7 +299,8 @@ fn by_rows<T: Scalar>(
 const FEW_ROWS: usize = 4;
 
 /// C[m×n] = A[m×k] · B[n×k]ᵀ + beta·C, all row-major and contiguous, on up to `threads`
-/// threads (resolved, see [`resolve_threads`]).
+/// threads (resolved, see [`resolve_threads`]); `bt` is B transposed (`k × n`, see
+/// [`transpose`]), which the GEMM kernels read by rows.
 #[track_caller]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn gemm_nt<T: Scalar>(
@@ -296,6 +309,7 @@ pub(crate) fn gemm_nt<T: Scalar>(
     k: usize,
     a: &[T],
     b: &[T],
+    bt: &[T],
     beta: T,
     c: &mut [T],
     threads: usize,
@@ -303,16 +317,26 @@ pub(crate) fn gemm_nt<T: Scalar>(
     if m <= FEW_ROWS {
         return T::few_rows(m, n, k, &a[..m * k], &b[..n * k], beta, &mut c[..m * n]);
     }
-    by_rows(m, n, k, c, threads, |r, c| {
-        T::gemm_raw(r.len(), k, n, &a[r.start * k..], (k, 1), b, (1, k), beta, c, (n, 1));
-    });
+    gemm_nn(m, n, k, a, bt, beta, c, threads)
+}
+
+/// `dst` (resized to `cols × rows`) = `src` (`rows × cols`, row-major) transposed.
+pub(crate) fn transpose<T: Scalar>(rows: usize, cols: usize, src: &[T], dst: &mut Vec<T>) {
+    dst.resize(rows * cols, T::ZERO);
+    // Row by row of `dst`: its writes run on, and the column of `src` it reads is the
+    // neighbour of the last one, so in cache for the next 15.
+    for (j, out) in dst.chunks_exact_mut(rows).enumerate() {
+        for (o, row) in out.iter_mut().zip(src.chunks_exact(cols)) {
+            *o = row[j];
+        }
+    }
 }
 
 /// How a forward pass computes its `A · Bᵀ` products.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Products {
     /// A batch, for training and [`predict`](crate::Network::predict): [`gemm_nt`] on up to
-    /// this many threads (resolved).
+    /// this many threads (resolved), which takes the weights transposed.
     Batched(usize),
     /// One sequence ([`predict_one`](crate::Network::predict_one)): every product by dot
     /// products (`crate::few_rows`), whatever its rows, on the calling thread. Its length
@@ -322,7 +346,13 @@ pub(crate) enum Products {
 }
 
 impl Products {
-    /// C[m×n] = A[m×k] · B[n×k]ᵀ + beta·C, all row-major and contiguous.
+    /// Whether [`Products::nt`] reads B transposed (`bt`).
+    pub(crate) fn transposed(self) -> bool {
+        matches!(self, Products::Batched(_))
+    }
+
+    /// C[m×n] = A[m×k] · B[n×k]ᵀ + beta·C, all row-major and contiguous; `bt` is B transposed
+    /// if [`Products::transposed`], else unread.
     #[track_caller]
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn nt<T: Scalar>(
@@ -332,11 +362,12 @@ impl Products {
         k: usize,
         a: &[T],
         b: &[T],
+        bt: &[T],
         beta: T,
         c: &mut [T],
     ) {
         match self {
-            Products::Batched(threads) => gemm_nt(m, n, k, a, b, beta, c, threads),
+            Products::Batched(threads) => gemm_nt(m, n, k, a, b, bt, beta, c, threads),
             Products::Dots => T::few_rows(m, n, k, &a[..m * k], &b[..n * k], beta, &mut c[..m * n]),
         }
     }
@@ -405,7 +436,9 @@ mod tests {
         let bt: Vec<f64> = (0..n * k).map(|i| (i as f64).sin()).collect();
         let mut c = vec![1.0; m * n];
         let close = |x: &[f64], y: &[f64]| x.iter().zip(y).all(|(a, b)| (a - b).abs() < 1e-12);
-        gemm_nt(m, n, k, &a, &bt, 0.0, &mut c, 1);
+        let mut b_t = Vec::new();
+        transpose(n, k, &bt, &mut b_t);
+        gemm_nt(m, n, k, &a, &bt, &b_t, 0.0, &mut c, 1);
         assert!(close(&c, &naive(m, n, k, |i, p| a[i * k + p], |p, j| bt[j * k + p])));
         let b: Vec<f64> = (0..k * n).map(|i| (i as f64).cos()).collect();
         gemm_nn(m, n, k, &a, &b, 0.0, &mut c, 1);
@@ -424,9 +457,11 @@ mod tests {
         let (m, n, k) = (300, 300, 200); // above SPLIT_WORK, so split in two row blocks
         let a: Vec<f32> = (0..m * k).map(|i| ((i * 7919) % 1000) as f32 / 999.0 - 0.5).collect();
         let b: Vec<f32> = (0..n * k).map(|i| ((i * 104_729) % 997) as f32 / 996.0 - 0.5).collect();
+        let mut bt = Vec::new();
+        transpose(n, k, &b, &mut bt);
         let run = |threads| {
             let mut c = vec![0.0f32; m * n];
-            gemm_nt(m, n, k, &a, &b, 0.0, &mut c, threads);
+            gemm_nt(m, n, k, &a, &b, &bt, 0.0, &mut c, threads);
             let mut d = vec![0.0f32; m * k];
             gemm_nn(m, k, n, &c, &b, 0.0, &mut d, threads);
             let mut e = vec![0.0f32; n * k];
