@@ -9,9 +9,10 @@ use crate::scalar::Scalar;
 /// Forward rows. `xp`, `hp`: `n × 4H` projections (`xp` holds `b_ih`, `hp` lacks `b_hh`);
 /// writes activated gates `act` (`n × 4H`), the cell state `c`, `tc = tanh(c)` and `h`.
 ///
-/// Compiled twice, for the baseline (SSE2) and for AVX2, which runs where the CPU has it:
-/// the activations take eight lanes instead of four (a third of a default-network step).
-/// Both do the same IEEE operations lane by lane, so they give the same bits.
+/// Compiled three times, for the baseline (SSE2), AVX2 and AVX-512F, the widest the CPU
+/// has running: the activations take eight or sixteen lanes instead of four (a third of a
+/// default-network step). All do the same IEEE operations lane by lane, so they give the
+/// same bits.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn forward_rows<T: Scalar>(
     hd: usize,
@@ -24,6 +25,11 @@ pub(crate) fn forward_rows<T: Scalar>(
     tc: &mut [T],
     h: &mut [T],
 ) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx512f") {
+        // SAFETY: the CPU has AVX-512F (checked just above).
+        return unsafe { forward_rows_avx512(hd, xp, hp, b_hh, cprev, act, c, tc, h) };
+    }
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has AVX2 (checked just above).
@@ -40,6 +46,27 @@ pub(crate) fn forward_rows<T: Scalar>(
 #[target_feature(enable = "avx2")]
 #[allow(clippy::too_many_arguments)]
 unsafe fn forward_rows_avx2<T: Scalar>(
+    hd: usize,
+    xp: &[T],
+    hp: &[T],
+    b_hh: &[T],
+    cprev: &[T],
+    act: &mut [T],
+    c: &mut [T],
+    tc: &mut [T],
+    h: &mut [T],
+) {
+    forward_rows_any(hd, xp, hp, b_hh, cprev, act, c, tc, h)
+}
+
+/// [`forward_rows_any`] compiled for AVX-512F.
+///
+/// # Safety
+/// The CPU has AVX-512F.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn forward_rows_avx512<T: Scalar>(
     hd: usize,
     xp: &[T],
     hp: &[T],
@@ -132,10 +159,10 @@ mod tests {
 
     #[cfg(target_arch = "x86_64")]
     #[test]
-    fn the_avx2_build_gives_the_baseline_bits() {
-        if !std::arch::is_x86_feature_detected!("avx2") {
-            return;
-        }
+    fn the_avx2_and_avx512_builds_give_the_baseline_bits() {
+        let avx2 = std::arch::is_x86_feature_detected!("avx2");
+        let avx512 = std::arch::is_x86_feature_detected!("avx512f");
+        eprintln!("checked against the baseline: AVX2 {avx2}, AVX-512F {avx512} (as the CPU has)");
         // Two rows of H = 13 (lanes left over), pre-activations out to ±30 (the clamps).
         let (hd, rows) = (13, 2);
         let val = |i: usize, s: usize| ((i * s) % 1201) as f32 / 20.0 - 30.0;
@@ -143,18 +170,27 @@ mod tests {
             (0..rows * 4 * hd).map(|i| (val(i, 7919), val(i, 104_729) / 3.0)).unzip();
         let b_hh: Vec<f32> = (0..4 * hd).map(|i| val(i, 31) / 30.0).collect();
         let cprev: Vec<f32> = (0..rows * hd).map(|i| val(i, 17) / 10.0).collect();
-        let run = |avx2: bool| {
+        let run = |build: &str| {
             let (mut act, mut c) = (vec![0.0f32; rows * 4 * hd], vec![0.0f32; rows * hd]);
             let (mut tc, mut h) = (c.clone(), c.clone());
             let (a, cc, t, hh) = (&mut act[..], &mut c[..], &mut tc[..], &mut h[..]);
-            if avx2 {
-                // SAFETY: the CPU has AVX2 (checked above).
-                unsafe { forward_rows_avx2(hd, &xp, &hp, &b_hh, &cprev, a, cc, t, hh) };
-            } else {
-                forward_rows_any(hd, &xp, &hp, &b_hh, &cprev, a, cc, t, hh);
+            match build {
+                // SAFETY: the CPU has AVX2 (checked where called).
+                "avx2" => unsafe { forward_rows_avx2(hd, &xp, &hp, &b_hh, &cprev, a, cc, t, hh) },
+                // SAFETY: the CPU has AVX-512F (checked where called).
+                "avx512" => unsafe {
+                    forward_rows_avx512(hd, &xp, &hp, &b_hh, &cprev, a, cc, t, hh)
+                },
+                _ => forward_rows_any(hd, &xp, &hp, &b_hh, &cprev, a, cc, t, hh),
             }
             [act, c, tc, h].map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<u32>>())
         };
-        assert_eq!(run(true), run(false));
+        let baseline = run("baseline");
+        if avx2 {
+            assert_eq!(run("avx2"), baseline);
+        }
+        if avx512 {
+            assert_eq!(run("avx512"), baseline);
+        }
     }
 }
