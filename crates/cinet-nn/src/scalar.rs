@@ -323,14 +323,11 @@ pub(crate) fn gemm_nt<T: Scalar>(
 /// `dst` (resized to `cols × rows`) = `src` (`rows × cols`, row-major) transposed.
 pub(crate) fn transpose<T: Scalar>(rows: usize, cols: usize, src: &[T], dst: &mut Vec<T>) {
     dst.resize(rows * cols, T::ZERO);
-    // Eight rows of `src` at a time, read along: each column of theirs is eight
-    // neighbours in `dst`, and the reads run on (a column at a time read one line a value).
-    for (i0, block) in src[..rows * cols].chunks(8 * cols).enumerate() {
-        let r = block.len() / cols;
-        for (j, out) in dst.chunks_exact_mut(rows).enumerate() {
-            for (t, o) in out[8 * i0..8 * i0 + r].iter_mut().enumerate() {
-                *o = block[t * cols + j];
-            }
+    // Row by row of `dst`: its writes run on, and the column of `src` it reads is the
+    // neighbour of the last one, so in cache for the next 15.
+    for (j, out) in dst.chunks_exact_mut(rows).enumerate() {
+        for (o, row) in out.iter_mut().zip(src.chunks_exact(cols)) {
+            *o = row[j];
         }
     }
 }
