@@ -2,14 +2,16 @@
 //! training and [`predict`](crate::Network::predict) where the CPU has
 //! AVX-512F (`scalar` picks it; elsewhere `matrixmultiply` computes them).
 //!
-//! Owns: [`available`], [`gemm`] and [`gemm_if_available`]. Every entry of C gets the operations of
-//! `matrixmultiply`'s sgemm with its fused multiply-add kernels (FMA-AVX2 and
-//! AVX-512 alike), in the same order: k is cut into blocks of [`KC`]; within
-//! a block a sum starts at zero and takes one fused multiply-add per k, in
-//! order; the first block's sum overwrites C (beta 0) or is added to beta·C,
-//! each later one is added to C. Only the tiling across rows and columns
-//! differs, which no entry sees, so both paths give the same bits (the tests
-//! hold this kernel and `matrixmultiply` to a scalar model of that order).
+//! Owns: [`available`], [`gemm`] and [`gemm_if_available`]. Every entry of C
+//! gets the operations of `matrixmultiply`'s sgemm with its fused
+//! multiply-add kernels (FMA-AVX2 and AVX-512 alike), in the same order: k is
+//! cut into blocks of [`KC`]; within a block a sum starts at zero and takes
+//! one fused multiply-add per k, in order; the first block's sum overwrites C
+//! (beta 0) or is added to beta·C, each later one is added to C. Only the
+//! tiling across rows and columns differs, which no entry sees, so both paths
+//! give the same bits (the tests hold this kernel and `matrixmultiply` to a
+//! scalar model of that order). `matrixmultiply`'s kernels for CPUs without
+//! FMA multiply and add apart, so those CPUs differ from both, as before.
 //!
 //! It is faster because it packs nothing: B has contiguous rows in all our
 //! products (the cells' weights are transposed once a batch), so a tile

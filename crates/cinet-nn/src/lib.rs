@@ -10,8 +10,9 @@
 //! and [`evaluate`]; 0 = `min(2, cores)`); results are bit-identical whatever the count.
 //!
 //! Throughput (`examples/throughput.rs`, batch 100, hidden 50, input 1000, length 10): LSTM-3
-//! about 6,000 training sequences/s on one thread and 6,500-7,100 on two, GRU-1 12,600 / 16,300,
-//! RNN-1 26,000 / 30,000-33,000 (2-core AVX-512 Xeon VM, noisy; see the crate's commit log).
+//! about 5,800 training sequences/s on one thread and 10,100-12,500 on two, GRU-1 10,100 /
+//! 19,100-21,500, RNN-1 25,600 / 47,300-56,800 (2-core AVX-512 Xeon VM, shared and noisy; see the
+//! README's speed section).
 #![deny(missing_docs)]
 
 mod activation;

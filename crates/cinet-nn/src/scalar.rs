@@ -1,5 +1,6 @@
 //! The floating-point element type of the networks (`f32` for speed, `f64` for gradient checks)
-//! and, crate-private, the three matrix products the cells need, over `matrixmultiply`.
+//! and, crate-private, the three matrix products the cells need, over `matrixmultiply` (f32 on
+//! AVX-512 CPUs: `gemm_avx512`, the same bits).
 //!
 //! Owns: the [`Scalar`] trait (sealed), activation functions, safe row-major GEMM wrappers,
 //! and `Products`, which tells a forward pass to use them or dot products alone.
