@@ -23,7 +23,8 @@
 //! counts is copied.
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::Mutex;
+use std::sync::{Condvar, Mutex};
+use std::time::{Duration, Instant};
 
 use super::{Counts, Layout, Priors, Tokens};
 use crate::rng::{derive_seed, Rng};
@@ -214,7 +215,7 @@ impl Partition {
         let member = |me: usize| {
             let run = || this.member(me, team, seeds, pr, start, &barrier, &changes);
             std::panic::catch_unwind(std::panic::AssertUnwindSafe(run)).inspect_err(|_| {
-                barrier.broken.store(true, Ordering::Release);
+                barrier.break_up();
             })
         };
         let out = std::thread::scope(|s| {
@@ -254,10 +255,11 @@ impl Partition {
         for &seed in seeds {
             for r in 0..p {
                 let set = &changes[round % 2];
+                let busy = Instant::now();
                 for g in (me..p).step_by(team) {
                     self.cell(g, r, seed, pr, &nk, &mut local, &set[g]);
                 }
-                barrier.wait();
+                barrier.wait(busy.elapsed() / SPIN_SHARE);
                 for change in set {
                     for (n, &d) in nk.iter_mut().zip(lock(change).iter()) {
                         *n = n.wrapping_add(d);
@@ -325,41 +327,81 @@ fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-/// A barrier that spins, then yields: a round lasts about a millisecond, and
-/// waking a sleeping thread takes a good part of one.
+/// How long a member spins at the barrier before it sleeps, as a share of
+/// its own cells' time that round. A partner later by more is most often
+/// not running (another process has its core, or it waits for this
+/// member's), and spinning then only keeps it waiting: with one core busy
+/// elsewhere, two threads that spun 65,536 pauses, then yielded, ran at
+/// 0.43-0.48x one thread (as with a 1 ms spin), and at 0.87x with a quarter
+/// (`examples/threads_ab.rs`, dense corpus, interleaved sampler).
+const SPIN_SHARE: u32 = 4;
+
+/// A barrier that spins for a while, then sleeps: waking a sleeping thread
+/// takes a good part of a round.
 struct SpinBarrier {
     n: usize,
     arrived: AtomicUsize,
     generation: AtomicUsize,
+    /// Members asleep on `wake`, or about to be.
+    sleepers: AtomicUsize,
+    sleep: Mutex<()>,
+    wake: Condvar,
     /// Set when a member panicked: waiting members panic too.
     broken: AtomicBool,
 }
 
 impl SpinBarrier {
     fn new(n: usize) -> Self {
-        let (arrived, generation) = (AtomicUsize::new(0), AtomicUsize::new(0));
-        SpinBarrier { n, arrived, generation, broken: AtomicBool::new(false) }
+        let (arrived, generation, sleepers) =
+            (AtomicUsize::new(0), AtomicUsize::new(0), AtomicUsize::new(0));
+        let (sleep, wake, broken) = (Mutex::new(()), Condvar::new(), AtomicBool::new(false));
+        SpinBarrier { n, arrived, generation, sleepers, sleep, wake, broken }
     }
 
-    /// Returns once all `n` members have called it (for this generation).
-    fn wait(&self) {
+    /// Returns once all `n` members have called it (for this generation),
+    /// spinning for `spin` at first.
+    fn wait(&self, spin: Duration) {
         let generation = self.generation.load(Ordering::Acquire);
         if self.arrived.fetch_add(1, Ordering::AcqRel) + 1 == self.n {
             self.arrived.store(0, Ordering::Relaxed);
-            self.generation.fetch_add(1, Ordering::Release);
+            // SeqCst with the sleepers' count: a member either sees the new
+            // generation before it sleeps or is counted, and woken.
+            self.generation.fetch_add(1, Ordering::SeqCst);
+            if self.sleepers.load(Ordering::SeqCst) > 0 {
+                self.wake_all();
+            }
             return;
         }
+        let start = Instant::now();
         let mut spins = 0u32;
         while self.generation.load(Ordering::Acquire) == generation {
             assert!(!self.broken.load(Ordering::Acquire), "another member of the team panicked");
-            if spins < 1 << 16 {
-                spins += 1;
+            spins = spins.wrapping_add(1);
+            if !spins.is_multiple_of(64) || start.elapsed() < spin {
                 std::hint::spin_loop();
-            } else {
-                // More threads than cores: let the others run.
-                std::thread::yield_now();
+                continue;
             }
+            self.sleepers.fetch_add(1, Ordering::SeqCst);
+            let mut asleep = lock(&self.sleep);
+            while self.generation.load(Ordering::SeqCst) == generation
+                && !self.broken.load(Ordering::Acquire)
+            {
+                asleep = self.wake.wait(asleep).unwrap_or_else(|e| e.into_inner());
+            }
+            drop(asleep);
+            self.sleepers.fetch_sub(1, Ordering::SeqCst);
         }
+    }
+
+    /// Makes every waiting member panic, asleep or not.
+    fn break_up(&self) {
+        self.broken.store(true, Ordering::Release);
+        self.wake_all();
+    }
+
+    fn wake_all(&self) {
+        let _asleep = lock(&self.sleep);
+        self.wake.notify_all();
     }
 }
 
@@ -411,8 +453,10 @@ mod tests {
         let barrier = SpinBarrier::new(2);
         let got = std::panic::catch_unwind(|| {
             std::thread::scope(|s| {
-                let waiting = s.spawn(|| barrier.wait());
-                barrier.broken.store(true, Ordering::Release);
+                let waiting = s.spawn(|| barrier.wait(Duration::ZERO));
+                // Most likely past the spin, so that the member is woken from its sleep.
+                std::thread::sleep(Duration::from_millis(2));
+                barrier.break_up();
                 waiting.join()
             })
         });
