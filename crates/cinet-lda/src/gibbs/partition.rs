@@ -177,17 +177,18 @@ impl Partition {
     }
 
     /// Writes n_wk, n_dk and the assignments back after the sweeps.
-    pub(crate) fn store(&self, nw: &mut [u32], nd: &mut [u32], z: &mut [u32]) {
+    pub(crate) fn store(&mut self, nw: &mut [u32], nd: &mut [u32], z: &mut [u32]) {
         let (k, kp) = (self.k, self.layout.width);
         for (w, &(g, r)) in self.rows.iter().enumerate() {
-            nw[w * k..][..k].copy_from_slice(&lock(&self.nw[g as usize])[r as usize * kp..][..k]);
+            nw[w * k..][..k]
+                .copy_from_slice(&part(&mut self.nw[g as usize])[r as usize * kp..][..k]);
         }
         for (s, row) in nd.chunks_exact_mut(k).enumerate() {
             let at = s / self.p * k;
-            row.copy_from_slice(&lock(&self.nd[s % self.p])[at..at + k]);
+            row.copy_from_slice(&part(&mut self.nd[s % self.p])[at..at + k]);
         }
-        for c in &self.cells {
-            let c = lock(c);
+        for c in &mut self.cells {
+            let c = part(c);
             for (&zc, &j) in c.z.iter().zip(&c.origin) {
                 z[j as usize] = zc;
             }
