@@ -20,9 +20,14 @@ pub fn run(f: Fit) -> Result<()> {
     let threads = f.lda.threads;
     let mut blocks = threads.map(|_| model.block_sweeps_with(f.sampler));
     let mut sample = || {
-        // Ten sweeps at a time (the same chain as one run of all of them), for progress.
-        for done in (0..sweeps).step_by(10) {
-            let n = 10.min(sweeps - done);
+        // In chunks (the same chain as one run of all of them), for progress:
+        // ten sweeps, but fifty for partitioned sweeps not learning priors
+        // (learnt every ten), as each of their runs copies the state in and
+        // out (0.3 ms, 2.5% of ten sweeps of the dense benchmark's corpus on
+        // two threads).
+        let chunk = if blocks.is_some() && !f.learn_priors { 50 } else { 10 };
+        for done in (0..sweeps).step_by(chunk) {
+            let n = chunk.min(sweeps - done);
             match &mut blocks {
                 None => model.run_sweeps_with(f.sampler, n),
                 Some(b) => b.run(&mut model, n),
@@ -31,7 +36,7 @@ pub fn run(f: Fit) -> Result<()> {
             if f.learn_priors && done + 10 >= 50 {
                 model.learn_priors(5);
             }
-            progress.set((done + 10).min(sweeps) as u64);
+            progress.set((done + n) as u64);
         }
     };
     // One pool for the whole fit; its size is the partitioned sweep's team.
