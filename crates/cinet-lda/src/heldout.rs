@@ -44,14 +44,22 @@ impl HeldOutScore {
 /// a few hundred tokens; on sparse scenes that noise alone made a model at the
 /// true K predict worse than one context.
 pub fn mean_phi(model: &mut LdaModel, sweeps: usize) -> Vec<f64> {
+    mean_phi_every(model, sweeps, 1)
+}
+
+/// phi averaged over `states` states of the chain, the current one and one
+/// every `every` sweeps after it. Consecutive states are close to one
+/// another, so spacing them averages over more of the posterior for the same
+/// number of states.
+pub fn mean_phi_every(model: &mut LdaModel, states: usize, every: usize) -> Vec<f64> {
     let mut acc = model.phi_by_object();
-    for _ in 1..sweeps {
-        model.sweep();
+    for _ in 1..states {
+        model.run_sweeps(every.max(1));
         for (a, p) in acc.iter_mut().zip(model.phi_by_object()) {
             *a += p;
         }
     }
-    let n = sweeps.max(1) as f64;
+    let n = states.max(1) as f64;
     acc.iter_mut().for_each(|a| *a /= n);
     acc
 }

@@ -33,7 +33,7 @@ pub mod vocabulary;
 pub use corpus::{Cleanup, CleanupReport, Corpus, Scene};
 pub use error::{Error, Result};
 pub use gibbs::partition::with_threads;
-pub use heldout::{leave_one_out, mean_phi, HeldOutScore};
+pub use heldout::{leave_one_out, mean_phi, mean_phi_every, HeldOutScore};
 pub use incremental::{FoldIn, OnlineParams};
 pub use metrics::{
     arun_2010, cao_juan_2009, deveaud_2014, griffiths_2004, log_likelihood, perplexity,

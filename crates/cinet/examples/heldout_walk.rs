@@ -2,7 +2,8 @@
 //! corpus, so that choice rules can be compared on the same walks without
 //! refitting: `cargo run --release -p cinet --example heldout_walk --
 //! SCENES.jsonl MIN_SCENES ALPHA[,ALPHA...] [FIRST_N] > walk.json` (rare objects
-//! removed over the whole file first; `MIN_WALK=K` walks at least to K).
+//! removed over the whole file first; `MIN_WALK=K` walks at least to K;
+//! `AVERAGE=N EVERY=S`: phi averaged over N states, S sweeps apart).
 
 use cinet::heldout::{points, HeldOut};
 use cinet::ContextModelParams;
@@ -25,6 +26,12 @@ fn main() {
         let mut ho = HeldOut::default();
         if let Ok(k) = std::env::var("MIN_WALK") {
             ho.min_walk = k.parse().expect("MIN_WALK");
+        }
+        if let Ok(n) = std::env::var("AVERAGE") {
+            ho.average = n.parse().expect("AVERAGE");
+        }
+        if let Ok(n) = std::env::var("EVERY") {
+            ho.every = n.parse().expect("EVERY");
         }
         let pts = points(&corpus, &params, &ho, params.max_contexts).unwrap();
         let pts: Vec<_> = pts

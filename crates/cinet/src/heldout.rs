@@ -16,7 +16,7 @@
 //! those); this is a whole-corpus decider, like the metrics.
 
 use cinet_lda::rng::derive_seed;
-use cinet_lda::{leave_one_out, mean_phi, Corpus, Scene};
+use cinet_lda::{leave_one_out, mean_phi_every, Corpus, Scene};
 use rayon::prelude::*;
 
 use crate::context_model::{ContextModel, ContextModelParams};
@@ -30,7 +30,8 @@ use crate::error::{Error, Result};
 /// | `sweeps` | 1000 | Gibbs sweeps of each fit at one context and after each growth, at most |
 /// | `budget` | 10,000,000 | token updates a fit is given: sweeps = budget / tokens, from 40 up to `sweeps` (sparse corpora need many sweeps, dense ones converge in few) |
 /// | `scored` | 2,500 | held-out scenes scored at each K, at most (a seeded choice, the same at every K): leave-one-out costs a fold-in per object |
-/// | `average` | 50 | states of the chain each scored phi is averaged over |
+/// | `average` | 200 | states of the chain each scored phi is averaged over, at most |
+/// | `every` | 10 | sweeps between two averaged states, at most (both are cut so that the states take at most twice a fit's sweeps: [`HeldOut::averaging`]) |
 /// | `patience` | 8 | stop the walk this many contexts past the best so far (never before `min_walk`) |
 /// | `alphas` | 0.9, 0.3, 0.1 | the scene-context priors tried; the one whose best K predicts best is kept (by `estimate`); none: the model's own |
 /// | `min_walk` | 20 | walk at least this far: the score can dip below one context's before it rises |
@@ -52,6 +53,8 @@ pub struct HeldOut {
     pub scored: usize,
     /// States averaged into each scored phi (>= 1).
     pub average: usize,
+    /// Sweeps between two averaged states (>= 1).
+    pub every: usize,
     /// Contexts past the best before the walk stops.
     pub patience: usize,
     /// Contexts the walk reaches before patience applies.
@@ -84,7 +87,8 @@ impl Default for HeldOut {
             sweeps: 1000,
             budget: 10_000_000,
             scored: 2500,
-            average: 50,
+            average: 200,
+            every: 10,
             patience: 8,
             min_walk: 20,
             alphas: HELDOUT_ALPHAS.to_vec(),
@@ -141,6 +145,9 @@ impl HeldOut {
         if self.average == 0 {
             return Err(Error::param("average", 0, "must be at least 1"));
         }
+        if self.every == 0 {
+            return Err(Error::param("every", 0, "must be at least 1"));
+        }
         if self.alphas.iter().any(|a| !(a.is_finite() && *a > 0.0)) {
             return Err(Error::param("alphas", format!("{:?}", self.alphas), "positive numbers"));
         }
@@ -150,6 +157,27 @@ impl HeldOut {
     /// The sweeps of each fit of a corpus of `tokens` tokens.
     pub fn sweeps_for(&self, tokens: usize) -> usize {
         (self.budget / tokens.max(1)).clamp(40.min(self.sweeps), self.sweeps)
+    }
+
+    /// The states a fold's scored phi is averaged over and the sweeps between
+    /// two, for a fold of `tokens` tokens: `average` states `every` sweeps
+    /// apart, moved closer (down to consecutive states) and then made fewer
+    /// until they take at most twice the sweeps of a fit.
+    ///
+    /// Why so many: on sparse scenes one state's contexts are noisy, and 50
+    /// consecutive states are still close to one state. On a sparse world of
+    /// 20 contexts (`cargo run --release -p cinet-lda --example
+    /// sparse_predictive -- 20 7020001`) a chain at K = 20 predicts held-out
+    /// objects at -5.630 nats with 50 consecutive states, -5.594 with 200
+    /// states 10 sweeps apart, and one context at -5.596; with the former the
+    /// walk's score at the true K stayed below one context's. A dense corpus
+    /// gets few sweeps a fit (its fits converge in few), so its states stay
+    /// consecutive.
+    pub fn averaging(&self, tokens: usize) -> (usize, usize) {
+        let cap = 2 * self.sweeps_for(tokens);
+        let every = self.every.min(cap / self.average.max(1)).max(1);
+        let states = self.average.min(cap / every).max(1);
+        (states, every)
     }
 
     /// Whether a walk that has reached `k` contexts with its best score at
@@ -371,7 +399,7 @@ fn deal(corpus: &Corpus, params: &ContextModelParams, ho: &HeldOut) -> Result<Ve
 }
 
 /// Scores every fold's model at `k` contexts on its held-out scenes, in
-/// parallel: phi averaged over `ho.average` states of each fold's chain, and
+/// parallel: phi averaged over states of each fold's chain ([`HeldOut::averaging`]), and
 /// each held-out scene's objects predicted from the rest of the scene.
 fn score_folds(
     params: &ContextModelParams,
@@ -385,7 +413,8 @@ fn score_folds(
         .enumerate()
         .map(|(f, &(lda, held))| {
             let mut lda = lda.clone();
-            let phi = mean_phi(&mut lda, ho.average);
+            let (states, every) = ho.averaging(lda.tokens());
+            let phi = mean_phi_every(&mut lda, states, every);
             let scenes: Vec<&[u32]> = held.known.iter().map(Vec::as_slice).collect();
             let seed = derive_seed(params.seed ^ 0x4E1D_u64, (k * 1000 + f) as u64);
             let (total, by) = leave_one_out(&phi, k, lda.alpha(), &scenes, presence, seed);
@@ -451,6 +480,20 @@ mod tests {
         let score = by_scene.iter().sum::<f64>() / by_scene.len() as f64;
         let scenes = (0..by_scene.len()).collect();
         HeldOutPoint { contexts, score, by_scene, scenes }
+    }
+
+    #[test]
+    fn states_are_spaced_on_sparse_corpora_and_stay_consecutive_on_dense_ones() {
+        let ho = HeldOut::default();
+        // A sparse fold of 8,000 tokens gets 1,000 sweeps a fit: 200 states 10 apart.
+        assert_eq!(ho.averaging(8_000), (200, 10));
+        // A dense fold of 115,000 tokens gets 86 sweeps a fit: 172 consecutive states.
+        assert_eq!(ho.averaging(115_000), (172, 1));
+        for tokens in [1, 100, 5_000, 20_000, 60_000, 1_000_000, 100_000_000] {
+            let (states, every) = ho.averaging(tokens);
+            assert!(states >= 1 && every >= 1, "{tokens}: {states} x {every}");
+            assert!(states * every <= 2 * ho.sweeps_for(tokens), "{tokens}: {states} x {every}");
+        }
     }
 
     #[test]
