@@ -120,10 +120,13 @@ pub(crate) fn layout(k: usize, tokens: usize) -> Layout {
     Layout { path: Path::Scalar, width: k }
 }
 
-/// `n` sweeps with `c.nw` in the rows of `layout` (from [`layout`]): the
-/// draws of [`sweeps`].
+/// `n` sweeps with `c.nw` in the rows of `layout` (from [`layout`]) and
+/// `c.nd` in rows `nd_width` wide (K, or `layout`'s width): the draws of
+/// [`sweeps`].
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn sweeps_laid_out(
     layout: Layout,
+    nd_width: usize,
     n: usize,
     rng: &mut Rng,
     pr: Priors,
@@ -133,19 +136,21 @@ pub(crate) fn sweeps_laid_out(
 ) {
     #[cfg(target_arch = "x86_64")]
     if layout.path != Path::Scalar {
-        return simd::sweeps_padded(simd::short_scenes(&t), n, rng, pr, c, t, first);
+        return simd::sweeps_padded(simd::short_scenes(&t), nd_width, n, rng, pr, c, t, first);
     }
     let _ = layout;
+    assert_eq!(nd_width, c.k, "the plain sweep reads nd in rows of K");
     sweeps_scalar(n, rng, pr, c, t, first)
 }
 
-/// The plain state of a sweep: the counts (nw in rows `kp` wide, the first
-/// K lanes real, so the kernel's padded rows serve too), the stale inverses
-/// and the draws to the next refresh.
+/// The plain state of a sweep: the counts (nw in rows `kp` wide and nd in
+/// rows `kd` wide, the first K lanes real, so the kernel's padded rows
+/// serve too), the stale inverses and the draws to the next refresh.
 struct Plain<'a> {
     pr: Priors,
     k: usize,
     kp: usize,
+    kd: usize,
     nd: &'a mut [u32],
     nw: &'a mut [u32],
     nk: &'a mut [u32],
@@ -173,7 +178,7 @@ impl Plain<'_> {
         let (k, pr) = (self.k, self.pr);
         let old = t.z[j] as usize;
         let w = t.objects[j] as usize;
-        let nd = &self.nd[d * k..(d + 1) * k];
+        let nd = &self.nd[d * self.kd..][..k];
         let nw = &self.nw[w * self.kp..][..k];
         for (i, cd) in cdf.iter_mut().enumerate() {
             let own = (i == old) as u32;
@@ -185,9 +190,9 @@ impl Plain<'_> {
 
     /// Moves token `j` of scene `d` to context `new`.
     fn count(&mut self, t: &mut Tokens, d: usize, j: usize, new: usize) {
-        let (k, old, w) = (self.k, t.z[j] as usize, t.objects[j] as usize);
-        self.nd[d * k + old] -= 1;
-        self.nd[d * k + new] += 1;
+        let (old, w) = (t.z[j] as usize, t.objects[j] as usize);
+        self.nd[d * self.kd + old] -= 1;
+        self.nd[d * self.kd + new] += 1;
         self.nw[w * self.kp + old] -= 1;
         self.nw[w * self.kp + new] += 1;
         self.nk[old] -= 1;
@@ -219,6 +224,7 @@ pub(crate) fn sweep_scalar(rng: &mut Rng, pr: Priors, c: Counts, mut t: Tokens, 
         pr,
         k,
         kp: k,
+        kd: k,
         nd: c.nd,
         nw: c.nw,
         nk: c.nk,
@@ -275,8 +281,9 @@ mod tests {
                 let (objects, z0, starts) = state(k, v, &lens, seed as u64 + 7);
                 let pr = Priors { alpha: 0.9, beta: 0.01, vbeta: 0.01 * v as f32 };
                 // The plain sweep, or `sweeps` (the register kernel where
-                // the CPU has AVX2 and K <= 32).
-                let run = |plain: bool, split: Option<bool>| {
+                // the CPU has AVX2 and K <= 32), or the kernel's variants:
+                // (split, nd padded).
+                let run = |plain: bool, split: Option<(bool, bool)>| {
                     let mut z = z0.clone();
                     let [mut nd, mut nw, mut nk] = counts(k, v, &objects, &z, &starts);
                     let mut rng = Rng::new(11);
@@ -293,8 +300,8 @@ mod tests {
                             let t = Tokens { objects: &objects, z: &mut z, starts: &starts };
                             match split {
                                 #[cfg(target_arch = "x86_64")]
-                                Some(split) if k <= 32 && crate::gibbs::simd::has_avx2() => {
-                                    simd::sweeps_split(split, n, &mut rng, pr, c, t, 0)
+                                Some((split, pad)) if k <= 32 && crate::gibbs::simd::has_avx2() => {
+                                    simd::sweeps_split(split, pad, n, &mut rng, pr, c, t, 0)
                                 }
                                 _ => sweeps(n, &mut rng, pr, c, t, 0),
                             }
@@ -311,8 +318,9 @@ mod tests {
                     [want.1.clone(), want.2.clone(), want.3.clone()],
                     "k = {k}: the counts left the assignments"
                 );
-                // The dispatch, and both kernel variants.
-                for split in [None, Some(false), Some(true)] {
+                // The dispatch, and every kernel variant.
+                let variants = [(false, false), (true, false), (false, true), (true, true)];
+                for split in [None].into_iter().chain(variants.map(Some)) {
                     assert!(run(false, split) == want, "k = {k}, v = {v}, split {split:?}");
                 }
             }

@@ -20,10 +20,11 @@ static ONE_HOT: [i32; 64] = {
 /// rows apart (`SPLIT`); the same draws either way.
 const SPLIT_BELOW: usize = 24;
 
-/// `n` sweeps on a padded copy of nw (rows of whole blocks); `split`
-/// forces a kernel variant (else by [`SPLIT_BELOW`]).
+/// `n` sweeps on a padded copy of nw (rows of whole blocks), nd as it is
+/// (a padded copy of it too gained nothing on SUN RGB-D at K = 25, where
+/// its copies cost about what it saved).
 pub(super) fn sweeps(n: usize, rng: &mut Rng, pr: Priors, c: Counts, t: Tokens, first: usize) {
-    sweeps_split(short_scenes(&t), n, rng, pr, c, t, first)
+    sweeps_split(short_scenes(&t), false, n, rng, pr, c, t, first)
 }
 
 /// Whether `t`'s scenes are short enough for the `SPLIT` variant.
@@ -32,9 +33,12 @@ pub(super) fn short_scenes(t: &Tokens) -> bool {
     t.objects.len() < SPLIT_BELOW * scenes
 }
 
-/// [`sweeps`] with the kernel variant given.
+/// [`sweeps`] with the kernel variant given (`split`), on a padded copy of
+/// nd too if `pad_nd`; the same draws either way.
+#[allow(clippy::too_many_arguments)]
 pub(super) fn sweeps_split(
     split: bool,
+    pad_nd: bool,
     n: usize,
     rng: &mut Rng,
     pr: Priors,
@@ -44,15 +48,30 @@ pub(super) fn sweeps_split(
 ) {
     let (k, kp) = (c.k, 4 * c.k.div_ceil(4));
     let mut nw = super::super::simd::pad_rows(c.nw, k, kp);
-    let padded = Counts { k, nd: c.nd, nw: &mut nw, nk: c.nk };
-    sweeps_padded(split, n, rng, pr, padded, t, first);
+    if pad_nd {
+        let mut nd = super::super::simd::pad_rows(c.nd, k, kp);
+        let padded = Counts { k, nd: &mut nd, nw: &mut nw, nk: c.nk };
+        sweeps_padded(split, kp, n, rng, pr, padded, t, first);
+        super::super::simd::unpad_rows(&nd, kp, c.nd, k);
+    } else {
+        let padded = Counts { k, nd: c.nd, nw: &mut nw, nk: c.nk };
+        sweeps_padded(split, k, n, rng, pr, padded, t, first);
+    }
     super::super::simd::unpad_rows(&nw, kp, c.nw, k);
 }
 
 /// [`sweeps_split`] with `c.nw` already in rows of whole blocks of four
-/// (padding zero, and left so).
+/// (padding zero, and left so) and `c.nd` in rows `nd_width` wide: K, or
+/// whole blocks too (padding zero, and left so). Whole blocks spare the
+/// masked load and store of each scene's last block and keep a row's last
+/// store from sharing 16 bytes with the next row's first load (most
+/// likely what costs: the profile's hot spots are those first loads): in
+/// the partitioned sweep's cells on SUN RGB-D (K = 25, 4.2 tokens a scene
+/// in a cell) 2-4% faster sweeps, one thread or two.
+#[allow(clippy::too_many_arguments)]
 pub(super) fn sweeps_padded(
     split: bool,
+    nd_width: usize,
     n: usize,
     rng: &mut Rng,
     pr: Priors,
@@ -65,6 +84,8 @@ pub(super) fn sweeps_padded(
     assert!((1..=8).contains(&nb), "k = {k} out of the kernel's range");
     assert!(super::super::simd::has_avx2(), "no AVX2");
     assert!(c.nw.len().is_multiple_of(4 * nb), "nw is not in whole padded rows");
+    assert!(nd_width == k || nd_width == 4 * nb, "nd rows neither K nor whole blocks wide");
+    assert!(c.nd.len().is_multiple_of(nd_width), "nd is not in whole rows");
     let nw = c.nw;
     for _ in 0..n {
         let t = Tokens { objects: t.objects, z: &mut *t.z, starts: t.starts };
@@ -74,11 +95,11 @@ pub(super) fn sweeps_padded(
                     $(
                         // SAFETY: the CPU has AVX2 (asserted above).
                         $n if split => unsafe {
-                            kernel::<$n, true>(rng, pr, k, c.nd, nw, c.nk, t, first)
+                            kernel::<$n, true>(rng, pr, k, nd_width, c.nd, nw, c.nk, t, first)
                         },
                         // SAFETY: as above.
                         $n => unsafe {
-                            kernel::<$n, false>(rng, pr, k, c.nd, nw, c.nk, t, first)
+                            kernel::<$n, false>(rng, pr, k, nd_width, c.nd, nw, c.nk, t, first)
                         },
                     )*
                     _ => unreachable!(),
@@ -128,48 +149,50 @@ fn first_lanes(n: usize) -> __m128i {
     _mm_cmpgt_epi32(_mm_set1_epi32(n as i32), _mm_setr_epi32(0, 1, 2, 3))
 }
 
-/// Block `b` of an unpadded row of `k` counts (zero past `k`); the last
-/// block by a masked load (a copy of a few lanes would call memcpy, at
-/// every scene's end).
+/// Block `b` of a row (zero past its end); a last block of fewer than
+/// four lanes by a masked load (a copy of a few lanes would call memcpy,
+/// at every scene's end).
 #[target_feature(enable = "avx2")]
 #[inline]
-fn load_block<const NB: usize>(row: &[u32], b: usize) -> __m128i {
+fn load_block(row: &[u32], b: usize) -> __m128i {
     let q = &row[4 * b..];
-    if b + 1 < NB {
+    if q.len() >= 4 {
         let q: &[u32; 4] = q[..4].try_into().unwrap();
         // SAFETY: 4 readable lanes.
         unsafe { _mm_loadu_si128(q.as_ptr().cast()) }
     } else {
-        // SAFETY: only the lanes below q.len() (<= 4) are read.
-        unsafe { _mm_maskload_epi32(q.as_ptr().cast(), first_lanes(q.len().min(4))) }
+        // SAFETY: only the lanes below q.len() (< 4) are read.
+        unsafe { _mm_maskload_epi32(q.as_ptr().cast(), first_lanes(q.len())) }
     }
 }
 
-/// Stores block `b` into an unpadded row of `k` counts.
+/// Stores block `b` into a row (the lanes within it).
 #[target_feature(enable = "avx2")]
 #[inline]
-fn store_block<const NB: usize>(row: &mut [u32], b: usize, v: __m128i) {
+fn store_block(row: &mut [u32], b: usize, v: __m128i) {
     let q = &mut row[4 * b..];
-    if b + 1 < NB {
+    if q.len() >= 4 {
         let q: &mut [u32; 4] = (&mut q[..4]).try_into().unwrap();
         // SAFETY: 4 writable lanes.
         unsafe { _mm_storeu_si128(q.as_mut_ptr().cast(), v) }
     } else {
-        let n = q.len().min(4);
-        // SAFETY: only the lanes below q.len() (<= 4) are written.
+        let n = q.len();
+        // SAFETY: only the lanes below q.len() (< 4) are written.
         unsafe { _mm_maskstore_epi32(q.as_mut_ptr().cast(), first_lanes(n), v) }
     }
 }
 
 /// One sweep: NB blocks of four contexts (K <= 4 NB < K + 4), each in a
 /// 256-bit register, stream A's in the low half and B's in the high
-/// one. `nw` rows are 4 NB wide, zero past K; fewer than 2^24 tokens.
+/// one. `nw` rows are 4 NB wide, zero past K; `nd` rows `kd` wide (K, or
+/// 4 NB with zero past K); fewer than 2^24 tokens.
 #[allow(clippy::too_many_arguments)]
 #[target_feature(enable = "avx2,bmi1")]
 fn kernel<const NB: usize, const SPLIT: bool>(
     rng: &mut Rng,
     pr: Priors,
     k: usize,
+    kd: usize,
     nd: &mut [u32],
     nw: &mut [u32],
     nk: &mut [u32],
@@ -237,7 +260,7 @@ fn kernel<const NB: usize, const SPLIT: bool>(
     macro_rules! store_half {
         ($cur:ident, $half:literal) => {{
             let d = first + $cur.scene;
-            let row_d = &mut nd[d * k..(d + 1) * k];
+            let row_d = &mut nd[d * kd..][..kd];
             for i in 0..NB {
                 let v = if SPLIT {
                     ndv[$half][i]
@@ -246,7 +269,7 @@ fn kernel<const NB: usize, const SPLIT: bool>(
                 } else {
                     _mm256_extracti128_si256::<1>(ndj[i])
                 };
-                store_block::<NB>(row_d, i, v);
+                store_block(row_d, i, v);
             }
         }};
     }
@@ -254,9 +277,9 @@ fn kernel<const NB: usize, const SPLIT: bool>(
     macro_rules! load_half {
         ($cur:ident, $half:literal) => {{
             let d = first + $cur.scene;
-            let row_d = &nd[d * k..(d + 1) * k];
+            let row_d = &nd[d * kd..][..kd];
             for i in 0..NB {
-                let v = load_block::<NB>(row_d, i);
+                let v = load_block(row_d, i);
                 if SPLIT {
                     ndv[$half][i] = v;
                 } else if $half == 0 {
@@ -457,6 +480,7 @@ fn kernel<const NB: usize, const SPLIT: bool>(
         pr,
         k,
         kp: 4 * NB,
+        kd,
         nd,
         nw: rows.as_flattened_mut().as_flattened_mut(),
         nk,
