@@ -136,7 +136,12 @@ pub(crate) fn sweeps_laid_out(
 ) {
     #[cfg(target_arch = "x86_64")]
     if layout.path != Path::Scalar {
-        return simd::sweeps_padded(simd::short_scenes(&t), nd_width, n, rng, pr, c, t, first);
+        // With nd in whole blocks the joined variant however short the
+        // scenes: the split one was about 2% slower there, in the
+        // partitioned sweep's cells on SUN RGB-D (K = 25; measured, the
+        // cause not pinned down).
+        let split = nd_width != layout.width && simd::short_scenes(&t);
+        return simd::sweeps_padded(split, nd_width, n, rng, pr, c, t, first);
     }
     let _ = layout;
     assert_eq!(nd_width, c.k, "the plain sweep reads nd in rows of K");

@@ -17,7 +17,8 @@ static ONE_HOT: [i32; 64] = {
 
 /// Scenes shorter than this on average (SUN RGB-D's are 8.4 long, the
 /// synthetic benchmark's 100) run the kernel that keeps the two scene
-/// rows apart (`SPLIT`); the same draws either way.
+/// rows apart (`SPLIT`); the same draws either way. For nd in rows of K
+/// (with nd in whole blocks, `super::sweeps_laid_out` takes the other).
 const SPLIT_BELOW: usize = 24;
 
 /// `n` sweeps on a padded copy of nw (rows of whole blocks), nd as it is
