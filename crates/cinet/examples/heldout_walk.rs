@@ -3,7 +3,8 @@
 //! refitting: `cargo run --release -p cinet --example heldout_walk --
 //! SCENES.jsonl MIN_SCENES ALPHA[,ALPHA...] [FIRST_N] > walk.json` (rare objects
 //! removed over the whole file first; `MIN_WALK=K` walks at least to K;
-//! `AVERAGE=N EVERY=S`: phi averaged over N states, S sweeps apart).
+//! `AVERAGE=N EVERY=S`: phi averaged over N states, S sweeps apart; `SHED=1`:
+//! the Ks below the best fitted again by shedding, `HeldOut::shed`).
 
 use cinet::heldout::{points, HeldOut};
 use cinet::ContextModelParams;
@@ -32,6 +33,9 @@ fn main() {
         }
         if let Ok(n) = std::env::var("EVERY") {
             ho.every = n.parse().expect("EVERY");
+        }
+        if let Ok(s) = std::env::var("SHED") {
+            ho.shed = s == "1";
         }
         let pts = points(&corpus, &params, &ho, params.max_contexts).unwrap();
         let pts: Vec<_> = pts

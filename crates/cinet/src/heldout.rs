@@ -37,6 +37,7 @@ use crate::error::{Error, Result};
 /// | `min_walk` | 20 | walk at least this far: the score can dip below one context's before it rises |
 /// | `fits` | every fold | the folds fitted and scored, from the first (1: one split, as a perplexity is usually measured) |
 /// | `rule` | one standard error | how the walk's scores become a count |
+/// | `shed` | on | after the walk, shed contexts one at a time from the best K's models, scoring each, while the rule steps down ([`walk`]) |
 #[derive(Debug, Clone, PartialEq)]
 pub struct HeldOut {
     /// Number of folds (>= 2).
@@ -61,6 +62,9 @@ pub struct HeldOut {
     pub min_walk: usize,
     /// Scene-context priors to try (each > 0); empty: the model's own alpha.
     pub alphas: Vec<f64>,
+    /// After the walk, fit the Ks below the best again by shedding from the
+    /// best K's models (one standard error rule only; [`walk`]).
+    pub shed: bool,
 }
 
 /// How a held-out walk's scores become a count.
@@ -92,6 +96,7 @@ impl Default for HeldOut {
             patience: 8,
             min_walk: 20,
             alphas: HELDOUT_ALPHAS.to_vec(),
+            shed: true,
         }
     }
 }
@@ -220,11 +225,19 @@ pub fn choose(points: &[HeldOutPoint]) -> Option<usize> {
         let var = diff.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
         mean * n <= (var * n).sqrt()
     };
+    // One K down at a time; where a K has two fits (grown, and shed from a
+    // larger K: `HeldOut::shed`), the better of those within.
     let mut chosen = best;
-    while chosen > 0 && within(chosen - 1) {
-        chosen -= 1;
+    loop {
+        let k = points[chosen].contexts;
+        let below = (0..points.len())
+            .filter(|&i| points[i].contexts + 1 == k && within(i))
+            .max_by(|&a, &b| points[a].score.total_cmp(&points[b].score));
+        match below {
+            Some(i) => chosen = i,
+            None => return Some(chosen),
+        }
     }
-    Some(chosen)
 }
 
 /// Whether every scene lists each object at most once (real detections do).
@@ -259,6 +272,15 @@ struct Held {
 /// corpus (grown with the same sweeps), which `visit` sees at every K with
 /// the point just scored. Folds run in parallel; each has its own seed, so
 /// the walk is the same on any number of threads.
+///
+/// With [`HeldOut::shed`], the walk then goes back down from the best K: the
+/// best K's models (folds and whole corpus) shed their smallest context and
+/// are scored again at K - 1, then K - 2, ..., for as long as [`choose`] steps
+/// down that far, each such point after the walk's own in the list. Why: a
+/// fit grown to K from K - 1 can keep a poor split that the fit at K + 1
+/// mends, so the score peaks one past the true count (sparse worlds at
+/// k = 15 answered 16 on most seeds); a fit shed from the best K keeps what
+/// the larger fit found.
 ///
 /// # Errors
 /// [`Error::InvalidParam`] for settings out of range or a corpus with fewer
@@ -335,7 +357,10 @@ fn walk_folds(
     let mut full =
         if with_full { Some(ContextModel::fit(corpus, fit_params(params.seed))?) } else { None };
     let presence = presence_only(corpus);
+    let shed = ho.shed && ho.rule == HeldOutRule::OneStandardError;
     let (mut points, mut best) = (Vec::<HeldOutPoint>::new(), 0usize);
+    // The models of the best K so far, where the walk sheds from them after.
+    let mut at_best: Option<(Vec<ContextModel>, Option<ContextModel>)> = None;
     loop {
         let k = folds[0].model.contexts();
         let models: Vec<_> = folds.iter().map(|f| (f.model.lda(), &f.held)).collect();
@@ -343,6 +368,9 @@ fn walk_folds(
         visit(full.as_ref(), &point);
         if points.is_empty() || point.score > points[best].score {
             best = points.len();
+            if shed {
+                at_best = Some((folds.iter().map(|f| f.model.clone()).collect(), full.clone()));
+            }
         }
         points.push(point);
         if k >= kmax || ho.done(k, points[best].contexts) {
@@ -355,6 +383,29 @@ fn walk_folds(
         );
         if !full_grew || grown.contains(&false) {
             break;
+        }
+    }
+    if let Some((mut models, mut full)) = at_best {
+        // Each K below the best is fitted again, from the best K's models
+        // less their smallest context, for as long as the rule steps down.
+        let held: Vec<&Held> = folds.iter().map(|f| &f.held).collect();
+        loop {
+            let k = models[0].contexts();
+            let (shed, full_shed) = rayon::join(
+                || models.par_iter_mut().map(ContextModel::shed).collect::<Vec<bool>>(),
+                || full.as_mut().is_none_or(ContextModel::shed),
+            );
+            if !full_shed || shed.contains(&false) {
+                break;
+            }
+            let fits: Vec<_> =
+                models.iter().map(ContextModel::lda).zip(held.iter().copied()).collect();
+            let point = score_folds(params, ho, k - 1, presence, &fits);
+            visit(full.as_ref(), &point);
+            points.push(point);
+            if choose(&points).is_some_and(|c| points[c].contexts > k - 1) {
+                break;
+            }
         }
     }
     Ok(points)
@@ -518,6 +569,28 @@ mod tests {
     }
 
     #[test]
+    fn a_second_fit_at_a_k_lets_the_rule_step_down_where_the_first_did_not() {
+        let noise = |i: usize| [0.5, -0.5][i % 2];
+        let level = |l: f64| (0..100).map(|i| l + noise(i)).collect::<Vec<_>>();
+        let mut pts = vec![
+            point(1, level(-5.0)),
+            point(2, level(-4.6)),
+            point(3, level(-4.3)),
+            point(4, level(-4.0)),
+            point(5, level(-4.2)),
+        ];
+        // The grown fit at 3 is out of the best's standard error.
+        assert_eq!(choose(&pts).map(|i| pts[i].contexts), Some(4));
+        // Fits shed from 4: 3 is within and 2 is not, so the walk stops at the shed 3.
+        pts.push(point(3, (0..100).map(|i| -4.0 - 0.001 + 0.5 * noise(i)).collect()));
+        pts.push(point(2, level(-4.5)));
+        assert_eq!(choose(&pts), Some(5));
+        // A shed fit that beats every grown one is the best, and the walk goes on from it.
+        pts[6] = point(2, level(-3.99));
+        assert_eq!(choose(&pts), Some(6));
+    }
+
+    #[test]
     fn presence_only_corpora_are_told_from_counted_ones() {
         let mut p = WorldParams { seed: 3, ..WorldParams::new(2, 30) };
         assert!(!presence_only(&sample_world(&p).unwrap().corpus));
@@ -542,6 +615,7 @@ mod tests {
             budget: usize::MAX,
             scored: 1000,
             alphas: vec![0.9],
+            shed: false,
             ..HeldOut::default()
         };
         let run = |threads| {
@@ -561,6 +635,20 @@ mod tests {
         assert_eq!(pts.len(), 5);
         assert_eq!(sizes, vec![1, 2, 3, 4, 5]);
         assert_eq!(run(1).0, pts);
+        // Shedding from the best K's models: the same walk, then fits below
+        // the best for as long as the rule steps down, on any thread count.
+        let shed = HeldOut { shed: true, ..ho.clone() };
+        let shed_run = |threads| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| points(&w.corpus, &ContextModelParams::default(), &shed, 8)).unwrap()
+        };
+        let with_shed = shed_run(2);
+        assert_eq!(with_shed[..pts.len()], pts[..]);
+        let below: Vec<usize> = with_shed[pts.len()..].iter().map(|p| p.contexts).collect();
+        assert_eq!(below[0], 2, "shed points {below:?}");
+        assert!(below.windows(2).all(|w| w[1] + 1 == w[0]), "{below:?}");
+        assert_eq!(with_shed[choose(&with_shed).unwrap()].contexts, 3);
+        assert_eq!(shed_run(1), with_shed);
         // The fixed-K yardstick scores the same scenes, and the true K beats one context.
         let yard = fixed(&w.corpus, &ContextModelParams::default(), &ho, &[1, 3]).unwrap();
         assert_eq!(yard[0].by_scene.len(), pts[0].by_scene.len());
