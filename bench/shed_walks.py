@@ -1,0 +1,65 @@
+"""The held-out criterion's answer with and without the shed fits, from the
+walks `heldout_walk` dumps with SHED=1 (every point, grown then shed), as
+`estimate --policy heldout` chooses: per alpha, the rule of
+`cinet::heldout::choose` (from the best score down, one K at a time, the
+better of a K's fits within one standard error of the best, the standard
+error of the scene-by-scene differences); the alpha of the best score wins.
+Without the shed fits: the grown points alone, the walk as it was.
+
+    python3 bench/shed_walks.py WALK.json...   (the truth from "-k<K>-" in a name)
+"""
+import json
+import math
+import re
+import sys
+
+
+def within(best, p):
+    d = [b - x for b, x in zip(best["by_scene"], p["by_scene"])]
+    n = len(d)
+    m = sum(d) / n
+    v = sum((x - m) ** 2 for x in d) / max(n - 1, 1)
+    return m * n <= math.sqrt(v * n)
+
+
+def choose(pts):
+    b = max(range(len(pts)), key=lambda i: pts[i]["score"])
+    c = b
+    while True:
+        k = pts[c]["contexts"]
+        below = [i for i in range(len(pts)) if pts[i]["contexts"] + 1 == k and within(pts[b], pts[i])]
+        if not below:
+            return c
+        c = max(below, key=lambda i: pts[i]["score"])
+
+
+def grown(pts):
+    out = pts[:1]
+    for p in pts[1:]:
+        if p["contexts"] != out[-1]["contexts"] + 1:
+            break
+        out.append(p)
+    return out
+
+
+def answer(walk, shed):
+    res = []
+    for w in walk["walks"]:
+        pts = w["points"] if shed else grown(w["points"])
+        res.append((max(p["score"] for p in pts), w["alpha"], pts[choose(pts)]["contexts"]))
+    return max(res)
+
+
+for shed in (False, True):
+    got, exact, err, n = [], 0, 0, 0
+    for f in sys.argv[1:]:
+        with open(f) as fh:
+            _, alpha, k = answer(json.load(fh), shed)
+        name = re.sub(r"\.walk\.json$", "", f.split("/")[-1])
+        got.append(f"{name}:{k}@{alpha}")
+        m = re.search(r"-k(\d+)-", name)
+        if m:
+            t = int(m.group(1))
+            n, exact, err = n + 1, exact + (k == t), err + abs(k - t)
+    tail = f"  exact {exact} of {n}, MAE {err / n:.2f}" if n else ""
+    print(("with shed:    " if shed else "grown alone: ") + " ".join(got) + tail)
