@@ -391,11 +391,11 @@ fn walk_folds(
         let held: Vec<&Held> = folds.iter().map(|f| &f.held).collect();
         loop {
             let k = models[0].contexts();
-            let (shed, full_shed) = rayon::join(
+            let (folds_shed, full_shed) = rayon::join(
                 || models.par_iter_mut().map(ContextModel::shed).collect::<Vec<bool>>(),
                 || full.as_mut().is_none_or(ContextModel::shed),
             );
-            if !full_shed || shed.contains(&false) {
+            if !full_shed || folds_shed.contains(&false) {
                 break;
             }
             let fits: Vec<_> =
