@@ -53,8 +53,11 @@ def answer(walk, shed):
 for shed in (False, True):
     got, exact, err, n = [], 0, 0, 0
     for f in sys.argv[1:]:
-        with open(f) as fh:
-            _, alpha, k = answer(json.load(fh), shed)
+        try:
+            with open(f) as fh:
+                _, alpha, k = answer(json.load(fh), shed)
+        except (OSError, ValueError, KeyError) as e:
+            sys.exit(f"shed_walks.py: {f}: not a walk of heldout_walk ({e})")
         name = re.sub(r"\.walk\.json$", "", f.split("/")[-1])
         got.append(f"{name}:{k}@{alpha}")
         m = re.search(r"-k(\d+)-", name)
