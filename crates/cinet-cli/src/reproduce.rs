@@ -240,6 +240,7 @@ fn run_real(r: Real) -> Result<()> {
         heldout: Default::default(),
         schedule: Default::default(),
         seed: a.seed,
+        seeds: a.seeds,
     };
     let reports = real::run(&params, &progress)?;
     create_dir(&a.out)?;
@@ -248,12 +249,13 @@ fn run_real(r: Real) -> Result<()> {
     let md = a.out.join("real.md");
     write(&md, &real::markdown(&reports, &command))?;
     write(&a.out.join("real.csv"), &real::csv(&reports))?;
+    write(&a.out.join("real-seeds.csv"), &real::seeds_csv(&reports))?;
     let figure = real::figure(&reports)?;
     write(&a.out.join("real-figures.csv"), &figure.data.csv())?;
     plot::write_panels(&figure.panels, figure.columns, &a.out.join("real-figures"))?;
     let seconds = start.elapsed().as_secs_f64();
     eprintln!(
-        "cinet: wrote real.md, real.csv and real-figures.* in {} ({seconds:.0} s)",
+        "cinet: wrote real.md, real.csv, real-seeds.csv and real-figures.* in {} ({seconds:.0} s)",
         a.out.display()
     );
     if a.json {
@@ -265,17 +267,28 @@ fn run_real(r: Real) -> Result<()> {
                     .iter()
                     .map(|r| json!({
                         "policy": r.policy, "estimate": r.estimate, "run": r.run, "run_stream": r.run_stream, "alpha": r.alpha,
-                        "nmi": r.nmi, "purity": r.purity, "heldout": r.heldout,
+                        "nmi": r.nmi, "purity": r.purity, "nmi_infer": r.nmi_infer, "heldout": r.heldout,
                         "gap_percent": s.gap(r.heldout),
+                        "seeds": r.seeds.iter().map(|f| json!({
+                            "seed": f.seed, "estimate": f.estimate, "run": f.run.map(|r| r.0),
+                            "run_stream": f.run.map(|r| r.1), "nmi": f.nmi, "purity": f.purity,
+                            "nmi_infer": f.nmi_infer,
+                        })).collect::<Vec<_>>(),
                     }))
                     .collect();
                 json!({ "set": s.name, "scenes": s.scenes, "categories": s.categories,
                         "best_fixed_k": s.best_fixed().0, "rows": rows })
             })
             .collect();
-        let files =
-            ["real.md", "real.csv", "real-figures.csv", "real-figures.svg", "real-figures.png"]
-                .map(|f| a.out.join(f));
+        let files = [
+            "real.md",
+            "real.csv",
+            "real-seeds.csv",
+            "real-figures.csv",
+            "real-figures.svg",
+            "real-figures.png",
+        ]
+        .map(|f| a.out.join(f));
         crate::print_json(&json!({ "files": files, "seconds": seconds, "sets": sets }));
     } else {
         let text = real::markdown(&reports, &command);

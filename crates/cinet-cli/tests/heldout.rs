@@ -83,6 +83,8 @@ fn reproduce_real_measures_counts_against_the_fixed_k_yardstick_on_ai2thor() {
         "7",
         "--fig7-kmax",
         "3",
+        "--seeds",
+        "2",
         "--out",
         "out",
         "--json",
@@ -102,8 +104,23 @@ fn reproduce_real_measures_counts_against_the_fixed_k_yardstick_on_ai2thor() {
         (Some(3), Some(3))
     );
     // At the number of room types and a low alpha, the contexts are the room types.
-    assert!(row("fixed:4 alpha 0.1")["nmi"].as_f64().unwrap() > 0.9, "{v}");
+    let four = row("fixed:4 alpha 0.1");
+    assert!(four["nmi"].as_f64().unwrap() > 0.9, "{v}");
+    assert!(four["nmi_infer"].as_f64().unwrap() > 0.9, "{v}");
     assert!(rows.iter().all(|r| r["gap_percent"].as_f64().unwrap() >= 0.0));
+    // Every row fitted from seeds 0 and 1, the first being the row's own figures.
+    for r in rows {
+        let seeds = r["seeds"].as_array().unwrap();
+        assert_eq!(seeds.iter().map(|f| f["seed"].as_u64().unwrap()).collect::<Vec<_>>(), [0, 1]);
+        for field in ["estimate", "run", "nmi", "nmi_infer"] {
+            assert_eq!(seeds[0][field], r[field], "{field}: {r}");
+        }
+    }
+    assert!(row("fixed:4 alpha 0.1")["seeds"][1]["nmi"].as_f64().unwrap() > 0.8, "{v}");
+    let per_seed = std::fs::read_to_string(d.path("out/real-seeds.csv")).unwrap();
+    assert_eq!(per_seed.lines().count(), 1 + 2 * rows.len(), "{per_seed}");
+    let md = std::fs::read_to_string(d.path("out/real.md")).unwrap();
+    assert!(md.contains("The same from seeds 0, 1"), "{md}");
     let scenes = std::fs::read_to_string(d.path("out/ai2.jsonl")).unwrap();
     assert_eq!(scenes.lines().count(), 120);
     for f in ["real.md", "real.csv", "real-figures.csv", "real-figures.svg", "real-figures.png"] {

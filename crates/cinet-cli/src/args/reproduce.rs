@@ -233,7 +233,7 @@ pub struct ReproduceReasoningArgs {
 /// `cinet reproduce real`.
 #[derive(Args, Debug)]
 pub struct RealArgs {
-    /// Where real.md, real.csv and real-figures.{csv,svg,png} go.
+    /// Where real.md, real.csv, real-seeds.csv and real-figures.{csv,svg,png} go.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// The data folder: sunrgbd/scenes.jsonl (scene_type) and ai2thor/floorplans.jsonl (room_type).
@@ -266,6 +266,10 @@ pub struct RealArgs {
     /// Seed of the subsets and of every fit.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Fit every policy and fixed K from this many seeds (SEED, SEED + 1, ...; the subsets stay
+    /// drawn from SEED) and report the counts and NMI of each in a second table and real-seeds.csv.
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = values::at_least(1))]
+    pub seeds: usize,
     /// Also write each set's scenes (JSON Lines: objects, category), to run other tools on them.
     #[arg(long)]
     pub write_sets: bool,

@@ -11,20 +11,22 @@
 //! on these sets (`reproduce reasoning`, which has the grown models' rows).
 
 use std::collections::BTreeMap;
-use std::fmt::Write as _;
 use std::time::Instant;
 
 use cinet::context_model::{ContextModel, ContextModelParams};
 use cinet::heldout::{self, HeldOut};
 use cinet::policy::{Counter, Decider, FixedPolicy, RecountPolicy};
-use cinet::{online, IncrementNet, PolicySpec, Schedule};
+use cinet::reasoning::{FoldInMethod, DEFAULT_STATES};
+use cinet::{online, IncrementNet, PolicySpec, Reasoner, Schedule};
 use cinet_lda::rng::{derive_seed, Rng};
-use cinet_lda::{Cleanup, Corpus};
+use cinet_lda::{Cleanup, Corpus, LdaModel};
 
 use crate::machines::Machine;
-use crate::plot::{Plot, Series};
-use crate::table::Table;
-use crate::{Error, Figure, Progress, Result};
+use crate::{Progress, Result};
+
+mod report;
+
+pub use report::{csv, figure, markdown, seeds_csv};
 
 /// A scene's labels and category.
 type LabeledScene = (Vec<String>, Option<String>);
@@ -83,6 +85,7 @@ impl RealSet {
 /// | `heldout` | `HeldOut::default()` | the held-out criterion's settings, for its policy and the yardstick |
 /// | `schedule` | `Schedule::default()` | when `run` asks its policy |
 /// | `seed` | 0 | every fit follows from it |
+/// | `seeds` | 1 | each policy and fixed K also fitted from seeds `seed + 1 ..`, up to this many in all, for the spread of counts and NMI |
 #[derive(Debug, Clone)]
 pub struct RealParams {
     /// The data sets.
@@ -103,6 +106,8 @@ pub struct RealParams {
     pub schedule: Schedule,
     /// Seed of every fit.
     pub seed: u64,
+    /// Seeds of each policy's fits, from `seed` on (at least 1).
+    pub seeds: usize,
 }
 
 /// One policy (or fixed K) on one set.
@@ -114,10 +119,14 @@ pub struct Row {
     pub estimate: usize,
     /// The alpha of its model.
     pub alpha: f64,
-    /// NMI of the scenes' most probable contexts with the categories.
+    /// NMI of the scenes' most probable contexts with the categories, by
+    /// the model's state (the argmax of each scene's context counts).
     pub nmi: f64,
     /// Purity of the same.
     pub purity: f64,
+    /// NMI of each scene's context as `cinet infer` answers it (fold-in over
+    /// the contexts averaged over [`DEFAULT_STATES`] states).
+    pub nmi_infer: f64,
     /// The count `run` settled on over the scenes in file order (`None`: a metric, no `run`).
     pub run: Option<usize>,
     /// `run`'s count before the end of its input, where a policy that counts
@@ -127,6 +136,26 @@ pub struct Row {
     pub heldout: f64,
     /// Seconds of `estimate` and of `run`.
     pub seconds: (f64, Option<f64>),
+    /// The same fits from every seed of [`RealParams::seeds`], the first
+    /// (`seed`) being this row's.
+    pub seeds: Vec<SeedFit>,
+}
+
+/// One policy's (or fixed K's) fits from one seed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SeedFit {
+    /// The seed of every fit.
+    pub seed: u64,
+    /// `estimate`'s count.
+    pub estimate: usize,
+    /// `run`'s count, and its count before the end of the input.
+    pub run: Option<(usize, usize)>,
+    /// NMI and purity by the model's state, and NMI by `cinet infer`.
+    pub nmi: f64,
+    /// Purity by the model's state.
+    pub purity: f64,
+    /// NMI by `cinet infer`.
+    pub nmi_infer: f64,
 }
 
 /// What one set gave.
@@ -189,106 +218,53 @@ fn run_set(set: &RealSet, p: &RealParams, progress: Progress) -> Result<SetRepor
         .iter()
         .map(|s| s.objects.iter().map(|&o| corpus.vocabulary().label(o).to_owned()).collect())
         .collect();
+    let data = SetData { corpus: &corpus, cats: &cats, labels: &labels };
     let base = ContextModelParams { seed: p.seed, ..ContextModelParams::default() };
+    let seeds: Vec<u64> = (0..p.seeds.max(1) as u64).map(|i| p.seed.wrapping_add(i)).collect();
     progress(&format!("{}: {} scenes, {categories} categories", set.name, corpus.len()));
     let mut rows = vec![];
     let mut fig8 = vec![];
     let mut yard_alpha = 0.1;
     for name in &p.policies {
         let spec: PolicySpec = name.parse()?;
-        let mut decider = spec.build(Some(p.net.clone()), 0.5)?;
-        if let Decider::HeldOut(ho) = &mut decider {
-            *ho = HeldOut { alphas: ho.alphas.clone(), ..p.heldout.clone() };
-        }
-        let t = Instant::now();
-        let e = online::estimate(&corpus, base.clone(), &mut decider, None)?;
-        let est_seconds = t.elapsed().as_secs_f64();
-        let alpha = e.model.params().alpha;
-        if matches!(decider, Decider::HeldOut(_)) {
-            yard_alpha = alpha;
-        }
-        let (nmi, purity) = agreement(&e.model.lda().scene_contexts(), &cats);
-        // `run` over the same scenes from an empty model, with the alpha `estimate` chose.
-        let online_policy: Option<Box<dyn cinet::Policy>> =
-            match spec.build(Some(p.net.clone()), 0.5)? {
-                Decider::Policy(policy) => Some(policy),
-                Decider::HeldOut(_) => {
-                    Some(Box::new(RecountPolicy::new(Counter::HeldOut(p.heldout.clone()))))
+        let mut fits = vec![];
+        let mut first = None;
+        for &seed in &seeds {
+            let PolicyFit { fit, alpha, seconds, trace, held_out } =
+                policy_fit(&data, p, &spec, name, seed)?;
+            progress(&format!(
+                "{}: {name}, seed {seed}: estimate {} (alpha {alpha}), run {}",
+                set.name,
+                fit.estimate,
+                fit.run.map_or("-".into(), |(k, _)| k.to_string())
+            ));
+            if first.is_none() {
+                if let Some(t) = trace {
+                    fig8.push((name.clone(), t));
                 }
-                Decider::Hdp(hp) => Some(Box::new(RecountPolicy::new(Counter::Hdp(hp)))),
-                Decider::Metric(_) | Decider::Irbm(_) | Decider::Dibm(_) => None,
-            };
-        let ((run, run_stream), run_seconds) = match online_policy {
-            Some(mut policy) => {
-                let t = Instant::now();
-                let mut m = ContextModel::new(ContextModelParams { alpha, ..base.clone() })?;
-                let steps: Vec<(usize, f64, usize)> = labels
-                    .iter()
-                    .map(|l| {
-                        let s = online::scheduled_step(&mut m, l, policy.as_mut(), &p.schedule);
-                        (s.scene + 1, s.entropy, s.contexts)
-                    })
-                    .collect();
-                fig8.push((name.clone(), steps));
-                let stream = m.contexts();
-                online::settle(&mut m, policy.as_mut());
-                ((Some(m.contexts()), Some(stream)), Some(t.elapsed().as_secs_f64()))
-            }
-            None => {
-                // The Boltzmann machines take the scenes one at a time too:
-                // their line joins Figure 8 (their count is estimate's pass).
-                if let Some(machine) = Machine::named(name) {
-                    let ids: Vec<&[u32]> =
-                        corpus.scenes().iter().map(|s| s.objects.as_slice()).collect();
-                    let every = (ids.len() / 100).max(10);
-                    let line = machine.line(&ids, every, base.seed)?;
-                    fig8.push((
-                        name.clone(),
-                        line.iter().map(|p| (p.scene + 1, p.entropy, p.contexts)).collect(),
-                    ));
+                first = Some((alpha, seconds));
+                if held_out {
+                    yard_alpha = alpha;
                 }
-                ((None, None), None)
             }
-        };
-        progress(&format!(
-            "{}: {name}: estimate {} (alpha {alpha}), run {}",
-            set.name,
-            e.contexts,
-            run.map_or("-".into(), |k| k.to_string())
-        ));
-        let seconds = (est_seconds, run_seconds);
-        rows.push(Row {
-            policy: name.clone(),
-            estimate: e.contexts,
-            alpha,
-            nmi,
-            purity,
-            run,
-            run_stream,
-            heldout: f64::NAN,
-            seconds,
-        });
+            fits.push(fit);
+        }
+        let (alpha, seconds) = first.expect("at least one seed");
+        rows.push(row(name.clone(), alpha, seconds, fits));
     }
     let k = categories.max(1);
     for alpha in [0.9, yard_alpha] {
-        let params = ContextModelParams { alpha, ..base.clone() };
-        let mut d = Decider::Policy(Box::new(FixedPolicy(k)));
+        let mut fits = vec![];
         let t = Instant::now();
-        let e = online::estimate(&corpus, params, &mut d, None)?;
-        let (nmi, purity) = agreement(&e.model.lda().scene_contexts(), &cats);
-        let policy = format!("fixed:{k} alpha {alpha}");
-        let seconds = (t.elapsed().as_secs_f64(), None);
-        rows.push(Row {
-            policy,
-            estimate: k,
-            alpha,
-            nmi,
-            purity,
-            run: None,
-            run_stream: None,
-            heldout: f64::NAN,
-            seconds,
-        });
+        for &seed in &seeds {
+            let params = ContextModelParams { alpha, seed, ..base.clone() };
+            let mut d = Decider::Policy(Box::new(FixedPolicy(k)));
+            let e = online::estimate(&corpus, params, &mut d, None)?;
+            let (nmi, purity, nmi_infer) = data.agreement(e.model.lda(), seed);
+            fits.push(SeedFit { seed, estimate: k, run: None, nmi, purity, nmi_infer });
+        }
+        let seconds = (t.elapsed().as_secs_f64() / seeds.len() as f64, None);
+        rows.push(row(format!("fixed:{k} alpha {alpha}"), alpha, seconds, fits));
         if yard_alpha == 0.9 {
             break;
         }
@@ -325,6 +301,122 @@ fn run_set(set: &RealSet, p: &RealParams, progress: Progress) -> Result<SetRepor
     })
 }
 
+/// A set's cleaned corpus, each scene's category and labels.
+struct SetData<'a> {
+    corpus: &'a Corpus,
+    cats: &'a [Option<String>],
+    labels: &'a [Vec<String>],
+}
+
+impl SetData<'_> {
+    /// NMI and purity of `lda`'s scenes by its state, and NMI by `cinet infer`.
+    fn agreement(&self, lda: &LdaModel, seed: u64) -> (f64, f64, f64) {
+        let (nmi, purity) = agreement(&lda.scene_contexts(), self.cats);
+        let r = Reasoner::averaged(lda, DEFAULT_STATES, FoldInMethod::default());
+        let inferred: Vec<usize> = (self.labels.iter().enumerate())
+            .map(|(i, l)| cinet_lda::argmax(&r.context(l, derive_seed(seed, i as u64)).theta))
+            .collect();
+        (nmi, purity, agreement(&inferred, self.cats).0)
+    }
+}
+
+/// The row of `fits`, the first seed's figures in front.
+fn row(policy: String, alpha: f64, seconds: (f64, Option<f64>), fits: Vec<SeedFit>) -> Row {
+    let f = &fits[0];
+    Row {
+        policy,
+        estimate: f.estimate,
+        alpha,
+        nmi: f.nmi,
+        purity: f.purity,
+        nmi_infer: f.nmi_infer,
+        run: f.run.map(|r| r.0),
+        run_stream: f.run.map(|r| r.1),
+        heldout: f64::NAN,
+        seconds,
+        seeds: fits,
+    }
+}
+
+/// What [`policy_fit`] gave.
+struct PolicyFit {
+    fit: SeedFit,
+    /// The alpha `estimate` chose.
+    alpha: f64,
+    /// Seconds of `estimate` and of `run`.
+    seconds: (f64, Option<f64>),
+    /// `run`'s trace (or a Boltzmann machine's pass) for Figure 8.
+    trace: Option<RunTrace>,
+    /// Whether the policy is the held-out criterion.
+    held_out: bool,
+}
+
+/// One policy's `estimate` and `run` from `seed`.
+fn policy_fit(
+    data: &SetData,
+    p: &RealParams,
+    spec: &PolicySpec,
+    name: &str,
+    seed: u64,
+) -> Result<PolicyFit> {
+    let corpus = data.corpus;
+    let base = ContextModelParams { seed, ..ContextModelParams::default() };
+    let mut decider = spec.build(Some(p.net.clone()), 0.5)?;
+    if let Decider::HeldOut(ho) = &mut decider {
+        *ho = HeldOut { alphas: ho.alphas.clone(), ..p.heldout.clone() };
+    }
+    let held_out = matches!(decider, Decider::HeldOut(_));
+    let t = Instant::now();
+    let e = online::estimate(corpus, base.clone(), &mut decider, None)?;
+    let est_seconds = t.elapsed().as_secs_f64();
+    let alpha = e.model.params().alpha;
+    let (nmi, purity, nmi_infer) = data.agreement(e.model.lda(), seed);
+    // `run` over the same scenes from an empty model, with the alpha `estimate` chose.
+    let online_policy: Option<Box<dyn cinet::Policy>> =
+        match spec.build(Some(p.net.clone()), 0.5)? {
+            Decider::Policy(policy) => Some(policy),
+            Decider::HeldOut(_) => {
+                Some(Box::new(RecountPolicy::new(Counter::HeldOut(p.heldout.clone()))))
+            }
+            Decider::Hdp(hp) => Some(Box::new(RecountPolicy::new(Counter::Hdp(hp)))),
+            Decider::Metric(_) | Decider::Irbm(_) | Decider::Dibm(_) => None,
+        };
+    let (run, run_seconds, trace) = match online_policy {
+        Some(mut policy) => {
+            let t = Instant::now();
+            let mut m = ContextModel::new(ContextModelParams { alpha, ..base })?;
+            let steps: RunTrace = data
+                .labels
+                .iter()
+                .map(|l| {
+                    let s = online::scheduled_step(&mut m, l, policy.as_mut(), &p.schedule);
+                    (s.scene + 1, s.entropy, s.contexts)
+                })
+                .collect();
+            let stream = m.contexts();
+            online::settle(&mut m, policy.as_mut());
+            (Some((m.contexts(), stream)), Some(t.elapsed().as_secs_f64()), Some(steps))
+        }
+        None => {
+            // The Boltzmann machines take the scenes one at a time too:
+            // their line joins Figure 8 (their count is estimate's pass).
+            let trace = match Machine::named(name) {
+                Some(machine) => {
+                    let ids: Vec<&[u32]> =
+                        corpus.scenes().iter().map(|s| s.objects.as_slice()).collect();
+                    let every = (ids.len() / 100).max(10);
+                    let line = machine.line(&ids, every, seed)?;
+                    Some(line.iter().map(|p| (p.scene + 1, p.entropy, p.contexts)).collect())
+                }
+                None => None,
+            };
+            (None, None, trace)
+        }
+    };
+    let fit = SeedFit { seed, estimate: e.contexts, run, nmi, purity, nmi_infer };
+    Ok(PolicyFit { fit, alpha, seconds: (est_seconds, run_seconds), trace, held_out })
+}
+
 /// NMI (arithmetic normalisation) and purity of `assigned` against the
 /// categories, over the scenes that have one; (0, 0) without any.
 pub fn agreement(assigned: &[usize], categories: &[Option<String>]) -> (f64, f64) {
@@ -353,179 +445,6 @@ pub fn agreement(assigned: &[usize], categories: &[Option<String>]) -> (f64, f64
         *e = e.max(m);
     }
     (nmi, best.values().sum::<f64>() / n)
-}
-
-/// The report: one Markdown table per set, the command that made it.
-pub fn markdown(reports: &[SetReport], command: &str) -> String {
-    let mut s = String::new();
-    let _ = writeln!(s, "# The number of contexts in real detections\n\n`{command}`\n");
-    let _ = writeln!(
-        s,
-        "Each policy's count by `estimate` and by `run` (the scenes in file order, from an empty \
-         model, with the alpha `estimate` chose; *run, stream* is its count before the end of the \
-         input, where the held-out policy counts every scene once more and the model grows or \
-         sheds to that count), the NMI and purity of the scenes' most probable \
-         contexts against the categories, and the held-out log-likelihood per object of a plain \
-         fixed-K LDA at that count (five folds, each held-out scene's objects predicted from the \
-         rest of it), against the best fixed K from 1 up at the same alpha.\n"
-    );
-    for r in reports {
-        let (bk, bs) = r.best_fixed();
-        let _ = writeln!(s, "## {}\n\n{}; {} scenes, {} categories, {} objects kept ({} seen in fewer scenes removed). Yardstick at alpha {}: best fixed K = {bk}, {bs:.4} nats an object.\n", r.name, r.source, r.scenes, r.categories, r.objects.0, r.objects.1, r.yard_alpha);
-        let _ = writeln!(s, "| policy | estimate | run | run, stream | alpha | NMI | purity | held-out LL at the count | short of the best fixed K | seconds (estimate, run) |");
-        let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---|");
-        for row in &r.rows {
-            let run = row.run.map_or("-".into(), |k| k.to_string());
-            let stream = row.run_stream.map_or("-".into(), |k| k.to_string());
-            let secs = match row.seconds.1 {
-                Some(t) => format!("{:.0}, {t:.0}", row.seconds.0),
-                None => format!("{:.0}", row.seconds.0),
-            };
-            let _ = writeln!(
-                s,
-                "| {} | {} | {run} | {stream} | {} | {:.3} | {:.3} | {:.4} | {:.2}% | {secs} |",
-                row.policy,
-                row.estimate,
-                row.alpha,
-                row.nmi,
-                row.purity,
-                row.heldout,
-                r.gap(row.heldout)
-            );
-        }
-        s.push('\n');
-    }
-    s
-}
-
-/// The rows of every set as CSV.
-pub fn csv(reports: &[SetReport]) -> String {
-    let mut t = Table::new([
-        "set",
-        "policy",
-        "estimate",
-        "run",
-        "alpha",
-        "nmi",
-        "purity",
-        "heldout_ll",
-        "gap_percent",
-        "best_fixed_k",
-        "estimate_seconds",
-        "run_seconds",
-        "run_stream",
-    ]);
-    for r in reports {
-        for row in &r.rows {
-            t.push([
-                r.name.clone(),
-                row.policy.clone(),
-                row.estimate.to_string(),
-                row.run.map_or(String::new(), |k| k.to_string()),
-                row.alpha.to_string(),
-                format!("{:.4}", row.nmi),
-                format!("{:.4}", row.purity),
-                format!("{:.5}", row.heldout),
-                format!("{:.3}", r.gap(row.heldout)),
-                r.best_fixed().0.to_string(),
-                format!("{:.1}", row.seconds.0),
-                row.seconds.1.map_or(String::new(), |t| format!("{t:.1}")),
-                row.run_stream.map_or(String::new(), |k| k.to_string()),
-            ]);
-        }
-    }
-    t.csv()
-}
-
-/// The yardstick (held-out score against fixed K, each policy's count marked),
-/// Figure 7 and Figure 8, one row of panels per set.
-pub fn figure(reports: &[SetReport]) -> Result<Figure> {
-    if reports.is_empty() {
-        return Err(Error::Msg("no set to plot".into()));
-    }
-    let mut data = Table::new(["set", "panel", "series", "x", "y"]);
-    let mut panels = vec![];
-    for r in reports {
-        let yard = Series {
-            name: format!("fixed K, alpha {}", r.yard_alpha),
-            points: r.yard.iter().map(|&(k, s)| (k as f64, s)).collect(),
-            band: vec![],
-        };
-        let vlines = r
-            .rows
-            .iter()
-            .filter(|row| !row.policy.starts_with("fixed"))
-            .map(|row| (row.estimate as f64, row.policy.clone()))
-            .collect();
-        panels.push(Plot {
-            title: format!("{}: held-out log-likelihood per object", r.name),
-            x_label: "K".into(),
-            y_label: "nats".into(),
-            series: vec![yard],
-            vlines,
-            ..Plot::default()
-        });
-        let p7 = Series {
-            name: "cinet".into(),
-            points: r.fig7.iter().map(|&(k, p)| (k as f64, p)).collect(),
-            band: vec![],
-        };
-        panels.push(Plot {
-            title: format!("{}: p(add a context) against k0 (Figure 7)", r.name),
-            x_label: "k0".into(),
-            y_label: "p".into(),
-            series: vec![p7],
-            y_range: Some((0.0, 1.0)),
-            ..Plot::default()
-        });
-        let p8 = r
-            .fig8
-            .iter()
-            .map(|(name, steps)| Series {
-                name: name.clone(),
-                points: steps.iter().map(|&(n, h, _)| (n as f64, h)).collect(),
-                band: vec![],
-            })
-            .collect();
-        panels.push(Plot {
-            title: format!("{}: system entropy as scenes arrive (Figure 8)", r.name),
-            x_label: "scenes seen".into(),
-            y_label: "nats".into(),
-            series: p8,
-            ..Plot::default()
-        });
-        for &(k, s) in &r.yard {
-            data.push([
-                r.name.clone(),
-                "yardstick".into(),
-                "fixed".into(),
-                k.to_string(),
-                format!("{s:.5}"),
-            ]);
-        }
-        for &(k, p) in &r.fig7 {
-            data.push([
-                r.name.clone(),
-                "fig7".into(),
-                "cinet".into(),
-                k.to_string(),
-                format!("{p:.5}"),
-            ]);
-        }
-        for (name, steps) in &r.fig8 {
-            for &(n, h, c) in steps {
-                data.push([
-                    r.name.clone(),
-                    "fig8".into(),
-                    name.clone(),
-                    n.to_string(),
-                    format!("{h:.5}"),
-                ]);
-                let _ = c;
-            }
-        }
-    }
-    Ok(Figure { data, panels, columns: 3 })
 }
 
 #[cfg(test)]
