@@ -7,6 +7,7 @@ cinet is timed by its own `sampling_seconds` (the sweeps alone), tomotopy by
 dense corpus; on SUN RGB-D, log p(w|z) per token, computed the same way for
 both from the final assignments (Griffiths & Steyvers 2004, eq. 2)."""
 import argparse, json, os, platform, statistics, subprocess, time, warnings
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -63,12 +64,23 @@ RUNS = [("cinet serial", "c", None, "exact"), ("cinet --threads 1", "c", 1, "exa
         ("tomotopy workers=1", "t", 1, None), ("tomotopy workers=2", "t", 2, None)]
 
 
+def two_at_once(a, path, k, sweeps, seed):
+    """Two one-thread interleaved fits at once: their summed rate, to set beside one fit's. The
+    host's check: near 2 when both CPUs were the benchmark's, lower when the host took one."""
+    with ThreadPoolExecutor(2) as pool:
+        runs = [pool.submit(cinet, a.cinet, path, k, sweeps, seed + i, None, "interleaved")
+                for i in range(2)]
+        return sum(r.result()["tps"] for r in runs)
+
+
 def bench(a, corpora, k, sweeps, quality):
     """corpora: (seed, path, scenes, truth or None). Prints one row per run and seed."""
     load0 = os.getloadavg()
     rows = {name: [] for name, _, _, _ in RUNS}
-    print(f"| seed | {' | '.join(n + ' M tok/s' for n, _, _, _ in RUNS)} | {quality} (same order) |")
-    print("|---" * (len(RUNS) + 2) + "|")
+    host = []
+    print(f"| seed | {' | '.join(n + ' M tok/s' for n, _, _, _ in RUNS)} | two interleaved fits at "
+          f"once / one | {quality} (same order) |")
+    print("|---" * (len(RUNS) + 3) + "|")
     for seed, path, scenes, truth in corpora:
         got = []
         for name, tool, n, sampler in RUNS:
@@ -77,9 +89,10 @@ def bench(a, corpora, k, sweeps, quality):
             q = recovery(r["phi"], r["labels"], truth)[0] if truth else r["ll"]
             rows[name].append((r["tps"], q))
             got.append((r["tps"], q))
+        host.append(two_at_once(a, path, k, sweeps, seed) / rows["cinet interleaved"][-1][0])
         tps = " | ".join(f"{t/1e6:.1f}" for t, _ in got)
         qs = ", ".join(f"{q:.4f}" for _, q in got)
-        print(f"| {seed} | {tps} | {qs} |", flush=True)
+        print(f"| {seed} | {tps} | {host[-1]:.2f} | {qs} |", flush=True)
     load1 = os.getloadavg()
     med = {n: statistics.median(t for t, _ in rows[n]) for n in rows}
     mq = {n: statistics.mean(q for _, q in rows[n]) for n in rows}
@@ -94,6 +107,8 @@ def bench(a, corpora, k, sweeps, quality):
     print(f"interleaved (medians): --threads 2 / one thread {i2/i1:.2f}, --threads 2 / exact "
           f"serial {i2/c1:.2f}, one thread / tomotopy w1 {i1/t1:.2f}, --threads 2 / tomotopy w2 "
           f"{i2/t2:.2f}")
+    print(f"host: two interleaved one-thread fits at once / one, by seed: "
+          + ", ".join(f"{h:.2f}" for h in host) + " (near 2: both CPUs were free)")
     print(f"load average (1, 5, 15 min): before {load0[0]:.2f} {load0[1]:.2f} {load0[2]:.2f}, "
           f"after {load1[0]:.2f} {load1[1]:.2f} {load1[2]:.2f}; {os.cpu_count()} CPUs")
 

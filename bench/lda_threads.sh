@@ -7,8 +7,11 @@
 # quality of each: topic recovery (mean TV after Hungarian matching) on the
 # dense corpus (k = 10, 1,440 scenes of 100 objects, 500 sweeps), log p(w|z)
 # per token on SUN RGB-D (K = 25, 500 sweeps; no truth there). The load
-# average is printed before and after: on a shared machine the ratios of one
-# run are what counts.
+# average is printed before and after, and after each seed two one-thread
+# interleaved fits run at once: their summed rate over one fit's is near 2
+# only when the host gave the benchmark both CPUs (a shared machine's other
+# tenants can take one for seconds), so a run's two-thread ratios count where
+# that check is. On a shared machine the ratios of one run are what counts.
 #
 #   bash bench/lda_threads.sh            # dense corpus, seeds 1-3
 #   bash bench/lda_threads.sh --sunrgbd  # SUN RGB-D (../shared/data/sunrgbd/scenes.jsonl,
