@@ -265,16 +265,20 @@ fn run_real(r: Real) -> Result<()> {
                 let rows: Vec<_> = s
                     .rows
                     .iter()
-                    .map(|r| json!({
-                        "policy": r.policy, "estimate": r.estimate, "run": r.run, "run_stream": r.run_stream, "alpha": r.alpha,
-                        "nmi": r.nmi, "purity": r.purity, "nmi_infer": r.nmi_infer, "heldout": r.heldout,
-                        "gap_percent": s.gap(r.heldout),
-                        "seeds": r.seeds.iter().map(|f| json!({
-                            "seed": f.seed, "estimate": f.estimate, "run": f.run.map(|r| r.0),
-                            "run_stream": f.run.map(|r| r.1), "nmi": f.nmi, "purity": f.purity,
-                            "nmi_infer": f.nmi_infer,
-                        })).collect::<Vec<_>>(),
-                    }))
+                    .map(|r| {
+                        let f = r.first();
+                        json!({
+                            "policy": r.policy, "estimate": f.estimate, "run": f.run,
+                            "run_stream": f.run_stream, "alpha": r.alpha, "nmi": f.nmi,
+                            "purity": f.purity, "nmi_infer": f.nmi_infer, "heldout": r.heldout,
+                            "gap_percent": s.gap(r.heldout),
+                            "seeds": r.seeds.iter().map(|f| json!({
+                                "seed": f.seed, "estimate": f.estimate, "run": f.run,
+                                "run_stream": f.run_stream, "nmi": f.nmi, "purity": f.purity,
+                                "nmi_infer": f.nmi_infer,
+                            })).collect::<Vec<_>>(),
+                        })
+                    })
                     .collect();
                 json!({ "set": s.name, "scenes": s.scenes, "categories": s.categories,
                         "best_fixed_k": s.best_fixed().0, "rows": rows })

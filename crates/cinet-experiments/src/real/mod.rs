@@ -115,30 +115,22 @@ pub struct RealParams {
 pub struct Row {
     /// The policy, or `fixed:K alpha A`.
     pub policy: String,
-    /// The count `estimate` settled on.
-    pub estimate: usize,
-    /// The alpha of its model.
+    /// The alpha of its model (at the first seed).
     pub alpha: f64,
-    /// NMI of the scenes' most probable contexts with the categories, by
-    /// the model's state (the argmax of each scene's context counts).
-    pub nmi: f64,
-    /// Purity of the same.
-    pub purity: f64,
-    /// NMI of each scene's context as `cinet infer` answers it (fold-in over
-    /// the contexts averaged over [`DEFAULT_STATES`] states).
-    pub nmi_infer: f64,
-    /// The count `run` settled on over the scenes in file order (`None`: a metric, no `run`).
-    pub run: Option<usize>,
-    /// `run`'s count before the end of its input, where a policy that counts
-    /// (the held-out one) counts every scene once more (`online::settle`).
-    pub run_stream: Option<usize>,
-    /// The fixed-K yardstick's score at the estimate's count.
+    /// The fixed-K yardstick's score at the first seed's count.
     pub heldout: f64,
-    /// Seconds of `estimate` and of `run`.
+    /// Seconds of `estimate` and of `run` (at the first seed; fixed K: the mean).
     pub seconds: (f64, Option<f64>),
-    /// The same fits from every seed of [`RealParams::seeds`], the first
-    /// (`seed`) being this row's.
+    /// The fits from every seed of [`RealParams::seeds`], from `seed` on:
+    /// at least one, the first being the row's own ([`Row::first`]).
     pub seeds: Vec<SeedFit>,
+}
+
+impl Row {
+    /// The fit from the first seed, the one the main table shows.
+    pub fn first(&self) -> &SeedFit {
+        &self.seeds[0]
+    }
 }
 
 /// One policy's (or fixed K's) fits from one seed.
@@ -146,15 +138,20 @@ pub struct Row {
 pub struct SeedFit {
     /// The seed of every fit.
     pub seed: u64,
-    /// `estimate`'s count.
+    /// The count `estimate` settled on.
     pub estimate: usize,
-    /// `run`'s count, and its count before the end of the input.
-    pub run: Option<(usize, usize)>,
-    /// NMI and purity by the model's state, and NMI by `cinet infer`.
+    /// The count `run` settled on over the scenes in file order (`None`: a metric, no `run`).
+    pub run: Option<usize>,
+    /// `run`'s count before the end of its input, where a policy that counts
+    /// (the held-out one) counts every scene once more (`online::settle`).
+    pub run_stream: Option<usize>,
+    /// NMI of the scenes' most probable contexts with the categories, by
+    /// the model's state (the argmax of each scene's context counts).
     pub nmi: f64,
-    /// Purity by the model's state.
+    /// Purity of the same.
     pub purity: f64,
-    /// NMI by `cinet infer`.
+    /// NMI of each scene's context as `cinet infer` answers it (fold-in over
+    /// the contexts averaged over [`DEFAULT_STATES`] states).
     pub nmi_infer: f64,
 }
 
@@ -236,7 +233,7 @@ fn run_set(set: &RealSet, p: &RealParams, progress: Progress) -> Result<SetRepor
                 "{}: {name}, seed {seed}: estimate {} (alpha {alpha}), run {}",
                 set.name,
                 fit.estimate,
-                fit.run.map_or("-".into(), |(k, _)| k.to_string())
+                fit.run.map_or("-".into(), |k| k.to_string())
             ));
             if first.is_none() {
                 if let Some(t) = trace {
@@ -250,7 +247,7 @@ fn run_set(set: &RealSet, p: &RealParams, progress: Progress) -> Result<SetRepor
             fits.push(fit);
         }
         let (alpha, seconds) = first.expect("at least one seed");
-        rows.push(row(name.clone(), alpha, seconds, fits));
+        rows.push(Row { policy: name.clone(), alpha, heldout: f64::NAN, seconds, seeds: fits });
     }
     let k = categories.max(1);
     for alpha in [0.9, yard_alpha] {
@@ -261,10 +258,12 @@ fn run_set(set: &RealSet, p: &RealParams, progress: Progress) -> Result<SetRepor
             let mut d = Decider::Policy(Box::new(FixedPolicy(k)));
             let e = online::estimate(&corpus, params, &mut d, None)?;
             let (nmi, purity, nmi_infer) = data.agreement(e.model.lda(), seed);
-            fits.push(SeedFit { seed, estimate: k, run: None, nmi, purity, nmi_infer });
+            let (run, run_stream) = (None, None);
+            fits.push(SeedFit { seed, estimate: k, run, run_stream, nmi, purity, nmi_infer });
         }
         let seconds = (t.elapsed().as_secs_f64() / seeds.len() as f64, None);
-        rows.push(row(format!("fixed:{k} alpha {alpha}"), alpha, seconds, fits));
+        let policy = format!("fixed:{k} alpha {alpha}");
+        rows.push(Row { policy, alpha, heldout: f64::NAN, seconds, seeds: fits });
         if yard_alpha == 0.9 {
             break;
         }
@@ -272,7 +271,7 @@ fn run_set(set: &RealSet, p: &RealParams, progress: Progress) -> Result<SetRepor
     // The yardstick at the held-out criterion's alpha, plus any count past its range.
     let yard_params = ContextModelParams { alpha: yard_alpha, ..base.clone() };
     let mut ks: Vec<usize> = (1..=p.fixed_kmax).collect();
-    ks.extend(rows.iter().map(|r| r.estimate).filter(|&k| k > p.fixed_kmax));
+    ks.extend(rows.iter().map(|r| r.first().estimate).filter(|&k| k > p.fixed_kmax));
     ks.sort_unstable();
     ks.dedup();
     let t = Instant::now();
@@ -280,7 +279,7 @@ fn run_set(set: &RealSet, p: &RealParams, progress: Progress) -> Result<SetRepor
     progress(&format!("{}: the fixed-K yardstick in {:.0} s", set.name, t.elapsed().as_secs_f64()));
     let score: BTreeMap<usize, f64> = points.iter().map(|q| (q.contexts, q.score)).collect();
     for r in &mut rows {
-        r.heldout = score[&r.estimate];
+        r.heldout = score[&r.first().estimate];
     }
     let yard = points.iter().filter(|q| q.contexts <= p.fixed_kmax).map(|q| (q.contexts, q.score));
     // Figure 7: the network asked at every k0 of one growing model.
@@ -317,24 +316,6 @@ impl SetData<'_> {
             .map(|(i, l)| cinet_lda::argmax(&r.context(l, derive_seed(seed, i as u64)).theta))
             .collect();
         (nmi, purity, agreement(&inferred, self.cats).0)
-    }
-}
-
-/// The row of `fits`, the first seed's figures in front.
-fn row(policy: String, alpha: f64, seconds: (f64, Option<f64>), fits: Vec<SeedFit>) -> Row {
-    let f = &fits[0];
-    Row {
-        policy,
-        estimate: f.estimate,
-        alpha,
-        nmi: f.nmi,
-        purity: f.purity,
-        nmi_infer: f.nmi_infer,
-        run: f.run.map(|r| r.0),
-        run_stream: f.run.map(|r| r.1),
-        heldout: f64::NAN,
-        seconds,
-        seeds: fits,
     }
 }
 
@@ -381,7 +362,7 @@ fn policy_fit(
             Decider::Hdp(hp) => Some(Box::new(RecountPolicy::new(Counter::Hdp(hp)))),
             Decider::Metric(_) | Decider::Irbm(_) | Decider::Dibm(_) => None,
         };
-    let (run, run_seconds, trace) = match online_policy {
+    let ((run, run_stream), run_seconds, trace) = match online_policy {
         Some(mut policy) => {
             let t = Instant::now();
             let mut m = ContextModel::new(ContextModelParams { alpha, ..base })?;
@@ -395,7 +376,7 @@ fn policy_fit(
                 .collect();
             let stream = m.contexts();
             online::settle(&mut m, policy.as_mut());
-            (Some((m.contexts(), stream)), Some(t.elapsed().as_secs_f64()), Some(steps))
+            ((Some(m.contexts()), Some(stream)), Some(t.elapsed().as_secs_f64()), Some(steps))
         }
         None => {
             // The Boltzmann machines take the scenes one at a time too:
@@ -410,10 +391,10 @@ fn policy_fit(
                 }
                 None => None,
             };
-            (None, None, trace)
+            ((None, None), None, trace)
         }
     };
-    let fit = SeedFit { seed, estimate: e.contexts, run, nmi, purity, nmi_infer };
+    let fit = SeedFit { seed, estimate: e.contexts, run, run_stream, nmi, purity, nmi_infer };
     Ok(PolicyFit { fit, alpha, seconds: (est_seconds, run_seconds), trace, held_out })
 }
 

@@ -30,8 +30,9 @@ pub fn markdown(reports: &[SetReport], command: &str) -> String {
         let _ = writeln!(s, "| policy | estimate | run | run, stream | alpha | NMI | purity | NMI, infer | held-out LL at the count | short of the best fixed K | seconds (estimate, run) |");
         let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|");
         for row in &r.rows {
-            let run = row.run.map_or("-".into(), |k| k.to_string());
-            let stream = row.run_stream.map_or("-".into(), |k| k.to_string());
+            let f = row.first();
+            let run = f.run.map_or("-".into(), |k| k.to_string());
+            let stream = f.run_stream.map_or("-".into(), |k| k.to_string());
             let secs = match row.seconds.1 {
                 Some(t) => format!("{:.0}, {t:.0}", row.seconds.0),
                 None => format!("{:.0}", row.seconds.0),
@@ -40,11 +41,11 @@ pub fn markdown(reports: &[SetReport], command: &str) -> String {
                 s,
                 "| {} | {} | {run} | {stream} | {} | {:.3} | {:.3} | {:.3} | {:.4} | {:.2}% | {secs} |",
                 row.policy,
-                row.estimate,
+                f.estimate,
                 row.alpha,
-                row.nmi,
-                row.purity,
-                row.nmi_infer,
+                f.nmi,
+                f.purity,
+                f.nmi_infer,
                 row.heldout,
                 r.gap(row.heldout)
             );
@@ -94,8 +95,8 @@ fn seeds_table(s: &mut String, r: &SetReport) {
             "| {} | {} | {} | {} | {n:.3} ({n0:.3}-{n1:.3}) | {:.3} | {i:.3} ({i0:.3}-{i1:.3}) |",
             row.policy,
             list(&|x| Some(x.estimate)),
-            list(&|x| x.run.map(|r| r.0)),
-            list(&|x| x.run.map(|r| r.1)),
+            list(&|x| x.run),
+            list(&|x| x.run_stream),
             spread(&|x| x.purity).0,
         );
     }
@@ -123,8 +124,8 @@ pub fn seeds_csv(reports: &[SetReport]) -> String {
                     row.policy.clone(),
                     f.seed.to_string(),
                     f.estimate.to_string(),
-                    f.run.map_or(String::new(), |k| k.0.to_string()),
-                    f.run.map_or(String::new(), |k| k.1.to_string()),
+                    f.run.map_or(String::new(), |k| k.to_string()),
+                    f.run_stream.map_or(String::new(), |k| k.to_string()),
                     format!("{:.4}", f.nmi),
                     format!("{:.4}", f.purity),
                     format!("{:.4}", f.nmi_infer),
@@ -155,21 +156,22 @@ pub fn csv(reports: &[SetReport]) -> String {
     ]);
     for r in reports {
         for row in &r.rows {
+            let f = row.first();
             t.push([
                 r.name.clone(),
                 row.policy.clone(),
-                row.estimate.to_string(),
-                row.run.map_or(String::new(), |k| k.to_string()),
+                f.estimate.to_string(),
+                f.run.map_or(String::new(), |k| k.to_string()),
                 row.alpha.to_string(),
-                format!("{:.4}", row.nmi),
-                format!("{:.4}", row.purity),
+                format!("{:.4}", f.nmi),
+                format!("{:.4}", f.purity),
                 format!("{:.5}", row.heldout),
                 format!("{:.3}", r.gap(row.heldout)),
                 r.best_fixed().0.to_string(),
                 format!("{:.1}", row.seconds.0),
                 row.seconds.1.map_or(String::new(), |t| format!("{t:.1}")),
-                row.run_stream.map_or(String::new(), |k| k.to_string()),
-                format!("{:.4}", row.nmi_infer),
+                f.run_stream.map_or(String::new(), |k| k.to_string()),
+                format!("{:.4}", f.nmi_infer),
             ]);
         }
     }
@@ -194,7 +196,7 @@ pub fn figure(reports: &[SetReport]) -> Result<Figure> {
             .rows
             .iter()
             .filter(|row| !row.policy.starts_with("fixed"))
-            .map(|row| (row.estimate as f64, row.policy.clone()))
+            .map(|row| (row.first().estimate as f64, row.policy.clone()))
             .collect();
         panels.push(Plot {
             title: format!("{}: held-out log-likelihood per object", r.name),
