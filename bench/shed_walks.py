@@ -3,8 +3,10 @@ walks `heldout_walk` dumps with SHED=1 (every point, grown then shed), as
 `estimate --policy heldout` chooses: per alpha, the rule of
 `cinet::heldout::choose` (from the best score down, one K at a time, the
 better of a K's fits within one standard error of the best, the standard
-error of the scene-by-scene differences); the alpha of the best score wins.
-Without the shed fits: the grown points alone, the walk as it was.
+error of the scene-by-scene differences, stepping over at most STEP_OVER = 1
+K in a row none of whose fits is within); the alpha of the best score wins.
+Without the shed fits: the grown points alone, the walk as it was. The third
+line is the rule as it was before STEP_OVER (0), on the same points.
 
     python3 bench/shed_walks.py WALK.json...   (the truth from "-k<K>-" in a name)
 """
@@ -22,12 +24,18 @@ def within(best, p):
     return m * n <= math.sqrt(v * n)
 
 
-def choose(pts):
+STEP_OVER = 1
+
+
+def choose(pts, step_over=STEP_OVER):
     b = max(range(len(pts)), key=lambda i: pts[i]["score"])
     c = b
     while True:
         k = pts[c]["contexts"]
-        below = [i for i in range(len(pts)) if pts[i]["contexts"] + 1 == k and within(pts[b], pts[i])]
+        for step in range(1, step_over + 2):
+            below = [i for i in range(len(pts)) if pts[i]["contexts"] + step == k and within(pts[b], pts[i])]
+            if below:
+                break
         if not below:
             return c
         c = max(below, key=lambda i: pts[i]["score"])
@@ -42,20 +50,21 @@ def grown(pts):
     return out
 
 
-def answer(walk, shed):
+def answer(walk, shed, step_over):
     res = []
     for w in walk["walks"]:
         pts = w["points"] if shed else grown(w["points"])
-        res.append((max(p["score"] for p in pts), w["alpha"], pts[choose(pts)]["contexts"]))
+        res.append((max(p["score"] for p in pts), w["alpha"], pts[choose(pts, step_over)]["contexts"]))
     return max(res)
 
 
-for shed in (False, True):
+for shed, step_over, label in ((False, STEP_OVER, "grown alone: "), (True, STEP_OVER, "with shed:   "),
+                               (True, 0, "step over 0: ")):
     got, exact, err, n = [], 0, 0, 0
     for f in sys.argv[1:]:
         try:
             with open(f) as fh:
-                _, alpha, k = answer(json.load(fh), shed)
+                _, alpha, k = answer(json.load(fh), shed, step_over)
         except (OSError, ValueError, KeyError) as e:
             sys.exit(f"shed_walks.py: {f}: not a walk of heldout_walk ({e})")
         name = re.sub(r"\.walk\.json$", "", f.split("/")[-1])
@@ -65,4 +74,4 @@ for shed in (False, True):
             t = int(m.group(1))
             n, exact, err = n + 1, exact + (k == t), err + abs(k - t)
     tail = f"  exact {exact} of {n}, MAE {err / n:.2f}" if n else ""
-    print(("with shed:    " if shed else "grown alone: ") + " ".join(got) + tail)
+    print(label + " ".join(got) + tail)

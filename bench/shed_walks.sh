@@ -4,7 +4,9 @@
 # corpora of bench/sparse_k.sh (Poisson(12) scenes, each object once, 1,000
 # scenes, 1,000 objects, alpha 0.9, beta 0.01, two seeds per k), each walk
 # dumped with SHED=1 by the `heldout_walk` example (alphas 0.9, 0.3, 0.1),
-# then bench/shed_walks.py. Minutes a corpus; KS and SEEDS pick a subset.
+# then bench/shed_walks.py (which prints the answers also by the rule before
+# it stepped over a poor K, `heldout::STEP_OVER`). Minutes a corpus; KS and
+# SEEDS pick a subset.
 #
 #   bash bench/shed_walks.sh [SEED_BASE] [OUT_DIR]
 #   KS="15 20" SEEDS="0 1 2 3" bash bench/shed_walks.sh 9000000

@@ -208,13 +208,15 @@ pub struct HeldOutPoint {
 }
 
 /// The walk's answer: from the best score down, the fewest contexts whose
-/// held-out scores all stay within one standard error of the best's (the
+/// held-out scores stay within one standard error of the best's (the
 /// standard error of the scene-by-scene differences, as totals over the
-/// scenes). Past the true count the score levels off rather than falls, so
-/// the best score alone overshoots by fit noise; the one-standard-error rule
-/// (Hastie, Tibshirani and Friedman, 7.10) takes the simplest model the data
-/// cannot tell from it. It walks down without gaps, since the score dips below
-/// one context's before it rises. `None` for an empty walk.
+/// scenes), stepping over at most [`STEP_OVER`] K in a row that is not.
+/// Past the true count the score levels off rather than falls, so the best
+/// score alone overshoots by fit noise; the one-standard-error rule (Hastie,
+/// Tibshirani and Friedman, 7.10) takes the simplest model the data cannot
+/// tell from it. It walks down one K at a time rather than jumping to the
+/// fewest within, since the score dips below one context's before it rises.
+/// `None` for an empty walk.
 pub fn choose(points: &[HeldOutPoint]) -> Option<usize> {
     let best = (0..points.len()).max_by(|&a, &b| points[a].score.total_cmp(&points[b].score))?;
     let within = |i: usize| {
@@ -225,20 +227,31 @@ pub fn choose(points: &[HeldOutPoint]) -> Option<usize> {
         let var = diff.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
         mean * n <= (var * n).sqrt()
     };
-    // One K down at a time; where a K has two fits (grown, and shed from a
-    // larger K: `HeldOut::shed`), the better of those within.
+    // One K down at a time, or past a K none of whose fits is within; where
+    // a K has two fits (grown, and shed from a larger K: `HeldOut::shed`),
+    // the better of those within.
     let mut chosen = best;
     loop {
         let k = points[chosen].contexts;
-        let below = (0..points.len())
-            .filter(|&i| points[i].contexts + 1 == k && within(i))
-            .max_by(|&a, &b| points[a].score.total_cmp(&points[b].score));
+        let below = (1..=STEP_OVER + 1).find_map(|step| {
+            (0..points.len())
+                .filter(|&i| points[i].contexts + step == k && within(i))
+                .max_by(|&a, &b| points[a].score.total_cmp(&points[b].score))
+        });
         match below {
             Some(i) => chosen = i,
             None => return Some(chosen),
         }
     }
 }
+
+/// The Ks in a row [`choose`] may step over on its way down when none of
+/// their fits is within one standard error of the best. Why one: a single K
+/// can be a poor local optimum in every fit, its grown and its shed one
+/// alike, between two that are not (the paper's dense worlds at k = 3 and 7
+/// scored K = 4 and 9 below both neighbours and answered 5 and 10), while
+/// the dip below one context's at small K spans several.
+pub const STEP_OVER: usize = 1;
 
 /// Whether every scene lists each object at most once (real detections do).
 pub fn presence_only(corpus: &Corpus) -> bool {
@@ -275,8 +288,8 @@ struct Held {
 ///
 /// With [`HeldOut::shed`], the walk then goes back down from the best K: the
 /// best K's models (folds and whole corpus) shed their smallest context and
-/// are scored again at K - 1, then K - 2, ..., for as long as [`choose`] steps
-/// down that far, each such point after the walk's own in the list. Why: a
+/// are scored again at K - 1, then K - 2, ..., for as long as [`choose`]
+/// could still step down to the next (past [`STEP_OVER`] K), each such point after the walk's own in the list. Why: a
 /// fit grown to K from K - 1 can keep a poor split that the fit at K + 1
 /// mends, so the score peaks one past the true count (sparse worlds at
 /// k = 15 answered 16 on most seeds); a fit shed from the best K keeps what
@@ -403,7 +416,8 @@ fn walk_folds(
             let point = score_folds(params, ho, k - 1, presence, &fits);
             visit(full.as_ref(), &point);
             points.push(point);
-            if choose(&points).is_some_and(|c| points[c].contexts > k - 1) {
+            // On while the rule, where it now stands, could still step to K - 2.
+            if choose(&points).is_some_and(|c| points[c].contexts > k - 1 + STEP_OVER) {
                 break;
             }
         }
@@ -588,6 +602,26 @@ mod tests {
         // A shed fit that beats every grown one is the best, and the walk goes on from it.
         pts[6] = point(2, level(-3.99));
         assert_eq!(choose(&pts), Some(6));
+    }
+
+    #[test]
+    fn one_poor_k_between_two_good_ones_is_stepped_over_and_two_are_not() {
+        let noise = |i: usize| [0.5, -0.5][i % 2];
+        let level = |l: f64| (0..100).map(|i| l + noise(i)).collect::<Vec<_>>();
+        // A dense world of k = 3 as the walk scored it: K = 4 a poor fit, 5 the best by a hair.
+        let mut pts = vec![
+            point(1, level(-4.0)),
+            point(2, level(-3.9)),
+            point(3, (0..100).map(|i| -3.75 - 0.001 + 0.5 * noise(i)).collect()),
+            point(4, level(-3.8)),
+            point(5, level(-3.75)),
+        ];
+        assert_eq!(choose(&pts).map(|i| pts[i].contexts), Some(3));
+        // Two poor Ks in a row stop the walk down where it stands.
+        pts[2] = point(3, level(-3.8));
+        pts.push(point(2, (0..100).map(|i| -3.75 - 0.001 + 0.5 * noise(i)).collect()));
+        pts[1] = pts.pop().unwrap();
+        assert_eq!(choose(&pts).map(|i| pts[i].contexts), Some(5));
     }
 
     #[test]
