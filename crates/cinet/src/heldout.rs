@@ -541,6 +541,16 @@ mod tests {
     use super::*;
     use cinet_lda::synth::{sample_world, SceneSize, WorldParams};
 
+    /// Scene-by-scene scores of 100 scenes: +-0.5 about `l`, alternately.
+    fn level(l: f64) -> Vec<f64> {
+        near(l, 1.0)
+    }
+
+    /// As [`level`], the spread scaled by `spread`.
+    fn near(l: f64, spread: f64) -> Vec<f64> {
+        (0..100).map(|i| l + spread * [0.5, -0.5][i % 2]).collect()
+    }
+
     fn point(contexts: usize, by_scene: Vec<f64>) -> HeldOutPoint {
         let score = by_scene.iter().sum::<f64>() / by_scene.len() as f64;
         let scenes = (0..by_scene.len()).collect();
@@ -563,15 +573,13 @@ mod tests {
 
     #[test]
     fn the_answer_is_the_fewest_contexts_within_one_standard_error_of_the_best() {
-        let noise = |i: usize| [0.5, -0.5][i % 2];
-        let level = |l: f64| (0..100).map(|i| l + noise(i)).collect::<Vec<_>>();
         // One context, a dip, a rise to a plateau at 4..=6, a fall.
         let pts = vec![
             point(1, level(-5.0)),
             point(2, level(-5.2)),
             point(3, level(-4.5)),
             point(4, level(-4.0)),
-            point(5, (0..100).map(|i| -4.0 + 0.01 + 0.5 * noise(i)).collect()),
+            point(5, near(-4.0 + 0.01, 0.5)),
             point(6, level(-4.01)),
             point(7, level(-4.3)),
         ];
@@ -584,8 +592,6 @@ mod tests {
 
     #[test]
     fn a_second_fit_at_a_k_lets_the_rule_step_down_where_the_first_did_not() {
-        let noise = |i: usize| [0.5, -0.5][i % 2];
-        let level = |l: f64| (0..100).map(|i| l + noise(i)).collect::<Vec<_>>();
         let mut pts = vec![
             point(1, level(-5.0)),
             point(2, level(-4.6)),
@@ -596,7 +602,7 @@ mod tests {
         // The grown fit at 3 is out of the best's standard error.
         assert_eq!(choose(&pts).map(|i| pts[i].contexts), Some(4));
         // Fits shed from 4: 3 is within and 2 is not, so the walk stops at the shed 3.
-        pts.push(point(3, (0..100).map(|i| -4.0 - 0.001 + 0.5 * noise(i)).collect()));
+        pts.push(point(3, near(-4.0 - 0.001, 0.5)));
         pts.push(point(2, level(-4.5)));
         assert_eq!(choose(&pts), Some(5));
         // A shed fit that beats every grown one is the best, and the walk goes on from it.
@@ -606,20 +612,18 @@ mod tests {
 
     #[test]
     fn one_poor_k_between_two_good_ones_is_stepped_over_and_two_are_not() {
-        let noise = |i: usize| [0.5, -0.5][i % 2];
-        let level = |l: f64| (0..100).map(|i| l + noise(i)).collect::<Vec<_>>();
         // A dense world of k = 3 as the walk scored it: K = 4 a poor fit, 5 the best by a hair.
         let mut pts = vec![
             point(1, level(-4.0)),
             point(2, level(-3.9)),
-            point(3, (0..100).map(|i| -3.75 - 0.001 + 0.5 * noise(i)).collect()),
+            point(3, near(-3.75 - 0.001, 0.5)),
             point(4, level(-3.8)),
             point(5, level(-3.75)),
         ];
         assert_eq!(choose(&pts).map(|i| pts[i].contexts), Some(3));
         // Two poor Ks in a row stop the walk down where it stands.
         pts[2] = point(3, level(-3.8));
-        pts.push(point(2, (0..100).map(|i| -3.75 - 0.001 + 0.5 * noise(i)).collect()));
+        pts.push(point(2, near(-3.75 - 0.001, 0.5)));
         pts[1] = pts.pop().unwrap();
         assert_eq!(choose(&pts).map(|i| pts[i].contexts), Some(5));
     }
