@@ -15,6 +15,8 @@
 #   bash bench/real_k.sh [SET...] [-- POLICY...]
 #   bash bench/real_k.sh ai2 sun8 -- "heldout --learn-priors --alpha 0.1" "fixed:8 --learn-priors --alpha 0.1"
 #       (a policy word may carry more flags of `estimate`; learned priors are printed)
+#   DRAW=1 SETS=DIR bash bench/real_k.sh sun8 -- fixed:8
+#       (DRAW: the seed of the subsets' draw, 2026 by default; SETS: keep the set files in DIR)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 data=../shared/data
@@ -26,10 +28,15 @@ policies=("$@")
 [ ${#policies[@]} -eq 0 ] && policies=(heldout cinet rule-split metric:deveaud2014)
 cargo build --release -q -p cinet-cli
 bin=target/release/cinet
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
-python3 - "$data" "$dir" <<'PY'
-import json, random, collections, sys
+if [ -n "${SETS:-}" ]; then
+  dir=$SETS; mkdir -p "$dir"
+else
+  dir=$(mktemp -d); trap 'rm -rf "$dir"' EXIT
+fi
+DRAW=${DRAW:-2026}
+[[ $DRAW =~ ^[0-9]+$ ]] || { echo "real_k.sh: DRAW must be a whole number, got '$DRAW'" >&2; exit 2; }
+DRAW=$DRAW python3 - "$data" "$dir" <<'PY'
+import json, os, random, collections, sys
 data, out = sys.argv[1], sys.argv[2]
 rows = [json.loads(l) for l in open(f'{data}/sunrgbd/scenes.jsonl')]
 by = collections.defaultdict(list)
@@ -42,7 +49,7 @@ def write(name, scenes, field):
         for r in scenes:
             f.write(json.dumps({'category': r[field], 'objects': r['objects']}) + '\n')
 for name, n, each in [('sun25', 25, 35), ('sun8', 8, 110)]:
-    rng = random.Random(2026)
+    rng = random.Random(int(os.environ['DRAW']))
     picked = []
     for t in types[:n]:
         picked += rng.sample(by[t], min(each, len(by[t])))

@@ -9,19 +9,29 @@ Without the shed fits: the grown points alone, the walk as it was. The third
 line is the rule as it was before STEP_OVER (0), on the same points.
 
     python3 bench/shed_walks.py WALK.json...   (the truth from "-k<K>-" in a name)
+    DETAIL=1 python3 bench/shed_walks.py WALK.json...   (also each point of the best
+        alpha's walk: K, score, total below the best over the scored scenes, and
+        its standard error, as `within` weighs them)
 """
 import json
 import math
+import os
 import re
 import sys
 
 
-def within(best, p):
+def below_best(best, p):
+    """The total of p's scene-by-scene scores below best's, and its standard error."""
     d = [b - x for b, x in zip(best["by_scene"], p["by_scene"])]
     n = len(d)
     m = sum(d) / n
     v = sum((x - m) ** 2 for x in d) / max(n - 1, 1)
-    return m * n <= math.sqrt(v * n)
+    return m * n, math.sqrt(v * n)
+
+
+def within(best, p):
+    total, se = below_best(best, p)
+    return total <= se
 
 
 STEP_OVER = 1
@@ -75,3 +85,13 @@ for shed, step_over, label in ((False, STEP_OVER, "grown alone: "), (True, STEP_
             n, exact, err = n + 1, exact + (k == t), err + abs(k - t)
     tail = f"  exact {exact} of {n}, MAE {err / n:.2f}" if n else ""
     print(label + " ".join(got) + tail)
+
+if os.environ.get("DETAIL"):
+    for f in sys.argv[1:]:
+        with open(f) as fh:
+            w = max(json.load(fh)["walks"], key=lambda w: max(p["score"] for p in w["points"]))
+        best = max(w["points"], key=lambda p: p["score"])
+        print(f"{f} (alpha {w['alpha']}): K score below-best (standard error), grown then shed")
+        for p in w["points"]:
+            total, se = below_best(best, p)
+            print(f"  {p['contexts']:3d} {p['score']:.5f} {total:8.1f} ({se:.1f})")

@@ -289,11 +289,11 @@ struct Held {
 /// With [`HeldOut::shed`], the walk then goes back down from the best K: the
 /// best K's models (folds and whole corpus) shed their smallest context and
 /// are scored again at K - 1, then K - 2, ..., for as long as [`choose`]
-/// could still step down to the next (past [`STEP_OVER`] K), each such point after the walk's own in the list. Why: a
-/// fit grown to K from K - 1 can keep a poor split that the fit at K + 1
-/// mends, so the score peaks one past the true count (sparse worlds at
-/// k = 15 answered 16 on most seeds); a fit shed from the best K keeps what
-/// the larger fit found.
+/// could still step down to the next (past [`STEP_OVER`] K), each such point
+/// after the walk's own in the list. Why: a fit grown to K from K - 1 can
+/// keep a poor split that the fit at K + 1 mends, so the score peaks one
+/// past the true count (sparse worlds at k = 15 answered 16 on most seeds);
+/// a fit shed from the best K keeps what the larger fit found.
 ///
 /// # Errors
 /// [`Error::InvalidParam`] for settings out of range or a corpus with fewer
@@ -623,8 +623,7 @@ mod tests {
         assert_eq!(choose(&pts).map(|i| pts[i].contexts), Some(3));
         // Two poor Ks in a row stop the walk down where it stands.
         pts[2] = point(3, level(-3.8));
-        pts.push(point(2, near(-3.75 - 0.001, 0.5)));
-        pts[1] = pts.pop().unwrap();
+        pts[1] = point(2, near(-3.75 - 0.001, 0.5));
         assert_eq!(choose(&pts).map(|i| pts[i].contexts), Some(5));
     }
 
