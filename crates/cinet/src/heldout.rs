@@ -416,13 +416,19 @@ fn walk_folds(
             let point = score_folds(params, ho, k - 1, presence, &fits);
             visit(full.as_ref(), &point);
             points.push(point);
-            // On while the rule, where it now stands, could still step to K - 2.
-            if choose(&points).is_some_and(|c| points[c].contexts > k - 1 + STEP_OVER) {
+            if !shed_on(&points, k - 1) {
                 break;
             }
         }
     }
     Ok(points)
+}
+
+/// Whether the shed goes on below `last`, the K it scored last: while
+/// [`choose`], where it now stands, is at most [`STEP_OVER`] K above it, so
+/// that it could still step down to `last - 1` were that K within.
+fn shed_on(points: &[HeldOutPoint], last: usize) -> bool {
+    choose(points).is_none_or(|c| points[c].contexts <= last + STEP_OVER)
 }
 
 /// Deals `corpus` into `ho.folds` folds: scene d is held out in fold d mod
@@ -625,6 +631,29 @@ mod tests {
         pts[2] = point(3, level(-3.8));
         pts[1] = point(2, near(-3.75 - 0.001, 0.5));
         assert_eq!(choose(&pts).map(|i| pts[i].contexts), Some(5));
+    }
+
+    #[test]
+    fn the_shed_goes_on_while_the_rule_could_still_step_down_and_stops_after_two_poor_ks() {
+        // Grown to 6, the best; then shed fits at 5, 4, 3, ... as the loop scores them.
+        let mut pts: Vec<HeldOutPoint> =
+            (1..=6).map(|k| point(k, level(-4.0 - 0.1 * (6 - k) as f64))).collect();
+        let best = near(-4.0 - 0.001, 0.5);
+        pts.push(point(5, best.clone()));
+        // 5 is within: the rule stands on it and could step to 4.
+        assert!(shed_on(&pts, 5));
+        pts.push(point(4, level(-4.2)));
+        // 4 is not, but one poor K may be stepped over: 3 is still worth a fit.
+        assert!(shed_on(&pts, 4));
+        let mut stepped = pts.clone();
+        pts.push(point(3, level(-4.3)));
+        // 4 and 3 both poor: the answer stays 5 whatever lies below, so the shed stops.
+        assert!(!shed_on(&pts, 3));
+        assert_eq!(choose(&pts).map(|i| pts[i].contexts), Some(5));
+        // Had 3 been within, the rule would stand on it and the shed go on to 2.
+        stepped.push(point(3, best));
+        assert_eq!(choose(&stepped).map(|i| stepped[i].contexts), Some(3));
+        assert!(shed_on(&stepped, 3));
     }
 
     #[test]
