@@ -8,6 +8,9 @@ use serde_json::json;
 
 use crate::resolve::Fit;
 
+/// The tokens a run of partitioned sweeps samples between progress reports.
+const CHUNK_TOKENS: usize = 1 << 26;
+
 pub fn run(f: Fit) -> Result<()> {
     let truth = f.truth.as_deref().map(Truth::load).transpose()?;
     let (report, cleanup) = crate::input::read(&f.scenes)?;
@@ -17,32 +20,29 @@ pub fn run(f: Fit) -> Result<()> {
     let (contexts, sweeps) = (f.lda.contexts, f.lda.sweeps);
     let start = Instant::now();
     let progress = crate::progress::Progress::new("fit", sweeps as u64, "sweeps");
-    let threads = f.lda.threads;
-    let mut blocks = threads.map(|_| model.block_sweeps_with(f.sampler));
-    let mut sample = || {
-        // In chunks (the same chain as one run of all of them), for progress:
-        // ten sweeps, but fifty for partitioned sweeps not learning priors
-        // (learnt every ten), as each of their runs copies the state in and
-        // out (0.3 ms, 2.5% of ten sweeps of the dense benchmark's corpus on
-        // two threads).
-        let chunk = if blocks.is_some() && !f.learn_priors { 50 } else { 10 };
-        for done in (0..sweeps).step_by(chunk) {
-            let n = chunk.min(sweeps - done);
-            match &mut blocks {
-                None => model.run_sweeps_with(f.sampler, n),
-                Some(b) => b.run(&mut model, n),
-            }
-            // Burn-in first: priors learned from a random start would chase its noise.
-            if f.learn_priors && done + 10 >= 50 {
-                model.learn_priors(5);
-            }
-            progress.set((done + n) as u64);
-        }
+    // The partition and its team: the calling thread and t - 1 scoped others.
+    let mut blocks = f.lda.threads.map(|t| (model.block_sweeps_with(f.sampler), t));
+    // In chunks (the same chain as one run of all of them), for progress:
+    // ten sweeps, or for partitioned sweeps not learning priors (learnt
+    // every ten) about 2^26 tokens' worth (half a second on two threads), at
+    // least fifty, as each of their runs copies the state in and out and
+    // starts its threads anew (0.3 ms, 2.5% of ten sweeps of the dense
+    // benchmark's corpus on two threads).
+    let chunk = match blocks {
+        Some(_) if !f.learn_priors => (CHUNK_TOKENS / model.tokens().max(1)).max(50),
+        _ => 10,
     };
-    // One pool for the whole fit; its size is the partitioned sweep's team.
-    match threads {
-        None => sample(),
-        Some(t) => cinet_lda::with_threads(t, sample),
+    for done in (0..sweeps).step_by(chunk) {
+        let n = chunk.min(sweeps - done);
+        match &mut blocks {
+            None => model.run_sweeps_with(f.sampler, n),
+            Some((b, t)) => b.run_on(&mut model, n, *t),
+        }
+        // Burn-in first: priors learned from a random start would chase its noise.
+        if f.learn_priors && done + 10 >= 50 {
+            model.learn_priors(5);
+        }
+        progress.set((done + n) as u64);
     }
     progress.finish();
     let seconds = start.elapsed().as_secs_f64();
@@ -60,7 +60,7 @@ pub fn run(f: Fit) -> Result<()> {
         let mut v = json!({
             "contexts": contexts,
             "sweeps": sweeps,
-            "threads": threads,
+            "threads": f.lda.threads,
             "sampler": f.sampler.name(),
             "log_likelihood": ll,
             "alpha": model.alpha(),

@@ -32,7 +32,6 @@ pub mod vocabulary;
 
 pub use corpus::{Cleanup, CleanupReport, Corpus, Scene};
 pub use error::{Error, Result};
-pub use gibbs::partition::with_threads;
 pub use heldout::{leave_one_out, mean_phi, mean_phi_every, HeldOutScore};
 pub use incremental::{FoldIn, OnlineParams};
 pub use metrics::{

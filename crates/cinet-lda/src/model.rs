@@ -122,12 +122,12 @@ impl LdaModel {
 
     /// Fits `params.contexts` contexts to `corpus` with `params.sweeps`
     /// sweeps: serial ones, or with `params.threads` set, partitioned sweeps
-    /// ([`LdaModel::run_block_sweeps`]) on a pool of that many threads.
+    /// ([`LdaModel::run_block_sweeps`]) on that many threads ([`BlockSweeps::run_on`]).
     pub fn fit(corpus: &Corpus, params: &LdaValidParams) -> Self {
         let mut m = Self::init(corpus, params);
         match params.threads {
             None => m.run_sweeps(params.sweeps),
-            Some(t) => crate::with_threads(t, || m.run_block_sweeps(params.sweeps)),
+            Some(t) => m.block_sweeps().run_on(&mut m, params.sweeps, t),
         }
         m
     }
@@ -135,7 +135,7 @@ impl LdaModel {
     /// Runs `n` partitioned sweeps (Yan, Xu and Qi 2009; tomotopy's
     /// `ParallelScheme.PARTITION`) on as many threads as the current rayon
     /// pool has: one [`LdaModel::block_sweeps`] run. [`LdaModel::fit`] with
-    /// [`crate::LdaParams::threads`] set runs this on a pool of its own.
+    /// [`crate::LdaParams::threads`] set runs them on that many threads.
     ///
     /// Scene d is in group d mod P and the objects are dealt into P groups
     /// of about equal tokens, P fixed by the corpus size alone (2, or 1
@@ -145,8 +145,8 @@ impl LdaModel {
     /// round's start plus the cell's own changes. Each sweep takes one
     /// number from the model's generator, and each cell of each round draws
     /// from a generator seeded by it and the cell, so the model is the same
-    /// bit for bit at any thread count (run it inside
-    /// [`crate::with_threads`], or any rayon pool). It is not the chain of
+    /// bit for bit at any thread count (run it inside any rayon pool, or
+    /// with [`BlockSweeps::run_on`]'s count). It is not the chain of
     /// [`LdaModel::run_sweeps`]: a scene's tokens are visited object group
     /// by object group, and n_k is a round stale. Not from inside another
     /// job of the same pool's threads: its threads wait for one another.

@@ -31,7 +31,7 @@ pub struct LdaParams {
     pub seed: u64,
     /// `None` (the default) runs the serial sweep, whose draws the
     /// bit-for-bit tests pin. `Some(n)` runs the partitioned sweep
-    /// ([`crate::LdaModel::run_block_sweeps`]) on a pool of n threads: a
+    /// ([`crate::LdaModel::run_block_sweeps`]) on n threads: a
     /// different chain from the serial one, but the same model for a seed at
     /// every n, since the partition does not depend on it.
     pub threads: Option<usize>,

@@ -145,12 +145,12 @@ impl Lda {
         // With `threads`, the partitioned sampler of `cinet fit --threads`,
         // its corpus cut once.
         let (threads, sampler) = (self.params.threads, self.sampler);
-        let mut blocks = threads.map(|_| model.block_sweeps_with(sampler));
+        let mut blocks = threads.map(|t| (model.block_sweeps_with(sampler), t));
         for done in (0..sweeps).step_by(FIT_CHUNK) {
             let n = FIT_CHUNK.min(sweeps - done);
-            py.detach(|| match (&mut blocks, threads) {
-                (Some(b), Some(t)) => cinet_lda::with_threads(t, || b.run(model, n)),
-                _ => model.run_sweeps_with(sampler, n),
+            py.detach(|| match &mut blocks {
+                Some((b, t)) => b.run_on(model, n, *t),
+                None => model.run_sweeps_with(sampler, n),
             });
             py.check_signals()?;
         }

@@ -444,17 +444,6 @@ fn object_groups(objects: &[u32], v: usize, p: usize) -> Vec<(u32, u32)> {
         .collect()
 }
 
-/// Runs `f` on a rayon pool of `threads` threads, which the partitioned
-/// sweep then shares its cells out on. Should the pool fail to start, `f`
-/// runs on the calling thread's pool instead: the same result, as the
-/// sweep's output does not depend on the thread count.
-pub fn with_threads<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
-    match rayon::ThreadPoolBuilder::new().num_threads(threads.max(1)).build() {
-        Ok(pool) => pool.install(f),
-        Err(_) => f(),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
