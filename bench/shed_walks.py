@@ -12,6 +12,11 @@ line is the rule as it was before STEP_OVER (0), on the same points.
     DETAIL=1 python3 bench/shed_walks.py WALK.json...   (also each point of the best
         alpha's walk: K, score, total below the best over the scored scenes, and
         its standard error, as `within` weighs them)
+    BAND=pair:2 python3 bench/shed_walks.py WALK.json...   (an experiment, not the
+        criterion: a K is within if its total below the best is at most 2 standard
+        errors of the scene-by-scene differences; BAND=marginal:0.5, at most half
+        the standard error of the best's own total, the classic one-standard-error
+        rule's yardstick; the criterion is pair:1)
 """
 import json
 import math
@@ -29,9 +34,26 @@ def below_best(best, p):
     return m * n, math.sqrt(v * n)
 
 
+def marginal(best, p):
+    """The total of p's scores below best's, and the standard error of best's own total."""
+    s = best["by_scene"]
+    n = len(s)
+    m = sum(s) / n
+    v = sum((x - m) ** 2 for x in s) / max(n - 1, 1)
+    return sum(b - x for b, x in zip(s, p["by_scene"])), math.sqrt(v * n)
+
+
+try:
+    KIND, Z = os.environ.get("BAND", "pair:1").split(":")
+    Z = float(Z)
+    SPREAD = {"pair": below_best, "marginal": marginal}[KIND]
+except (ValueError, KeyError):
+    sys.exit(f"shed_walks.py: BAND must be pair:Z or marginal:Z, got {os.environ.get('BAND')!r}")
+
+
 def within(best, p):
-    total, se = below_best(best, p)
-    return total <= se
+    total, se = SPREAD(best, p)
+    return total <= Z * se
 
 
 STEP_OVER = 1
