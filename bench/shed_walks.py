@@ -25,22 +25,23 @@ import re
 import sys
 
 
+def total_se(xs):
+    """The total of xs and its standard error, xs taken as independent draws."""
+    n = len(xs)
+    m = sum(xs) / n
+    v = sum((x - m) ** 2 for x in xs) / max(n - 1, 1)
+    return m * n, math.sqrt(v * n)
+
+
 def below_best(best, p):
     """The total of p's scene-by-scene scores below best's, and its standard error."""
-    d = [b - x for b, x in zip(best["by_scene"], p["by_scene"])]
-    n = len(d)
-    m = sum(d) / n
-    v = sum((x - m) ** 2 for x in d) / max(n - 1, 1)
-    return m * n, math.sqrt(v * n)
+    return total_se([b - x for b, x in zip(best["by_scene"], p["by_scene"])])
 
 
 def marginal(best, p):
     """The total of p's scores below best's, and the standard error of best's own total."""
-    s = best["by_scene"]
-    n = len(s)
-    m = sum(s) / n
-    v = sum((x - m) ** 2 for x in s) / max(n - 1, 1)
-    return sum(b - x for b, x in zip(s, p["by_scene"])), math.sqrt(v * n)
+    total, _ = below_best(best, p)
+    return total, total_se(best["by_scene"])[1]
 
 
 try:
