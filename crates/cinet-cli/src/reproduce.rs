@@ -214,6 +214,7 @@ fn run_real(r: Real) -> Result<()> {
             match name.as_str() {
                 "sun8" => RealSet::subset(name, all, 8, 110, a.seed),
                 "sun25" => RealSet::subset(name, all, 25, 35, a.seed),
+                "sun8all" => RealSet::subset(name, all, 8, usize::MAX, a.seed),
                 _ => all.clone(),
             }
         };

@@ -240,7 +240,8 @@ pub struct RealArgs {
     #[arg(long, value_name = "DIR", default_value = "../shared/data")]
     pub data: PathBuf,
     /// The sets, comma-separated: ai2, sun8 (the 8 largest scene types, 110 scenes each), sun25
-    /// (the 25 largest, 35 each), sun (all of SUN RGB-D).
+    /// (the 25 largest, 35 each), sun (all of SUN RGB-D), sun8all (every scene of the 8 largest
+    /// types; not in the default list).
     #[arg(long, value_name = "SETS", value_delimiter = ',', default_value = "ai2,sun8,sun25,sun")]
     pub sets: Vec<String>,
     /// The policies compared, comma-separated (as --policy takes them).

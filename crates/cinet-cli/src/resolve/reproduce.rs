@@ -233,8 +233,10 @@ pub struct Real {
 
 fn real(a: RealArgs) -> Result<Real> {
     for s in &a.sets {
-        if !["ai2", "sun8", "sun25", "sun"].contains(&s.as_str()) {
-            anyhow::bail!("--sets: unknown set {s:?}; the sets are ai2, sun8, sun25 and sun");
+        if !["ai2", "sun8", "sun25", "sun", "sun8all"].contains(&s.as_str()) {
+            anyhow::bail!(
+                "--sets: unknown set {s:?}; the sets are ai2, sun8, sun25, sun and sun8all"
+            );
         }
     }
     for p in &a.policies {

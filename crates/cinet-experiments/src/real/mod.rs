@@ -47,8 +47,9 @@ pub struct RealSet {
 
 impl RealSet {
     /// The `types` largest categories of `scenes` (ties by name), `each`
-    /// scenes of each drawn at random (all of a smaller one), shuffled: the
-    /// paper's kind of subset. Scenes without a category are left out.
+    /// scenes of each drawn at random (all of a smaller one; `usize::MAX`:
+    /// every scene), shuffled: the paper's kind of subset. Scenes without a
+    /// category are left out.
     pub fn subset(name: &str, from: &RealSet, types: usize, each: usize, seed: u64) -> RealSet {
         let mut by: BTreeMap<&str, Vec<&LabeledScene>> = BTreeMap::new();
         for s in &from.scenes {
@@ -58,7 +59,7 @@ impl RealSet {
         }
         let mut order: Vec<&str> = by.keys().copied().collect();
         order.sort_by_key(|c| (std::cmp::Reverse(by[c].len()), *c));
-        let mut rng = Rng::new(derive_seed(seed, (types * 1000 + each) as u64));
+        let mut rng = Rng::new(derive_seed(seed, (types * 1000).saturating_add(each) as u64));
         let mut picked = vec![];
         for c in order.into_iter().take(types) {
             let mut group = by[c].clone();
@@ -66,10 +67,17 @@ impl RealSet {
             picked.extend(group.into_iter().take(each).cloned());
         }
         rng.shuffle(&mut picked);
-        let source = format!(
-            "{}: the {types} largest categories, {each} scenes each drawn with seed {seed}",
-            from.source
-        );
+        let source = if each == usize::MAX {
+            format!(
+                "{}: every scene of the {types} largest categories, shuffled with seed {seed}",
+                from.source
+            )
+        } else {
+            format!(
+                "{}: the {types} largest categories, {each} scenes each drawn with seed {seed}",
+                from.source
+            )
+        };
         RealSet { name: name.into(), source, scenes: picked }
     }
 }
@@ -459,5 +467,10 @@ mod tests {
         let big = sub.scenes.iter().filter(|s| s.1.as_deref() == Some("big")).count();
         assert_eq!(big, 4);
         assert_eq!(sub, RealSet::subset("two", &all, 2, 4, 7));
+        // Every scene of the two largest, none of the third or uncategorised.
+        let every = RealSet::subset("two", &all, 2, usize::MAX, 7);
+        assert_eq!(every.scenes.len(), 16);
+        assert!(every.scenes.iter().all(|s| matches!(s.1.as_deref(), Some("big" | "mid"))));
+        assert!(every.source.contains("every scene of the 2 largest"), "{}", every.source);
     }
 }
