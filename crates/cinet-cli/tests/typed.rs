@@ -52,6 +52,17 @@ fn bad_names_and_counts_are_clap_errors_naming_the_flag() {
 }
 
 #[test]
+fn an_unknown_real_set_is_refused_with_the_sets_listed_before_any_work() {
+    let d = Dir::new("typed-sets");
+    let out = d.run(&["reproduce", "real", "--sets", "ai2,sun8al", "--out", "r"], "");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("--sets: unknown set \"sun8al\""), "{err}");
+    assert!(err.contains("sun8all") && err.contains("ai2"), "{err}");
+    assert!(!d.path("r").exists(), "nothing written");
+}
+
+#[test]
 fn names_are_read_in_any_case_lists_split_at_commas_and_old_names_stay() {
     let d = Dir::new("typed-ok");
     // Parsing gets as far as the missing dataset file: the flags were taken.

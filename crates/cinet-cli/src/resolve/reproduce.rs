@@ -231,12 +231,13 @@ pub struct Real {
     pub net: cinet::IncrementNet,
 }
 
+/// The sets `reproduce real --sets` knows.
+const REAL_SETS: [&str; 5] = ["ai2", "sun8", "sun25", "sun", "sun8all"];
+
 fn real(a: RealArgs) -> Result<Real> {
     for s in &a.sets {
-        if !["ai2", "sun8", "sun25", "sun", "sun8all"].contains(&s.as_str()) {
-            anyhow::bail!(
-                "--sets: unknown set {s:?}; the sets are ai2, sun8, sun25, sun and sun8all"
-            );
+        if !REAL_SETS.contains(&s.as_str()) {
+            anyhow::bail!("--sets: unknown set {s:?}; the sets are {}", REAL_SETS.join(", "));
         }
     }
     for p in &a.policies {
