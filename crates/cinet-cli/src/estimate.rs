@@ -9,6 +9,9 @@ use crate::resolve::Estimate;
 pub fn run(mut a: Estimate) -> Result<()> {
     let (report, cleanup) = crate::input::read(&a.scenes)?;
     crate::input::require_objects(&a.scenes, &report)?;
+    if let cinet::Decider::Policy(p) = &a.decider {
+        crate::input::note_sparse(&p.name(), report.corpus.len(), report.corpus.tokens());
+    }
     let max_contexts = a.model.max_contexts;
     let kmax = a.sweep.unwrap_or(max_contexts).min(max_contexts);
     // The walk's length is not known beforehand: the bar runs to the largest K it may try.

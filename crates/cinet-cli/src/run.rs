@@ -70,6 +70,8 @@ pub fn run(mut a: Run) -> Result<()> {
     let (mut increments, mut removals, mut seen, mut failure) = (vec![], vec![], 0usize, None);
     // The first scene where the policy asked to grow past --max-contexts.
     let mut max_reached: Option<usize> = None;
+    // Objects read so far, for the one note on sparse scenes at the first decision.
+    let (mut tokens, mut noted) = (0usize, false);
     let progress = crate::progress::Progress::new("run", 0, "scenes");
     let mut out = std::io::stdout().lock();
     // After a signal, the scenes already read from the input are learned
@@ -104,6 +106,11 @@ pub fn run(mut a: Run) -> Result<()> {
         crate::input::drop_labels(&mut labels, &a.scenes.cleanup);
         let s = online::scheduled_step(&mut model, &labels, a.policy.as_mut(), &a.schedule);
         seen += 1;
+        tokens += labels.len();
+        if s.p_increment.is_some() && !noted {
+            crate::input::note_sparse(&a.policy.name(), seen, tokens);
+            noted = true;
+        }
         progress.set(seen as u64);
         if s.grew {
             increments.push(s.scene);

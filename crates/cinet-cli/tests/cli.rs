@@ -285,3 +285,24 @@ fn fit_learns_the_priors_on_request_and_reports_them() {
     let alpha = learned["alpha"].as_f64().unwrap();
     assert!(alpha > 0.1 && alpha < 0.4, "{learned}");
 }
+
+#[test]
+fn the_network_policy_on_sparse_scenes_points_to_the_heldout_policy() {
+    let d = Dir::new("sparse-note");
+    let scene = |i: usize, size: usize| {
+        let objects: Vec<String> =
+            (0..size).map(|j| format!("\"o{}\"", (i * 7 + j) % 40)).collect();
+        format!("{{\"objects\": [{}]}}\n", objects.join(", "))
+    };
+    d.write("sparse.jsonl", &(0..110).map(|i| scene(i, 6)).collect::<String>());
+    d.write("dense.jsonl", &(0..110).map(|i| scene(i, 30)).collect::<String>());
+    let note = |args: &[&str]| {
+        let out = d.run(args, "");
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8_lossy(&out.stderr).contains("--policy heldout is the choice")
+    };
+    assert!(note(&["estimate", "--scenes", "sparse.jsonl", "--json"]));
+    assert!(note(&["run", "--scenes", "sparse.jsonl", "--json"]));
+    assert!(!note(&["estimate", "--scenes", "dense.jsonl", "--json"]));
+    assert!(!note(&["estimate", "--scenes", "sparse.jsonl", "--policy", "rule-entropy", "--json"]));
+}
