@@ -10,32 +10,14 @@
 //! many contexts have a held-out gain above zero.
 //! `cargo run --release -p cinet --example heldout_split -- CORPUS.jsonl KMAX [ALPHA]`
 
-use cinet::ContextModelParams;
-use cinet_lda::rng::{derive_seed, Rng};
-use cinet_lda::{read_corpus, Corpus, LdaModel, LdaParams, ReadOptions};
-use std::collections::HashMap;
+#[path = "common/mod.rs"]
+mod common;
 
-/// Context `c`'s tokens, scene by scene (up to 3,000 tokens, whole scenes in
-/// a seeded order, as the split test takes them).
-fn context_scenes(m: &LdaModel, c: usize, seed: u64) -> Vec<Vec<u32>> {
-    let mut order: Vec<usize> = (0..m.scenes()).collect();
-    Rng::new(seed).shuffle(&mut order);
-    let (mut scenes, mut taken) = (vec![], 0);
-    for d in order {
-        if taken >= 3000 {
-            break;
-        }
-        let objects: Vec<u32> = (m.scene_objects(d).iter().zip(m.assignments(d)))
-            .filter(|(_, &z)| z as usize == c)
-            .map(|(&o, _)| o)
-            .collect();
-        if !objects.is_empty() {
-            taken += objects.len();
-            scenes.push(objects);
-        }
-    }
-    scenes
-}
+use cinet::ContextModelParams;
+use cinet_lda::rng::derive_seed;
+use cinet_lda::{read_corpus, Corpus, LdaModel, LdaParams, ReadOptions};
+use common::context_scenes;
+use std::collections::HashMap;
 
 /// ln of the probability of `w` (ratios to the one-context phi already
 /// taken) under a two-context mixture whose weights are integrated over

@@ -7,9 +7,13 @@
 //! `cargo run --release -p cinet --example null_split -- CORPUS.jsonl KMAX
 //! [NULLS] [ALPHA]`
 
+#[path = "common/mod.rs"]
+mod common;
+
 use cinet::ContextModelParams;
 use cinet_lda::rng::{derive_seed, Rng};
 use cinet_lda::{read_corpus, Corpus, LdaModel, LdaParams, ReadOptions};
+use common::context_scenes;
 
 /// The gain of a two-context fit over one context on `corpus`, nats a token,
 /// as `LdaModel::split_test` scores it.
@@ -30,28 +34,6 @@ fn corpus_of(m: &LdaModel, scenes: &[Vec<u32>], objects: &[u32]) -> Corpus {
         at += s.len();
     }
     corpus
-}
-
-/// Context `c`'s tokens, scene by scene (up to 3,000 tokens, whole scenes in
-/// a seeded order, as the split test takes them).
-fn context_scenes(m: &LdaModel, c: usize, seed: u64) -> Vec<Vec<u32>> {
-    let mut order: Vec<usize> = (0..m.scenes()).collect();
-    Rng::new(seed).shuffle(&mut order);
-    let (mut scenes, mut taken) = (vec![], 0);
-    for d in order {
-        if taken >= 3000 {
-            break;
-        }
-        let objects: Vec<u32> = (m.scene_objects(d).iter().zip(m.assignments(d)))
-            .filter(|(_, &z)| z as usize == c)
-            .map(|(&o, _)| o)
-            .collect();
-        if !objects.is_empty() {
-            taken += objects.len();
-            scenes.push(objects);
-        }
-    }
-    scenes
 }
 
 fn main() {
