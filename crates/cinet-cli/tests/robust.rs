@@ -113,7 +113,10 @@ fn issue_14_a_closed_pipe_is_a_quiet_exit_0_and_run_saves_first() {
         drop(child.stdout.take());
         let out = child.wait_with_output().unwrap();
         assert!(out.status.success(), "{args:?}: {}", stderr(&out));
-        assert_eq!(stderr(&out), "", "{args:?}");
+        // Quiet about the pipe; a note on the scenes themselves may stand.
+        let err = stderr(&out);
+        let errors: Vec<&str> = err.lines().filter(|l| !l.starts_with("cinet: note:")).collect();
+        assert!(errors.is_empty(), "{args:?}: {err}");
     }
 }
 
