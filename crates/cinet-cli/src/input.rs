@@ -84,20 +84,10 @@ pub fn name(s: &Scenes) -> String {
     s.path.display().to_string()
 }
 
-/// Scenes that average fewer objects than this are sparse: the network
-/// policy is exact on the paper's scenes of 100 objects and miscounts
-/// scenes of about ten (README, "Where it stands").
-pub const SPARSE_SCENE_SIZE: f64 = 20.0;
-
 /// Tells the user, on standard error, when the network policy meets sparse
-/// scenes: `tokens` objects in `scenes` scenes. Silent for other policies.
+/// scenes: `tokens` objects in `scenes` scenes (`cinet::policy::cinet::sparse_note`).
 pub fn note_sparse(policy: &str, scenes: usize, tokens: usize) {
-    let mean = tokens as f64 / scenes.max(1) as f64;
-    if policy == "cinet" && scenes > 0 && mean < SPARSE_SCENE_SIZE {
-        eprintln!(
-            "cinet: note: these {scenes} scenes hold {mean:.1} objects on average; on scenes \
-             under {SPARSE_SCENE_SIZE} objects the network policy miscounts, and --policy heldout is the \
-             choice (README, \"Where it stands\")"
-        );
+    if let Some(note) = cinet::policy::cinet::sparse_note(policy, scenes, tokens) {
+        eprintln!("cinet: note: {note}: --policy heldout");
     }
 }

@@ -299,7 +299,9 @@ fn the_network_policy_on_sparse_scenes_points_to_the_heldout_policy() {
     let note = |args: &[&str]| {
         let out = d.run(args, "");
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-        String::from_utf8_lossy(&out.stderr).contains("--policy heldout is the choice")
+        String::from_utf8_lossy(&out.stderr).contains(
+            "the heldout policy is the choice (README, \"Where it stands\"): --policy heldout",
+        )
     };
     assert!(note(&["estimate", "--scenes", "sparse.jsonl", "--json"]));
     assert!(note(&["run", "--scenes", "sparse.jsonl", "--json"]));

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use std::sync::Mutex;
 
 use cinet::context_model::{ContextModelParams, PolicyState};
+use cinet::policy::cinet::sparse_note;
 use cinet::policy::{Decider, Policy};
 use cinet::reasoning::Reasoner;
 use cinet::{online, ContextModel, IncrementNet, PolicySpec, Schedule};
@@ -129,7 +130,9 @@ impl PyContextModel {
     /// `sweep=KMAX` evaluates every k0 up to KMAX without stopping. Returns
     /// `estimate --json`'s fields: `contexts`, `alpha`, `trace` (one
     /// `{"contexts", "p_increment", "entropy"}` per k0, a `score` for a
-    /// metric) and `assignments` (each scene's most probable context).
+    /// metric) and `assignments` (each scene's most probable context). The
+    /// network policy on scenes of under 20 objects on average warns
+    /// (`UserWarning`) that the heldout policy is the choice there.
     #[pyo3(signature = (scenes, sweep = None, objects_field = None, format = "auto",
                         min_score = None))]
     fn estimate<'py>(
@@ -143,6 +146,12 @@ impl PyContextModel {
     ) -> PyResult<Bound<'py, PyAny>> {
         let options = scenes::options(py, objects_field, format, min_score)?;
         let corpus = scenes::corpus(py, scenes, &options)?;
+        let policy = self.spec.to_string();
+        if let Some(note) = sparse_note(&policy, corpus.len(), corpus.tokens()) {
+            let warning = py.get_type::<pyo3::exceptions::PyUserWarning>();
+            let note = format!("{note}: ContextModel(policy=\"heldout\")");
+            PyErr::warn(py, &warning, &std::ffi::CString::new(note).unwrap_or_default(), 1)?;
+        }
         let mut decider = self.spec.build(self.net.clone(), self.threshold).py_err(py)?;
         if let (Decider::HeldOut(ho), Some(alpha)) = (&mut decider, self.alpha_given) {
             ho.alphas = vec![alpha];

@@ -2,6 +2,7 @@
 and `outlier`: the same answers and the same files, both ways."""
 
 import json
+import warnings
 
 import numpy as np
 import pytest
@@ -183,3 +184,14 @@ def test_policies_and_errors(corpus, tmp_path):
     lda.save(lda_file)
     with pytest.raises(cinet.Error, match="not a cinet context model"):
         cinet.ContextModel.load(lda_file)
+
+
+def test_the_network_on_sparse_scenes_warns_towards_heldout():
+    sparse = [[f"o{(i * 7 + j) % 40}" for j in range(6)] for i in range(60)]
+    with pytest.warns(UserWarning, match=r'ContextModel\(policy="heldout"\)'):
+        cinet.ContextModel().estimate(sparse)
+    dense = [[f"o{(i * 7 + j) % 40}" for j in range(30)] for i in range(60)]
+    for model, scenes in ((cinet.ContextModel(), dense), (cinet.ContextModel("fixed:2"), sparse)):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            model.estimate(scenes)
