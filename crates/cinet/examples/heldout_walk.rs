@@ -4,7 +4,9 @@
 //! SCENES.jsonl MIN_SCENES ALPHA[,ALPHA...] [FIRST_N] > walk.json` (rare objects
 //! removed over the whole file first; `MIN_WALK=K` walks at least to K;
 //! `AVERAGE=N EVERY=S`: phi averaged over N states, S sweeps apart; `SHED=1`:
-//! the Ks below the best fitted again by shedding, `HeldOut::shed`).
+//! the Ks below the best fitted again by shedding, `HeldOut::shed`; `FITS=N`:
+//! only the first N folds fitted and scored; `BUDGET=T`: token updates a fit
+//! is given, `HeldOut::budget`).
 
 use cinet::heldout::{points, HeldOut};
 use cinet::ContextModelParams;
@@ -36,6 +38,12 @@ fn main() {
         }
         if let Ok(s) = std::env::var("SHED") {
             ho.shed = s == "1";
+        }
+        if let Ok(n) = std::env::var("FITS") {
+            ho.fits = Some(n.parse().expect("FITS"));
+        }
+        if let Ok(n) = std::env::var("BUDGET") {
+            ho.budget = n.parse().expect("BUDGET");
         }
         let pts = points(&corpus, &params, &ho, params.max_contexts).unwrap();
         let pts: Vec<_> = pts
