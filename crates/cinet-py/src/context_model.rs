@@ -146,18 +146,18 @@ impl PyContextModel {
     ) -> PyResult<Bound<'py, PyAny>> {
         let options = scenes::options(py, objects_field, format, min_score)?;
         let corpus = scenes::corpus(py, scenes, &options)?;
-        let policy = self.spec.to_string();
-        if let Some(note) = sparse_note(&policy, corpus.len(), corpus.tokens()) {
-            let warning = py.get_type::<pyo3::exceptions::PyUserWarning>();
-            let note = format!("{note}: ContextModel(policy=\"heldout\")");
-            PyErr::warn(py, &warning, &std::ffi::CString::new(note).unwrap_or_default(), 1)?;
-        }
         let mut decider = self.spec.build(self.net.clone(), self.threshold).py_err(py)?;
         if let (Decider::HeldOut(ho), Some(alpha)) = (&mut decider, self.alpha_given) {
             ho.alphas = vec![alpha];
         }
         let params = self.model.params().clone();
         let e = py.detach(|| online::estimate(&corpus, params, &mut decider, sweep)).py_err(py)?;
+        // Said once the estimate stands, so a call that fails only fails.
+        if let Some(note) = sparse_note(&self.spec.to_string(), corpus.len(), corpus.tokens()) {
+            let warning = py.get_type::<pyo3::exceptions::PyUserWarning>();
+            let note = format!("{note}: ContextModel(policy=\"heldout\")");
+            PyErr::warn(py, &warning, &std::ffi::CString::new(note).unwrap_or_default(), 1)?;
+        }
         let v = serde_json::json!({
             "contexts": e.contexts,
             "alpha": e.model.params().alpha,
