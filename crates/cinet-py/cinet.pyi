@@ -104,7 +104,7 @@ class ContextModel:
         format: str = "auto",
         min_score: Optional[float] = None,
     ) -> dict[str, Any]:
-        """Grows the model over a whole corpus (`cinet estimate`); returns its `--json` fields (a UserWarning if the network policy meets scenes of under 20 objects)."""
+        """Grows the model over a whole corpus (`cinet estimate`); returns its `--json` fields (a UserWarning if the network policy meets scenes of under 20 objects, or of each object once)."""
     def step(self, scene: _Scene) -> Tuple[bool, Optional[float], npt.NDArray[np.float64]]:
         """Learns one scene (`cinet run`): (context added, p(add) or None, the scene's theta)."""
     def settle(self) -> Optional[Tuple[int, int]]:

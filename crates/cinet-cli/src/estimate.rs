@@ -10,7 +10,9 @@ pub fn run(mut a: Estimate) -> Result<()> {
     let (report, cleanup) = crate::input::read(&a.scenes)?;
     crate::input::require_objects(&a.scenes, &report)?;
     if let cinet::Decider::Policy(p) = &a.decider {
-        crate::input::note_sparse(&p.name(), report.corpus.len(), report.corpus.tokens());
+        let c = &report.corpus;
+        let once = cinet::heldout::presence_only(c);
+        crate::input::note_sparse(&p.name(), c.len(), c.tokens(), once);
     }
     let max_contexts = a.model.max_contexts;
     let kmax = a.sweep.unwrap_or(max_contexts).min(max_contexts);

@@ -84,10 +84,10 @@ pub fn name(s: &Scenes) -> String {
     s.path.display().to_string()
 }
 
-/// Tells the user, on standard error, when the network policy meets sparse
-/// scenes: `tokens` objects in `scenes` scenes (`cinet::policy::cinet::sparse_note`).
-pub fn note_sparse(policy: &str, scenes: usize, tokens: usize) {
-    if let Some(note) = cinet::policy::cinet::sparse_note(policy, scenes, tokens) {
+/// Tells the user, on standard error, when the network policy meets scenes
+/// not of its kind (`cinet::policy::cinet::sparse_note`).
+pub fn note_sparse(policy: &str, scenes: usize, tokens: usize, presence_only: bool) {
+    if let Some(note) = cinet::policy::cinet::sparse_note(policy, scenes, tokens, presence_only) {
         eprintln!("cinet: note: {note}: --policy heldout");
     }
 }

@@ -287,7 +287,7 @@ fn fit_learns_the_priors_on_request_and_reports_them() {
 }
 
 #[test]
-fn the_network_policy_on_sparse_scenes_points_to_the_heldout_policy() {
+fn the_network_policy_on_sparse_or_presence_only_scenes_points_to_the_heldout_policy() {
     let d = Dir::new("sparse-note");
     let scene = |i: usize, size: usize| {
         let objects: Vec<String> =
@@ -295,7 +295,9 @@ fn the_network_policy_on_sparse_scenes_points_to_the_heldout_policy() {
         format!("{{\"objects\": [{}]}}\n", objects.join(", "))
     };
     d.write("sparse.jsonl", &(0..110).map(|i| scene(i, 6)).collect::<String>());
-    d.write("dense.jsonl", &(0..110).map(|i| scene(i, 30)).collect::<String>());
+    // 30 objects a scene, each once (as AI2-THOR's rooms), and 60 over 40 labels: counted.
+    d.write("once.jsonl", &(0..110).map(|i| scene(i, 30)).collect::<String>());
+    d.write("dense.jsonl", &(0..110).map(|i| scene(i, 60)).collect::<String>());
     let note = |args: &[&str]| {
         let out = d.run(args, "");
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
@@ -305,6 +307,9 @@ fn the_network_policy_on_sparse_scenes_points_to_the_heldout_policy() {
     };
     assert!(note(&["estimate", "--scenes", "sparse.jsonl", "--json"]));
     assert!(note(&["run", "--scenes", "sparse.jsonl", "--json"]));
+    assert!(note(&["estimate", "--scenes", "once.jsonl", "--json"]));
+    assert!(note(&["run", "--scenes", "once.jsonl", "--json"]));
     assert!(!note(&["estimate", "--scenes", "dense.jsonl", "--json"]));
+    assert!(!note(&["run", "--scenes", "dense.jsonl", "--json"]));
     assert!(!note(&["estimate", "--scenes", "sparse.jsonl", "--policy", "rule-entropy", "--json"]));
 }

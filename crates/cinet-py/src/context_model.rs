@@ -131,8 +131,9 @@ impl PyContextModel {
     /// `estimate --json`'s fields: `contexts`, `alpha`, `trace` (one
     /// `{"contexts", "p_increment", "entropy"}` per k0, a `score` for a
     /// metric) and `assignments` (each scene's most probable context). The
-    /// network policy on scenes of under 20 objects on average warns
-    /// (`UserWarning`) that the heldout policy is the choice there.
+    /// network policy on scenes of under 20 objects on average, or that list
+    /// each object at most once, warns (`UserWarning`) that the heldout policy
+    /// is the choice there.
     #[pyo3(signature = (scenes, sweep = None, objects_field = None, format = "auto",
                         min_score = None))]
     fn estimate<'py>(
@@ -153,7 +154,9 @@ impl PyContextModel {
         let params = self.model.params().clone();
         let e = py.detach(|| online::estimate(&corpus, params, &mut decider, sweep)).py_err(py)?;
         // Said once the estimate stands, so a call that fails only fails.
-        if let Some(note) = sparse_note(&self.spec.to_string(), corpus.len(), corpus.tokens()) {
+        let once = cinet::heldout::presence_only(&corpus);
+        if let Some(note) = sparse_note(&self.spec.to_string(), corpus.len(), corpus.tokens(), once)
+        {
             let warning = py.get_type::<pyo3::exceptions::PyUserWarning>();
             let note = format!("{note}: ContextModel(policy=\"heldout\")");
             PyErr::warn(py, &warning, &std::ffi::CString::new(note).unwrap_or_default(), 1)?;

@@ -186,11 +186,14 @@ def test_policies_and_errors(corpus, tmp_path):
         cinet.ContextModel.load(lda_file)
 
 
-def test_the_network_on_sparse_scenes_warns_towards_heldout():
+def test_the_network_on_sparse_or_presence_only_scenes_warns_towards_heldout():
     sparse = [[f"o{(i * 7 + j) % 40}" for j in range(6)] for i in range(60)]
     with pytest.warns(UserWarning, match=r'ContextModel\(policy="heldout"\)'):
         cinet.ContextModel().estimate(sparse)
-    dense = [[f"o{(i * 7 + j) % 40}" for j in range(30)] for i in range(60)]
+    once = [[f"o{(i * 7 + j) % 40}" for j in range(30)] for i in range(60)]
+    with pytest.warns(UserWarning, match="each object at most once"):
+        cinet.ContextModel().estimate(once)
+    dense = [[f"o{(i * 7 + j) % 40}" for j in range(60)] for i in range(60)]
     for model, scenes in ((cinet.ContextModel(), dense), (cinet.ContextModel("fixed:2"), sparse)):
         with warnings.catch_warnings():
             warnings.simplefilter("error")
