@@ -2,6 +2,7 @@
 
 use anyhow::Result;
 use cinet::online;
+use cinet::policy::cinet::SceneShape;
 use serde_json::json;
 
 use crate::resolve::Estimate;
@@ -10,9 +11,7 @@ pub fn run(mut a: Estimate) -> Result<()> {
     let (report, cleanup) = crate::input::read(&a.scenes)?;
     crate::input::require_objects(&a.scenes, &report)?;
     if let cinet::Decider::Policy(p) = &a.decider {
-        let c = &report.corpus;
-        let once = cinet::heldout::presence_only(c);
-        crate::input::note_sparse(&p.name(), c.len(), c.tokens(), once);
+        crate::input::note_sparse(&p.name(), &SceneShape::of(&report.corpus));
     }
     let max_contexts = a.model.max_contexts;
     let kmax = a.sweep.unwrap_or(max_contexts).min(max_contexts);

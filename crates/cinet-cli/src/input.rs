@@ -85,9 +85,9 @@ pub fn name(s: &Scenes) -> String {
 }
 
 /// Tells the user, on standard error, when the network policy meets scenes
-/// not of its kind (`cinet::policy::cinet::sparse_note`).
-pub fn note_sparse(policy: &str, scenes: usize, tokens: usize, presence_only: bool) {
-    if let Some(note) = cinet::policy::cinet::sparse_note(policy, scenes, tokens, presence_only) {
+/// not of its kind (`cinet::policy::cinet::SceneShape::note`).
+pub fn note_sparse(policy: &str, shape: &cinet::policy::cinet::SceneShape) {
+    if let Some(note) = shape.note(policy) {
         eprintln!("cinet: note: {note}: --policy heldout");
     }
 }

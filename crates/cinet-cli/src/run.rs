@@ -70,9 +70,9 @@ pub fn run(mut a: Run) -> Result<()> {
     let (mut increments, mut removals, mut seen, mut failure) = (vec![], vec![], 0usize, None);
     // The first scene where the policy asked to grow past --max-contexts.
     let mut max_reached: Option<usize> = None;
-    // Objects read so far and whether a scene listed one twice, for the one
-    // note on scenes not of the network's kind, at the first decision.
-    let (mut tokens, mut repeats, mut noted) = (0usize, false, false);
+    // The scenes read so far, for the one note on scenes not of the
+    // network's kind, at the first decision; `None` once it is made.
+    let mut shape = Some(cinet::policy::cinet::SceneShape::default());
     let progress = crate::progress::Progress::new("run", 0, "scenes");
     let mut out = std::io::stdout().lock();
     // After a signal, the scenes already read from the input are learned
@@ -107,12 +107,11 @@ pub fn run(mut a: Run) -> Result<()> {
         crate::input::drop_labels(&mut labels, &a.scenes.cleanup);
         let s = online::scheduled_step(&mut model, &labels, a.policy.as_mut(), &a.schedule);
         seen += 1;
-        if !noted {
-            tokens += labels.len();
-            repeats |= (1..labels.len()).any(|i| labels[..i].contains(&labels[i]));
+        if let Some(sh) = shape.as_mut() {
+            sh.add(&labels);
             if s.p_increment.is_some() {
-                crate::input::note_sparse(&a.policy.name(), seen, tokens, !repeats);
-                noted = true;
+                crate::input::note_sparse(&a.policy.name(), sh);
+                shape = None;
             }
         }
         progress.set(seen as u64);

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::sync::Mutex;
 
 use cinet::context_model::{ContextModelParams, PolicyState};
-use cinet::policy::cinet::sparse_note;
+use cinet::policy::cinet::SceneShape;
 use cinet::policy::{Decider, Policy};
 use cinet::reasoning::Reasoner;
 use cinet::{online, ContextModel, IncrementNet, PolicySpec, Schedule};
@@ -154,9 +154,7 @@ impl PyContextModel {
         let params = self.model.params().clone();
         let e = py.detach(|| online::estimate(&corpus, params, &mut decider, sweep)).py_err(py)?;
         // Said once the estimate stands, so a call that fails only fails.
-        let once = cinet::heldout::presence_only(&corpus);
-        if let Some(note) = sparse_note(&self.spec.to_string(), corpus.len(), corpus.tokens(), once)
-        {
+        if let Some(note) = SceneShape::of(&corpus).note(&self.spec.to_string()) {
             let warning = py.get_type::<pyo3::exceptions::PyUserWarning>();
             let note = format!("{note}: ContextModel(policy=\"heldout\")");
             PyErr::warn(py, &warning, &std::ffi::CString::new(note).unwrap_or_default(), 1)?;

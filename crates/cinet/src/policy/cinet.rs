@@ -32,43 +32,73 @@ impl Policy for CinetPolicy {
 /// held-out policy is the choice (README, "Where it stands").
 pub const SPARSE_SCENE_SIZE: f64 = 20.0;
 
-/// What to tell a user whose scenes are not the network's kind (policy
-/// `policy`): `tokens` objects in `scenes` scenes, `presence_only` if no
-/// scene lists an object twice. Real detections are presence-only, and
-/// there the network miscounts even at 30 objects a scene (AI2-THOR's 120
-/// rooms: 33 contexts for 4 room types, `docs/results/real/real.md`).
-/// `None` for other policies, for scenes of [`SPARSE_SCENE_SIZE`] objects
-/// or more that count repeats, and for no objects at all (an error of its own).
-pub fn sparse_note(
-    policy: &str,
+/// How many scenes, how many objects, and whether any scene listed an
+/// object twice: what decides whether the network is out of its depth
+/// ([`SceneShape::note`]). Fed a whole corpus ([`SceneShape::of`]) or the
+/// scenes of a stream as they come ([`SceneShape::add`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SceneShape {
     scenes: usize,
     tokens: usize,
-    presence_only: bool,
-) -> Option<String> {
-    let mean = tokens as f64 / scenes.max(1) as f64;
-    let sparse = mean < SPARSE_SCENE_SIZE || presence_only;
-    (policy == "cinet" && tokens > 0 && sparse).then(|| {
-        let once = if presence_only { ", each object at most once" } else { "" };
-        format!(
-            "these {scenes} scenes hold {mean:.1} objects on average{once}; the network policy \
-             is exact on the paper's scenes of 100 counted objects and miscounts scenes like \
-             these, where the heldout policy is the choice (README, \"Where it stands\")"
-        )
-    })
+    repeats: bool,
+}
+
+impl SceneShape {
+    /// The shape of every scene of `corpus`.
+    pub fn of(corpus: &cinet_lda::Corpus) -> Self {
+        let mut shape = SceneShape::default();
+        corpus.scenes().iter().for_each(|s| shape.add(&s.objects));
+        shape
+    }
+
+    /// Takes in one more scene's objects (labels or ids).
+    pub fn add<T: PartialEq>(&mut self, objects: &[T]) {
+        self.scenes += 1;
+        self.tokens += objects.len();
+        self.repeats |= (1..objects.len()).any(|i| objects[..i].contains(&objects[i]));
+    }
+
+    /// What to tell a user of policy `policy` whose scenes are not the
+    /// network's kind: fewer than [`SPARSE_SCENE_SIZE`] objects on average,
+    /// or each object at most once. Real detections are presence-only, and
+    /// there the network miscounts even at 30 objects a scene (AI2-THOR's 120
+    /// rooms: 33 contexts for 4 room types, `docs/results/real/real.md`).
+    /// `None` for other policies, for larger scenes that count repeats, and
+    /// for no objects at all (an error of its own).
+    pub fn note(&self, policy: &str) -> Option<String> {
+        let mean = self.tokens as f64 / self.scenes.max(1) as f64;
+        let sparse = mean < SPARSE_SCENE_SIZE || !self.repeats;
+        (policy == "cinet" && self.tokens > 0 && sparse).then(|| {
+            let once = if self.repeats { "" } else { ", each object at most once" };
+            format!(
+                "these {} scenes hold {mean:.1} objects on average{once}; the network policy \
+                 is exact on the paper's scenes of 100 counted objects and miscounts scenes \
+                 like these, where the heldout policy is the choice (README, \"Where it \
+                 stands\")",
+                self.scenes
+            )
+        })
+    }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::sparse_note;
+    use super::SceneShape;
+
+    fn shape(scenes: usize, size: usize, labels: usize) -> SceneShape {
+        let mut s = SceneShape::default();
+        (0..scenes).for_each(|i| s.add(&(0..size).map(|j| (i + j) % labels).collect::<Vec<_>>()));
+        s
+    }
 
     #[test]
     fn only_the_network_on_sparse_or_presence_only_scenes_gets_a_note() {
-        assert!(sparse_note("cinet", 100, 840, false).unwrap().contains("8.4 objects"));
-        let once = sparse_note("cinet", 120, 3600, true).unwrap();
+        assert!(shape(100, 8, 3).note("cinet").unwrap().contains("8.0 objects on average;"));
+        let once = shape(120, 30, 100).note("cinet").unwrap();
         assert!(once.contains("30.0 objects on average, each object at most once"), "{once}");
-        assert!(sparse_note("cinet", 100, 10_000, false).is_none());
-        assert!(sparse_note("rule-split", 100, 840, false).is_none());
-        assert!(sparse_note("cinet", 0, 0, true).is_none());
-        assert!(sparse_note("cinet", 5, 0, false).is_none());
+        assert!(shape(100, 100, 40).note("cinet").is_none());
+        assert!(shape(100, 8, 3).note("rule-split").is_none());
+        assert!(SceneShape::default().note("cinet").is_none());
+        assert!(shape(5, 0, 1).note("cinet").is_none());
     }
 }
