@@ -31,6 +31,8 @@ fn out_of_range_parameters_name_themselves_and_exit_2() {
             "scene-size",
         ),
         (&["dataset", "--k-min", "3", "--k-max", "2", "--out", "d.bin"], "k-max"),
+        (&["dataset", "--budget", "0", "--out", "d.bin"], "budget"),
+        (&["dataset", "--budget", "100", "--grow-sweeps", "5", "--out", "d.bin"], "budget"),
     ];
     for (args, name) in cases {
         let out = d.run(args, "");

@@ -67,6 +67,13 @@ pub struct HeldOut {
     pub shed: bool,
 }
 
+/// The sweeps a fit of `tokens` tokens gets from a budget of token updates:
+/// budget / tokens, from 40 (or `max`, if less) up to `max`. Sparse corpora
+/// need many sweeps, dense ones converge in few.
+pub fn budget_sweeps(budget: usize, tokens: usize, max: usize) -> usize {
+    (budget / tokens.max(1)).clamp(40.min(max), max)
+}
+
 /// How a held-out walk's scores become a count.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum HeldOutRule {
@@ -161,7 +168,7 @@ impl HeldOut {
 
     /// The sweeps of each fit of a corpus of `tokens` tokens.
     pub fn sweeps_for(&self, tokens: usize) -> usize {
-        (self.budget / tokens.max(1)).clamp(40.min(self.sweeps), self.sweeps)
+        budget_sweeps(self.budget, tokens, self.sweeps)
     }
 
     /// The states a fold's scored phi is averaged over and the sweeps between

@@ -59,6 +59,17 @@ impl IncrementNet {
         &self.metadata
     }
 
+    /// The token updates each fit of its training worlds was given
+    /// ([`crate::dataset::DatasetParams::budget`]), read from the training
+    /// metadata; `None` for a network trained on fits of fixed sweeps. A
+    /// network reads fits like those it was trained on: `estimate` and `run`
+    /// fit with this budget when it decides.
+    pub fn fit_budget(&self) -> Option<usize> {
+        let params = self.metadata.get("cinet.dataset_params")?;
+        let params: serde_json::Value = serde_json::from_str(params).ok()?;
+        params.get("budget")?.as_u64().map(|b| b as usize)
+    }
+
     /// p(add a context) for a model summarised as `summary`.
     pub fn p_increment(&self, summary: &ContextSummary) -> f32 {
         self.network
@@ -144,5 +155,22 @@ mod tests {
         let e = IncrementNet::load(&path).unwrap_err().to_string();
         assert!(e.contains("not a cinet increment network"), "{e}");
         std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_network_knows_the_fit_budget_of_its_training_worlds() {
+        let d = default_net();
+        assert_eq!(d.fit_budget(), None);
+        let with = |params: &str| {
+            let meta = BTreeMap::from([("cinet.dataset_params".to_owned(), params.to_owned())]);
+            IncrementNet::new(d.network().clone(), d.design(), d.slots(), meta).unwrap()
+        };
+        let budgeted = crate::dataset::DatasetParams {
+            budget: Some(10_000_000),
+            ..crate::dataset::DatasetParams::default()
+        };
+        assert_eq!(with(&serde_json::to_string(&budgeted).unwrap()).fit_budget(), Some(10_000_000));
+        let plain = serde_json::to_string(&crate::dataset::DatasetParams::default()).unwrap();
+        assert_eq!(with(&plain).fit_budget(), None);
     }
 }

@@ -102,6 +102,10 @@ pub fn estimate_observed(
         let count = dibm.sizes().last().copied().unwrap_or(0);
         return estimate_at_count(corpus, params, count, on_point);
     }
+    let params = match decider {
+        Decider::Policy(policy) => with_budget(params, policy.fit_budget(), corpus.tokens()),
+        _ => params,
+    };
     let mut model = ContextModel::fit(corpus, params)?;
     let mut trace = vec![];
     // Only the model that the stop rule picks is kept, not one per k0.
@@ -137,6 +141,19 @@ pub fn estimate_observed(
     }
     let model = chosen.unwrap_or(model);
     Ok(Estimate { contexts: model.contexts(), trace, model })
+}
+
+/// `params` with every fit given `budget` token updates over `tokens`
+/// ([`crate::heldout::budget_sweeps`]), where a budget is asked for.
+fn with_budget(
+    params: ContextModelParams,
+    budget: Option<usize>,
+    tokens: usize,
+) -> ContextModelParams {
+    let Some(b) = budget else { return params };
+    let sweeps =
+        crate::heldout::budget_sweeps(b, tokens, crate::heldout::HeldOut::default().sweeps);
+    ContextModelParams { fit_sweeps: sweeps, grow_sweeps: sweeps, ..params }
 }
 
 /// A held-out walk's best score, its points, its trace and its models, by K.
@@ -384,7 +401,7 @@ pub fn settle(model: &mut ContextModel, policy: &mut dyn Policy) -> Option<Settl
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::policy::{FixedPolicy, Metric};
+    use crate::policy::{FixedPolicy, Metric, Policy};
     use cinet_lda::synth;
 
     fn world(k: usize, seed: u64) -> synth::World {
@@ -406,6 +423,38 @@ mod tests {
         assert_eq!((e.contexts, e.trace.len(), e.model.contexts()), (3, 5, 3));
         // Entropy falls as the true contexts are found.
         assert!(e.trace[2].entropy < e.trace[0].entropy);
+    }
+
+    /// A fixed count that asks for budgeted fits, as a network trained on them does.
+    struct Budgeted(usize);
+
+    impl Policy for Budgeted {
+        fn name(&self) -> String {
+            "budgeted".into()
+        }
+        fn p_increment(&mut self, model: &ContextModel, _: Option<usize>) -> f64 {
+            (model.contexts() < 2) as u8 as f64
+        }
+        fn fit_budget(&self) -> Option<usize> {
+            Some(self.0)
+        }
+    }
+
+    #[test]
+    fn a_policy_that_asks_for_a_fit_budget_gets_fits_of_that_budget() {
+        let w = world(2, 3);
+        let tokens = w.corpus.tokens();
+        let budget = 150 * tokens;
+        let mut d = Decider::Policy(Box::new(Budgeted(budget)));
+        let e = estimate(&w.corpus, ContextModelParams::default(), &mut d, None).unwrap();
+        assert_eq!(e.contexts, 2);
+        let p = e.model.params();
+        assert_eq!((p.fit_sweeps, p.grow_sweeps), (150, 150));
+        // Without one, the model's own sweeps.
+        let mut d = Decider::Policy(Box::new(FixedPolicy(2)));
+        let e = estimate(&w.corpus, ContextModelParams::default(), &mut d, None).unwrap();
+        let (own, p) = (ContextModelParams::default(), e.model.params());
+        assert_eq!((p.fit_sweeps, p.grow_sweeps), (own.fit_sweeps, own.grow_sweeps));
     }
 
     #[test]

@@ -39,6 +39,10 @@ pub struct BuildArgs {
     /// Gibbs sweeps after each added context.
     #[arg(long, value_name = "N", default_value_t = 40)]
     pub grow_sweeps: usize,
+    /// Token updates each fit is given, in place of --sweeps and --grow-sweeps: budget / tokens
+    /// sweeps, from 40 up to 1000, as the held-out policy fits (sparse worlds get many).
+    #[arg(long, value_name = "T", value_parser = values::at_least(1), conflicts_with_all = ["sweeps", "grow_sweeps"])]
+    pub budget: Option<usize>,
     /// Vary each world: corpus size, Poisson scene sizes from 8 objects up, presence-only, alpha.
     #[arg(long)]
     pub varied: bool,

@@ -15,7 +15,7 @@ pub enum DatasetJob {
     /// Builds one shard of the dataset these parameters describe.
     Build {
         /// The dataset (checked).
-        params: DatasetParams,
+        params: Box<DatasetParams>,
         /// Which worlds.
         shard: Shard,
         /// Worker threads; `None` for all cores.
@@ -78,7 +78,7 @@ pub fn dataset(a: DatasetArgs) -> Result<Dataset> {
         };
         params.check()?;
         let shard = a.shard.unwrap_or(Shard::WHOLE);
-        DatasetJob::Build { params, shard, threads: a.threads, real }
+        DatasetJob::Build { params: Box::new(params), shard, threads: a.threads, real }
     } else {
         DatasetJob::Merge(a.merge)
     };
@@ -97,6 +97,7 @@ fn build(b: &BuildArgs) -> DatasetParams {
         scene_size: b.scene_size,
         sweeps: b.sweeps,
         grow_sweeps: b.grow_sweeps,
+        budget: b.budget,
         varied: b.varied,
         seed: b.seed,
         ..base

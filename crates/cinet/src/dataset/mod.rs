@@ -44,6 +44,7 @@ pub enum Split {
 /// | `alpha`, `beta` | 0.9, 0.01 | the generator's priors, also used by every fit |
 /// | `sweeps` | 100 | Gibbs sweeps of the first fit, at k0 = 1 |
 /// | `grow_sweeps` | 40 | sweeps after each added context |
+/// | `budget` | none | token updates each fit is given instead: both sweep counts become budget / tokens, from 40 up to 1000, as the held-out criterion's fits ([`crate::heldout::budget_sweeps`]) |
 /// | `varied` | false | vary each world: scenes uniform in [scenes/4, scenes], Poisson scene sizes with a mean log-uniform in [8, scene_size], presence-only half the time, generator alpha uniform in [0.5, 1.5] (fits keep `alpha`) |
 /// | `like` | none | draw a share of the worlds from LDA models of real scenes ([`Like`]) |
 /// | `seed` | 0 | everything follows from it |
@@ -77,6 +78,9 @@ pub struct DatasetParams {
     pub sweeps: usize,
     /// Sweeps after each added context.
     pub grow_sweeps: usize,
+    /// Token updates per fit, in place of `sweeps` and `grow_sweeps`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub budget: Option<usize>,
     /// Vary corpus size, scene size, presence-only and the generator's alpha per world.
     #[serde(default)]
     pub varied: bool,
@@ -104,6 +108,7 @@ impl Default for DatasetParams {
             beta: 0.01,
             sweeps: 100,
             grow_sweeps: 40,
+            budget: None,
             varied: false,
             like: None,
             seed: 0,
@@ -178,6 +183,22 @@ impl DatasetParams {
             }
         }
         Ok(())
+    }
+
+    /// The sweeps of the first fit and after each added context, for a
+    /// corpus of `tokens` tokens.
+    pub fn sweeps_for(&self, tokens: usize) -> (usize, usize) {
+        match self.budget {
+            Some(b) => {
+                let s = crate::heldout::budget_sweeps(
+                    b,
+                    tokens,
+                    crate::heldout::HeldOut::default().sweeps,
+                );
+                (s, s)
+            }
+            None => (self.sweeps, self.grow_sweeps),
+        }
     }
 
     /// Whether world `w` is drawn from a calibration (a seeded coin with
@@ -291,15 +312,11 @@ pub fn grow<F: FnMut(&LdaModel, &[f64])>(
     seed: u64,
     mut visit: F,
 ) {
-    let fit = LdaParams {
-        alpha: params.alpha,
-        beta: params.beta,
-        sweeps: params.sweeps,
-        seed,
-        ..LdaParams::new(1)
-    }
-    .check()
-    .expect("checked dataset parameters");
+    let (sweeps, grow_sweeps) = params.sweeps_for(corpus.tokens());
+    let fit =
+        LdaParams { alpha: params.alpha, beta: params.beta, sweeps, seed, ..LdaParams::new(1) }
+            .check()
+            .expect("checked dataset parameters");
     let mut model = LdaModel::fit(corpus, &fit);
     loop {
         let tests = model.split_tests(derive_seed(seed, model.contexts() as u64));
@@ -310,7 +327,7 @@ pub fn grow<F: FnMut(&LdaModel, &[f64])>(
         }
         let whole_seed = derive_seed(seed, 1_000_000 + model.contexts() as u64);
         let best = &tests[crate::growth::target(&gains)];
-        crate::growth::add_context(&mut model, best, params.grow_sweeps, whole_seed)
+        crate::growth::add_context(&mut model, best, grow_sweeps, whole_seed)
             .expect("fresh tests of the model as it is");
     }
 }
@@ -444,6 +461,19 @@ mod tests {
             seed: 3,
             ..DatasetParams::default()
         }
+    }
+
+    #[test]
+    fn a_budget_sets_both_sweep_counts_from_the_tokens() {
+        let p = DatasetParams { budget: Some(1_000_000), ..DatasetParams::default() };
+        assert_eq!(p.sweeps_for(10_000), (100, 100));
+        assert_eq!(p.sweeps_for(100), (1000, 1000), "at most the held-out fits' 1000");
+        assert_eq!(p.sweeps_for(1_000_000), (40, 40), "at least 40");
+        assert_eq!(
+            DatasetParams::default().sweeps_for(10_000),
+            (100, 40),
+            "no budget: --sweeps, --grow-sweeps"
+        );
     }
 
     #[test]

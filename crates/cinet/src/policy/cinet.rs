@@ -24,6 +24,9 @@ impl Policy for CinetPolicy {
     fn threshold(&self) -> f64 {
         self.threshold
     }
+    fn fit_budget(&self) -> Option<usize> {
+        self.net.fit_budget()
+    }
 }
 
 /// Scenes that average fewer objects than this are sparse for the network:

@@ -59,6 +59,13 @@ pub trait Policy: Send {
     fn threshold(&self) -> f64 {
         0.5
     }
+    /// The token updates each fit of a batch estimate should be given for
+    /// this policy to read it as it was made to (a network trained on
+    /// budgeted fits: [`crate::IncrementNet::fit_budget`]); `None`: the
+    /// model's own sweeps.
+    fn fit_budget(&self) -> Option<usize> {
+        None
+    }
     /// The running state a resumed online loop needs to go on exactly
     /// (saved in the context model file); `None` for a policy that keeps none.
     fn state(&self) -> Option<serde_json::Value> {
