@@ -106,7 +106,7 @@ class ContextModel:
     ) -> dict[str, Any]:
         """Grows the model over a whole corpus (`cinet estimate`); returns its `--json` fields (a UserWarning if the network policy meets scenes of under 20 objects, or of each object once)."""
     def step(self, scene: _Scene) -> Tuple[bool, Optional[float], npt.NDArray[np.float64]]:
-        """Learns one scene (`cinet run`): (context added, p(add) or None, the scene's theta)."""
+        """Learns one scene (`cinet run`): (context added, p(add) or None, the scene's theta); a UserWarning once, at the first decision, if the network policy has met scenes as `estimate` warns of."""
     def settle(self) -> Optional[Tuple[int, int]]:
         """Ends the input as `cinet run` does: (contexts before, after), or None if the policy does not count."""
     @property

@@ -178,6 +178,10 @@ fn serve_learns_answers_many_clients_and_resumes_from_its_snapshot() {
     let answer = ok(&addr, "POST", "/infer", &query);
     let err = server.stop();
     assert!(err.contains("saved the model (120 scenes, 2 contexts) to snap.json"), "{err}");
+    assert!(
+        !err.contains("cinet: note: these"),
+        "no note for a policy other than the network: {err}"
+    );
 
     // The snapshot file is the model that GET /model showed.
     let mut file =
@@ -199,6 +203,20 @@ fn serve_learns_answers_many_clients_and_resumes_from_its_snapshot() {
         std::fs::read(d.path("snap.json")).unwrap(),
         "a snapshot of the resumed model, untouched, is the snapshot it resumed"
     );
+}
+
+#[test]
+fn the_network_policy_on_sparse_scenes_points_to_the_heldout_policy_once() {
+    let d = Dir::new("serve-sparse");
+    let server = Server::start(&d, &["--out", "m.json", "--warmup", "3"]);
+    for i in 0..8 {
+        let v = ok(&server.addr, "POST", "/scenes", &scene(0, i));
+        assert!(v["contexts"].as_u64().unwrap() >= 1, "{v}");
+    }
+    let err = server.stop();
+    let notes: Vec<&str> = err.lines().filter(|l| l.starts_with("cinet: note: these")).collect();
+    assert_eq!(notes.len(), 1, "one note, at the first decision: {err}");
+    assert!(notes[0].contains("4.0 objects on average") && notes[0].ends_with("--policy heldout"));
 }
 
 #[test]

@@ -45,6 +45,10 @@ pub struct PyContextModel {
     /// The queries' fold-in and the states it averages, built on first use
     /// after each change (and again for another `states`).
     reasoner: Option<(usize, Reasoner)>,
+    /// The scenes `step` has taken, for the one warning on scenes not of the
+    /// network's kind at the first decision (as `cinet run` notes it);
+    /// `None` once it is made.
+    shape: Option<SceneShape>,
 }
 
 impl PyContextModel {
@@ -120,6 +124,7 @@ impl PyContextModel {
             schedule,
             online: false,
             reasoner: None,
+            shape: Some(SceneShape::default()),
         })
     }
 
@@ -199,6 +204,22 @@ impl PyContextModel {
         let s = py.detach(|| online::scheduled_step(model, &labels, policy.as_mut(), schedule));
         self.reasoner = None;
         self.online = true;
+        if let Some(shape) = self.shape.as_mut() {
+            shape.add(&labels);
+            if s.p_increment.is_some() {
+                if let Some(note) = shape.note(&self.spec.to_string()) {
+                    let warning = py.get_type::<pyo3::exceptions::PyUserWarning>();
+                    let note = format!("{note}: ContextModel(policy=\"heldout\")");
+                    PyErr::warn(
+                        py,
+                        &warning,
+                        &std::ffi::CString::new(note).unwrap_or_default(),
+                        1,
+                    )?;
+                }
+                self.shape = None;
+            }
+        }
         Ok((s.grew, s.p_increment, arrays::vector(py, s.theta)))
     }
 
@@ -355,6 +376,7 @@ impl PyContextModel {
             schedule,
             online: true,
             reasoner: None,
+            shape: Some(SceneShape::default()),
         })
     }
 

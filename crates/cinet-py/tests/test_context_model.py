@@ -198,3 +198,20 @@ def test_the_network_on_sparse_or_presence_only_scenes_warns_towards_heldout():
         with warnings.catch_warnings():
             warnings.simplefilter("error")
             model.estimate(scenes)
+
+
+def test_step_warns_once_at_the_first_decision_on_sparse_scenes():
+    sparse = [[f"o{(i * 7 + j) % 40}" for j in range(6)] for i in range(12)]
+    model = cinet.ContextModel(warmup=4)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        for scene in sparse:
+            model.step(scene)
+    notes = [w for w in caught if 'ContextModel(policy="heldout")' in str(w.message)]
+    assert len(notes) == 1, [str(w.message) for w in caught]
+    assert "6.0 objects on average" in str(notes[0].message)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        other = cinet.ContextModel("fixed:2", warmup=4)
+        for scene in sparse:
+            other.step(scene)

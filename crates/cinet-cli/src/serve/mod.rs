@@ -26,6 +26,7 @@ use axum::{Json, Router};
 use cinet::context_model::{ContextModel, PolicyState};
 use cinet::inspect::{self, context_names};
 use cinet::lda::scenes::{RawScene, ReadOptions, SceneReader};
+use cinet::policy::cinet::SceneShape;
 use cinet::reasoning::{FoldInMethod, Reasoner};
 use cinet::{Policy, Schedule};
 use serde_json::{json, Value};
@@ -160,8 +161,16 @@ pub fn run(s: Serve) -> Result<()> {
                         eprintln!("cinet: the saved policy state is not used: {problem}");
                     }
                 }
-                let learner =
-                    Learner { model, policy, schedule, out, every, fold_in, dirty: false };
+                let learner = Learner {
+                    model,
+                    policy,
+                    schedule,
+                    out,
+                    every,
+                    fold_in,
+                    dirty: false,
+                    shape: Some(SceneShape::default()),
+                };
                 learner.run(&app, queue)
             })
             .context("starting the learner")?
@@ -314,6 +323,9 @@ struct Learner {
     fold_in: FoldInMethod,
     /// Learned from since the last snapshot.
     dirty: bool,
+    /// The scenes learned, for the one note on scenes not of the network's
+    /// kind at the first decision, as `cinet run` makes it; `None` once made.
+    shape: Option<SceneShape>,
 }
 
 impl Learner {
@@ -401,6 +413,16 @@ impl Learner {
             &self.schedule,
         );
         self.dirty = true;
+        if let Some(shape) = self.shape.as_mut() {
+            shape.add(&raw.labels);
+            if s.p_increment.is_some() {
+                if let Some(note) = shape.note(&self.policy.name()) {
+                    tracing::warn!("{note}");
+                    crate::input::note_sparse(&self.policy.name(), shape);
+                }
+                self.shape = None;
+            }
+        }
         if s.grew {
             tracing::info!(scene = s.scene, contexts = s.contexts, "grew a context");
         }
