@@ -13,19 +13,13 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-$(mktemp -d)}
-export LIKE=${LIKE:-../shared/data/sunrgbd/scenes.jsonl}
 mkdir -p "$out/train" "$out/validation"
 cargo build --release -q -p cinet-cli -p cinet --bin cinet --example heldout_walk
 job() {
+  source bench/corpus_kinds.sh
   kind=$1 k=$2 s=$3 base=$4 dir=$5
   f="$dir/$kind-c$base-k$k-s$s"
-  case $kind in
-    sparse) shape=(--scene-size 12 --poisson --presence-only --scenes 1000); alpha=0.9 ;;
-    dense) shape=(--scene-size 100 --scenes 1000); alpha=0.9 ;;
-    calibrated) shape=(--like "$LIKE" --scenes 3000); alpha=0.1 ;;
-  esac
-  [ -f "$f.jsonl" ] || target/release/cinet synth --contexts "$k" "${shape[@]}" \
-    --seed $((base + 1000 * k + s)) --out "$f.jsonl" --quiet >/dev/null
+  make_corpus "$kind" "$k" $((base + 1000 * k + s)) "$f.jsonl"
   [ -s "$f.walk1.json" ] || FITS=1 SHED=0 target/release/examples/heldout_walk "$f.jsonl" 1 "$alpha" \
     > "$f.walk1.json"
 }

@@ -18,7 +18,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 base=${1:-7000000}
 out=${2:-$(mktemp -d)}
-like=${LIKE:-../shared/data/sunrgbd/scenes.jsonl}
+source bench/corpus_kinds.sh
 mkdir -p "$out"
 cargo build --release -q -p cinet-cli -p cinet --bin cinet --example well_fit_walkers
 tag=$(echo "${NETS:-default}${HELDOUT:+-heldout}${TAU:+-$TAU}${QUICK:+-quick}" | md5sum | cut -c1-8)
@@ -26,13 +26,7 @@ for kind in ${KINDS:-sparse dense calibrated}; do
   for k in ${KS:-3 5 7 10 15 20}; do
     for s in ${SEEDS:-0 1}; do
       f="$out/$kind-c$base-k$k-s$s"
-      case $kind in
-        sparse) shape=(--scene-size 12 --poisson --presence-only --scenes 1000); alpha=0.9 ;;
-        dense) shape=(--scene-size 100 --scenes 1000); alpha=0.9 ;;
-        calibrated) shape=(--like "$like" --scenes 3000); alpha=0.1 ;;
-      esac
-      [ -f "$f.jsonl" ] || target/release/cinet synth --contexts "$k" "${shape[@]}" \
-        --seed $((base + 1000 * k + s)) --out "$f.jsonl" --quiet >/dev/null
+      make_corpus "$kind" "$k" $((base + 1000 * k + s)) "$f.jsonl"
       if [ -n "${QUICK:-}" ] && [ ! -s "$f.$tag.answers" ]; then
         n=$(target/release/cinet estimate --scenes "$f.jsonl" --alpha "$alpha" --json --quiet 2>/dev/null |
           python3 -c 'import json, sys; print(json.load(sys.stdin)["contexts"])')
