@@ -62,8 +62,9 @@ impl IncrementNet {
     /// The token updates each fit of its training worlds was given
     /// ([`crate::dataset::DatasetParams::budget`]), read from the training
     /// metadata; `None` for a network trained on fits of fixed sweeps. A
-    /// network reads fits like those it was trained on: `estimate` and `run`
-    /// fit with this budget when it decides.
+    /// network reads fits like those it was trained on: `estimate` grows the
+    /// model it decides on with this budget (`run`'s online loop keeps the
+    /// model's own sweeps).
     pub fn fit_budget(&self) -> Option<usize> {
         let params = self.metadata.get("cinet.dataset_params")?;
         let params: serde_json::Value = serde_json::from_str(params).ok()?;

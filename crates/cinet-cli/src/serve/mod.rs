@@ -416,10 +416,7 @@ impl Learner {
         if let Some(shape) = self.shape.as_mut() {
             shape.add(&raw.labels);
             if s.p_increment.is_some() {
-                if let Some(note) = shape.note(&self.policy.name()) {
-                    tracing::warn!("{note}");
-                    crate::input::note_sparse(&self.policy.name(), shape);
-                }
+                crate::input::note_sparse(&self.policy.name(), shape);
                 self.shape = None;
             }
         }
