@@ -313,3 +313,27 @@ fn the_network_policy_on_sparse_or_presence_only_scenes_points_to_the_heldout_po
     assert!(!note(&["run", "--scenes", "dense.jsonl", "--json"]));
     assert!(!note(&["estimate", "--scenes", "sparse.jsonl", "--policy", "rule-entropy", "--json"]));
 }
+
+#[test]
+fn a_network_trained_on_budgeted_fits_is_read_on_budgeted_fits() {
+    let d = Dir::new("budget");
+    let dataset = ["dataset", "--train-worlds", "6", "--test-worlds", "2", "--scenes", "40"];
+    let small = ["--scene-size", "10", "--k-max", "3", "--budget", "300000", "--quiet"];
+    let built = d.run(&[&dataset[..], &small[..], &["--out", "ds.bin"]].concat(), "");
+    assert!(built.status.success(), "{}", String::from_utf8_lossy(&built.stderr));
+    let train = ["train", "--dataset", "ds.bin", "--input", "stats", "--max-epochs", "2"];
+    let trained = d.run(&[&train[..], &["--hidden", "8", "--out", "n", "--quiet"]].concat(), "");
+    assert!(trained.status.success(), "{}", String::from_utf8_lossy(&trained.stderr));
+    let synth = ["synth", "--contexts", "2", "--scenes", "100", "--scene-size", "20"];
+    assert!(d.run(&[&synth[..], &["--out", "c.jsonl", "--quiet"]].concat(), "").status.success());
+    // 100 scenes of 20 objects: 2,000 tokens, so 300,000 updates are 150 sweeps a fit.
+    let sweeps = |net: &[&str]| {
+        let est = ["estimate", "--scenes", "c.jsonl", "--out", "m.json", "--quiet"];
+        assert!(d.run(&[&est[..], net].concat(), "").status.success());
+        let m: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.path("m.json")).unwrap()).unwrap();
+        (m["params"]["fit_sweeps"].as_u64(), m["params"]["grow_sweeps"].as_u64())
+    };
+    assert_eq!(sweeps(&["--net", "n"]), (Some(150), Some(150)));
+    assert_eq!(sweeps(&[]), (Some(100), Some(40)), "the shipped network: the model's own sweeps");
+}
