@@ -16,7 +16,9 @@ line is the rule as it was before STEP_OVER (0), on the same points.
         criterion: a K is within if its total below the best is at most 2 standard
         errors of the scene-by-scene differences; BAND=marginal:0.5, at most half
         the standard error of the best's own total, the classic one-standard-error
-        rule's yardstick; the criterion is pair:1)
+        rule's yardstick; BAND=cluster:1, the standard error of the differences
+        clustered by fold; BAND=conservative:1, the larger of that and pair's;
+        the criterion is pair:1)
 """
 import json
 import math
@@ -38,6 +40,29 @@ def below_best(best, p):
     return total_se([b - x for b, x in zip(best["by_scene"], p["by_scene"])])
 
 
+def clustered(best, p):
+    """The total of p's scores below best's, and its standard error clustered by
+    fold (scene d was held out in fold d mod 5): the scenes of a fold share its
+    fits, so their differences are not independent draws."""
+    d = [b - x for b, x in zip(best["by_scene"], p["by_scene"])]
+    mean = sum(d) / len(d)
+    folds = {}
+    for x, scene in zip(d, p["scenes"]):
+        folds[scene % 5] = folds.get(scene % 5, 0.0) + (x - mean)
+    g = len(folds)
+    if g < 2:
+        return total_se(d)
+    return sum(d), math.sqrt(g / (g - 1) * sum(v * v for v in folds.values()))
+
+
+def conservative(best, p):
+    """The larger of the two standard errors above: clustering by fold with five
+    folds is itself a noisy estimate, smaller than the scene-by-scene one at
+    some K."""
+    total, se = below_best(best, p)
+    return total, max(se, clustered(best, p)[1])
+
+
 def marginal(best, p):
     """The total of p's scores below best's, and the standard error of best's own total."""
     total, _ = below_best(best, p)
@@ -47,7 +72,7 @@ def marginal(best, p):
 try:
     KIND, Z = os.environ.get("BAND", "pair:1").split(":")
     Z = float(Z)
-    SPREAD = {"pair": below_best, "marginal": marginal}[KIND]
+    SPREAD = {"pair": below_best, "marginal": marginal, "cluster": clustered, "conservative": conservative}[KIND]
 except (ValueError, KeyError):
     sys.exit(f"shed_walks.py: BAND must be pair:Z or marginal:Z, got {os.environ.get('BAND')!r}")
 
