@@ -102,8 +102,13 @@ def loads(pattern):
             pass
     return out
 
+if len(sys.argv) != 3:
+    sys.exit("usage: python3 bench/walk_stop_rules.py TRAIN_DIR TEST_DIR")
 train = loads(sys.argv[1] + "/*.walk1.json")
 test = loads(sys.argv[2] + "/*.walk1.json")
+for d, walks in zip(sys.argv[1:], (train, test)):
+    if not walks:
+        sys.exit(f"walk_stop_rules.py: {d}: no walks (*.walk1.json of heldout_walk, k in the name)")
 print(f"{len(train)} training walks, {len(test)} test walks")
 X, y = rows(train)
 model = fit(X, y)

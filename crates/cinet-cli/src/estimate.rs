@@ -11,7 +11,9 @@ pub fn run(mut a: Estimate) -> Result<()> {
     let (report, cleanup) = crate::input::read(&a.scenes)?;
     crate::input::require_objects(&a.scenes, &report)?;
     if let cinet::Decider::Policy(p) = &a.decider {
-        crate::input::note_sparse(&p.name(), &SceneShape::of(&report.corpus));
+        if let Some(note) = SceneShape::of(&report.corpus).note(&p.name()) {
+            crate::input::note_sparse(&note);
+        }
     }
     let max_contexts = a.model.max_contexts;
     let kmax = a.sweep.unwrap_or(max_contexts).min(max_contexts);

@@ -84,10 +84,8 @@ pub fn name(s: &Scenes) -> String {
     s.path.display().to_string()
 }
 
-/// Tells the user, on standard error, when the network policy meets scenes
-/// not of its kind (`cinet::policy::cinet::SceneShape::note`).
-pub fn note_sparse(policy: &str, shape: &cinet::policy::cinet::SceneShape) {
-    if let Some(note) = shape.note(policy) {
-        eprintln!("cinet: note: {note}: --policy heldout");
-    }
+/// Tells the user, on standard error, that the network policy meets scenes
+/// not of its kind (`note`: `cinet::policy::cinet::SceneShape::note`'s).
+pub fn note_sparse(note: &str) {
+    eprintln!("cinet: note: {note}: --policy heldout");
 }

@@ -70,9 +70,8 @@ pub fn run(mut a: Run) -> Result<()> {
     let (mut increments, mut removals, mut seen, mut failure) = (vec![], vec![], 0usize, None);
     // The first scene where the policy asked to grow past --max-contexts.
     let mut max_reached: Option<usize> = None;
-    // The scenes read so far, for the one note on scenes not of the
-    // network's kind, at the first decision; `None` once it is made.
-    let mut shape = Some(cinet::policy::cinet::SceneShape::default());
+    // The one note on scenes not of the network's kind, at the first decision.
+    let mut note = cinet::policy::cinet::StreamNote::new();
     let progress = crate::progress::Progress::new("run", 0, "scenes");
     let mut out = std::io::stdout().lock();
     // After a signal, the scenes already read from the input are learned
@@ -107,12 +106,8 @@ pub fn run(mut a: Run) -> Result<()> {
         crate::input::drop_labels(&mut labels, &a.scenes.cleanup);
         let s = online::scheduled_step(&mut model, &labels, a.policy.as_mut(), &a.schedule);
         seen += 1;
-        if let Some(sh) = shape.as_mut() {
-            sh.add(&labels);
-            if s.p_increment.is_some() {
-                crate::input::note_sparse(&a.policy.name(), sh);
-                shape = None;
-            }
+        if let Some(n) = note.step(&labels, s.p_increment.is_some(), &a.policy.name()) {
+            crate::input::note_sparse(&n);
         }
         progress.set(seen as u64);
         if s.grew {

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::sync::Mutex;
 
 use cinet::context_model::{ContextModelParams, PolicyState};
-use cinet::policy::cinet::SceneShape;
+use cinet::policy::cinet::{SceneShape, StreamNote};
 use cinet::policy::{Decider, Policy};
 use cinet::reasoning::Reasoner;
 use cinet::{online, ContextModel, IncrementNet, PolicySpec, Schedule};
@@ -45,10 +45,17 @@ pub struct PyContextModel {
     /// The queries' fold-in and the states it averages, built on first use
     /// after each change (and again for another `states`).
     reasoner: Option<(usize, Reasoner)>,
-    /// The scenes `step` has taken, for the one warning on scenes not of the
-    /// network's kind at the first decision (as `cinet run` notes it);
-    /// `None` once it is made.
-    shape: Option<SceneShape>,
+    /// The one warning on scenes not of the network's kind at `step`'s
+    /// first decision, as `cinet run` notes it.
+    note: StreamNote,
+}
+
+/// A `UserWarning` that the network policy meets scenes not of its kind
+/// (`note`: `SceneShape::note`'s), pointing to the heldout policy.
+fn warn_towards_heldout(py: Python<'_>, note: &str) -> PyResult<()> {
+    let warning = py.get_type::<pyo3::exceptions::PyUserWarning>();
+    let note = format!("{note}: ContextModel(policy=\"heldout\")");
+    PyErr::warn(py, &warning, &std::ffi::CString::new(note).unwrap_or_default(), 1)
 }
 
 impl PyContextModel {
@@ -124,7 +131,7 @@ impl PyContextModel {
             schedule,
             online: false,
             reasoner: None,
-            shape: Some(SceneShape::default()),
+            note: StreamNote::new(),
         })
     }
 
@@ -160,9 +167,7 @@ impl PyContextModel {
         let e = py.detach(|| online::estimate(&corpus, params, &mut decider, sweep)).py_err(py)?;
         // Said once the estimate stands, so a call that fails only fails.
         if let Some(note) = SceneShape::of(&corpus).note(&self.spec.to_string()) {
-            let warning = py.get_type::<pyo3::exceptions::PyUserWarning>();
-            let note = format!("{note}: ContextModel(policy=\"heldout\")");
-            PyErr::warn(py, &warning, &std::ffi::CString::new(note).unwrap_or_default(), 1)?;
+            warn_towards_heldout(py, &note)?;
         }
         let v = serde_json::json!({
             "contexts": e.contexts,
@@ -204,21 +209,9 @@ impl PyContextModel {
         let s = py.detach(|| online::scheduled_step(model, &labels, policy.as_mut(), schedule));
         self.reasoner = None;
         self.online = true;
-        if let Some(shape) = self.shape.as_mut() {
-            shape.add(&labels);
-            if s.p_increment.is_some() {
-                if let Some(note) = shape.note(&self.spec.to_string()) {
-                    let warning = py.get_type::<pyo3::exceptions::PyUserWarning>();
-                    let note = format!("{note}: ContextModel(policy=\"heldout\")");
-                    PyErr::warn(
-                        py,
-                        &warning,
-                        &std::ffi::CString::new(note).unwrap_or_default(),
-                        1,
-                    )?;
-                }
-                self.shape = None;
-            }
+        if let Some(note) = self.note.step(&labels, s.p_increment.is_some(), &self.spec.to_string())
+        {
+            warn_towards_heldout(py, &note)?;
         }
         Ok((s.grew, s.p_increment, arrays::vector(py, s.theta)))
     }
@@ -376,7 +369,7 @@ impl PyContextModel {
             schedule,
             online: true,
             reasoner: None,
-            shape: Some(SceneShape::default()),
+            note: StreamNote::new(),
         })
     }
 

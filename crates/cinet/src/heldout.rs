@@ -67,6 +67,9 @@ pub struct HeldOut {
     pub shed: bool,
 }
 
+/// The most sweeps a budgeted fit is given ([`HeldOut::sweeps`]' default).
+pub const MAX_FIT_SWEEPS: usize = 1000;
+
 /// The sweeps a fit of `tokens` tokens gets from a budget of token updates:
 /// budget / tokens, from 40 (or `max`, if less) up to `max`. Sparse corpora
 /// need many sweeps, dense ones converge in few.
@@ -95,7 +98,7 @@ impl Default for HeldOut {
             folds: 5,
             fits: None,
             rule: HeldOutRule::OneStandardError,
-            sweeps: 1000,
+            sweeps: MAX_FIT_SWEEPS,
             budget: 10_000_000,
             scored: 2500,
             average: 200,

@@ -151,8 +151,7 @@ fn with_budget(
     tokens: usize,
 ) -> ContextModelParams {
     let Some(b) = budget else { return params };
-    let sweeps =
-        crate::heldout::budget_sweeps(b, tokens, crate::heldout::HeldOut::default().sweeps);
+    let sweeps = crate::heldout::budget_sweeps(b, tokens, crate::heldout::MAX_FIT_SWEEPS);
     ContextModelParams { fit_sweeps: sweeps, grow_sweeps: sweeps, ..params }
 }
 

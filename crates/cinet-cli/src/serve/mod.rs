@@ -26,7 +26,7 @@ use axum::{Json, Router};
 use cinet::context_model::{ContextModel, PolicyState};
 use cinet::inspect::{self, context_names};
 use cinet::lda::scenes::{RawScene, ReadOptions, SceneReader};
-use cinet::policy::cinet::SceneShape;
+use cinet::policy::cinet::StreamNote;
 use cinet::reasoning::{FoldInMethod, Reasoner};
 use cinet::{Policy, Schedule};
 use serde_json::{json, Value};
@@ -169,7 +169,7 @@ pub fn run(s: Serve) -> Result<()> {
                     every,
                     fold_in,
                     dirty: false,
-                    shape: Some(SceneShape::default()),
+                    note: StreamNote::new(),
                 };
                 learner.run(&app, queue)
             })
@@ -323,9 +323,9 @@ struct Learner {
     fold_in: FoldInMethod,
     /// Learned from since the last snapshot.
     dirty: bool,
-    /// The scenes learned, for the one note on scenes not of the network's
-    /// kind at the first decision, as `cinet run` makes it; `None` once made.
-    shape: Option<SceneShape>,
+    /// The one note on scenes not of the network's kind, at the first
+    /// decision, as `cinet run` makes it.
+    note: StreamNote,
 }
 
 impl Learner {
@@ -413,12 +413,8 @@ impl Learner {
             &self.schedule,
         );
         self.dirty = true;
-        if let Some(shape) = self.shape.as_mut() {
-            shape.add(&raw.labels);
-            if s.p_increment.is_some() {
-                crate::input::note_sparse(&self.policy.name(), shape);
-                self.shape = None;
-            }
+        if let Some(n) = self.note.step(&raw.labels, s.p_increment.is_some(), &self.policy.name()) {
+            crate::input::note_sparse(&n);
         }
         if s.grew {
             tracing::info!(scene = s.scene, contexts = s.contexts, "grew a context");

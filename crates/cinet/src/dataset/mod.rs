@@ -190,11 +190,7 @@ impl DatasetParams {
     pub fn sweeps_for(&self, tokens: usize) -> (usize, usize) {
         match self.budget {
             Some(b) => {
-                let s = crate::heldout::budget_sweeps(
-                    b,
-                    tokens,
-                    crate::heldout::HeldOut::default().sweeps,
-                );
+                let s = crate::heldout::budget_sweeps(b, tokens, crate::heldout::MAX_FIT_SWEEPS);
                 (s, s)
             }
             None => (self.sweeps, self.grow_sweeps),

@@ -84,6 +84,35 @@ impl SceneShape {
     }
 }
 
+/// The note of a stream of scenes (`run`, `serve`, Python's `step`): the
+/// shape of the scenes taken so far, until the policy's first decision,
+/// where [`SceneShape::note`] is given once.
+#[derive(Debug, Clone, Default)]
+pub struct StreamNote(Option<SceneShape>);
+
+impl StreamNote {
+    /// A stream yet to see its first scene.
+    pub fn new() -> Self {
+        StreamNote(Some(SceneShape::default()))
+    }
+
+    /// Takes in one more scene's objects; where the policy `policy` has just
+    /// decided for the first time (`decided`), its note, if any. Nothing after.
+    pub fn step<T: PartialEq>(
+        &mut self,
+        objects: &[T],
+        decided: bool,
+        policy: &str,
+    ) -> Option<String> {
+        let shape = self.0.as_mut()?;
+        shape.add(objects);
+        if !decided {
+            return None;
+        }
+        self.0.take().and_then(|shape| shape.note(policy))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::SceneShape;
@@ -103,5 +132,14 @@ mod tests {
         assert!(shape(100, 8, 3).note("rule-split").is_none());
         assert!(SceneShape::default().note("cinet").is_none());
         assert!(shape(5, 0, 1).note("cinet").is_none());
+    }
+
+    #[test]
+    fn a_stream_is_noted_once_at_its_first_decision() {
+        let mut n = super::StreamNote::new();
+        assert_eq!(n.step(&[1, 2], false, "cinet"), None, "no decision yet");
+        assert!(n.step(&[3, 4], true, "cinet").unwrap().contains("2 scenes hold 2.0 objects"));
+        assert_eq!(n.step(&[5], true, "cinet"), None, "once");
+        assert_eq!(super::StreamNote::new().step(&[1], true, "fixed:2"), None);
     }
 }
