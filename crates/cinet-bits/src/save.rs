@@ -146,11 +146,27 @@ fn sync_dir(path: &Path) {
 mod tests {
     use super::*;
 
-    fn dir(name: &str) -> PathBuf {
+    /// A fresh directory for one test, removed when the test ends.
+    struct Scratch(PathBuf);
+
+    impl std::ops::Deref for Scratch {
+        type Target = Path;
+        fn deref(&self) -> &Path {
+            &self.0
+        }
+    }
+
+    impl Drop for Scratch {
+        fn drop(&mut self) {
+            let _ = fs::remove_dir_all(&self.0);
+        }
+    }
+
+    fn dir(name: &str) -> Scratch {
         let d = std::env::temp_dir().join(format!("cinet-bits-{name}-{}", std::process::id()));
         let _ = fs::remove_dir_all(&d);
         fs::create_dir_all(&d).unwrap();
-        d
+        Scratch(d)
     }
 
     #[test]
@@ -160,7 +176,7 @@ mod tests {
         write_bytes_atomic(&p, b"old").unwrap();
         write_bytes_atomic(&p, b"new content").unwrap();
         assert_eq!(fs::read(&p).unwrap(), b"new content");
-        assert_eq!(fs::read_dir(&d).unwrap().count(), 1, "no temporary file is left");
+        assert_eq!(fs::read_dir(&*d).unwrap().count(), 1, "no temporary file is left");
     }
 
     #[test]
@@ -174,7 +190,7 @@ mod tests {
         });
         assert!(e.is_err());
         assert_eq!(fs::read(&p).unwrap(), b"old");
-        assert_eq!(fs::read_dir(&d).unwrap().count(), 1, "the temporary file is removed");
+        assert_eq!(fs::read_dir(&*d).unwrap().count(), 1, "the temporary file is removed");
     }
 
     #[test]
@@ -185,7 +201,7 @@ mod tests {
         fs::write(d.join(".m.json.tmp-4194305"), b"half").unwrap();
         fs::write(d.join(".other.json.tmp-4194305"), b"not ours").unwrap();
         write_bytes_atomic(&p, b"new").unwrap();
-        let mut left: Vec<String> = fs::read_dir(&d)
+        let mut left: Vec<String> = fs::read_dir(&*d)
             .unwrap()
             .map(|e| e.unwrap().file_name().into_string().unwrap())
             .collect();
@@ -197,7 +213,7 @@ mod tests {
     fn checks_the_directory_up_front() {
         let d = dir("check");
         assert!(check_writable(&d.join("m.json")).is_ok());
-        assert_eq!(fs::read_dir(&d).unwrap().count(), 0);
+        assert_eq!(fs::read_dir(&*d).unwrap().count(), 0);
         let missing = check_writable(&d.join("no/such/m.json")).unwrap_err();
         assert_eq!(missing.kind(), io::ErrorKind::NotFound);
         assert!(check_writable(&d).is_err(), "a directory is no output file");

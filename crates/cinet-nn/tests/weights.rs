@@ -12,10 +12,26 @@ fn net(cell: CellKind, layers: usize) -> Network {
     Network::new(NetworkConfig { cell, layers, hidden: 5, input: 7 }, 1).unwrap()
 }
 
-fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("cinet-nn-weights-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+/// A fresh directory for one test, removed when the test ends.
+struct Scratch(PathBuf);
+
+impl Scratch {
+    fn new(test: &str) -> Scratch {
+        let dir =
+            std::env::temp_dir().join(format!("cinet-nn-weights-{test}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        Scratch(dir)
+    }
+    fn path(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
 }
 
 fn extra() -> BTreeMap<String, String> {
@@ -37,10 +53,11 @@ fn raw_file(tensors: &[(&str, Vec<usize>)], meta: &[(&str, &str)]) -> Vec<u8> {
 
 #[test]
 fn round_trip_keeps_every_bit_and_the_metadata() {
+    let dir = Scratch::new("round-trip");
     for cell in CellKind::ALL {
         for layers in 1..=3 {
             let n = net(cell, layers);
-            let path = tmp(&format!("{cell}{layers}.safetensors"));
+            let path = dir.path(&format!("{cell}{layers}.safetensors"));
             save(&n, &path, &extra()).unwrap();
             let back = load(&path).unwrap();
             assert_eq!(back.network, n);
@@ -96,7 +113,8 @@ fn refuses_damaged_files() {
     let err = refuse(&flipped);
     assert!(matches!(err, Error::Damaged { .. }), "{err}");
     assert!(err.to_string().contains("x.safetensors"), "{err}");
-    let missing = tmp("does-not-exist.safetensors");
+    let dir = Scratch::new("damaged");
+    let missing = dir.path("does-not-exist.safetensors");
     assert!(matches!(load(&missing), Err(Error::Io { .. })));
 }
 
