@@ -234,5 +234,7 @@ fn reproduce_reasoning_writes_its_report() {
     assert!(md.contains("at least 2 training scenes: 8 kept, 1 removed from every scene"), "{md}");
     let csv = std::fs::read_to_string(d.path("res/reasoning.csv")).unwrap();
     assert!(csv.starts_with("dataset,method,"));
+    assert!(csv.lines().next().unwrap().ends_with(",outlier_uniform_5_9,outlier_uniform_10_up"));
+    assert!(md.contains("## By scene size") && md.contains("missing top-5, 10+ objects"), "{md}");
     assert!(csv.contains("cinet-grown, K = "));
 }

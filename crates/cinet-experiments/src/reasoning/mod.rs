@@ -30,7 +30,8 @@ use baselines::{Cooccurrence, Popularity};
 use category::{category_baselines, category_from_theta};
 use data::{corpus_of, to_ids};
 use neighbours::Neighbours;
-use trials::{make_trials, missing_accuracy, outlier_accuracy, Trial};
+use trials::{bucket_sizes, make_trials, missing_accuracy, outlier_accuracy, Trial};
+pub use trials::SIZE_BUCKETS;
 
 pub mod baselines;
 mod category;
@@ -112,8 +113,12 @@ pub struct Row {
     pub contexts: Option<usize>,
     /// Missing object: top-1, top-5, top-10 accuracy.
     pub missing: Option<[f64; 3]>,
+    /// Missing top-5 by scene size, one per [`SIZE_BUCKETS`] entry.
+    pub missing_by_size: Option<[f64; 3]>,
     /// Out of context, intruder drawn uniformly from the training vocabulary.
     pub outlier_uniform: Option<f64>,
+    /// The same by scene size, one per [`SIZE_BUCKETS`] entry.
+    pub outlier_by_size: Option<[f64; 3]>,
     /// Out of context, intruder drawn by training popularity (harder).
     pub outlier_popular: Option<f64>,
     /// Scene category: kNN accuracy.
@@ -125,12 +130,23 @@ pub struct Row {
 }
 
 impl Row {
+    fn set_missing(&mut self, (all, by_size): ([f64; 3], [f64; 3])) {
+        (self.missing, self.missing_by_size) = (Some(all), Some(by_size));
+    }
+
+    fn set_outlier(&mut self, ((uniform, popular), by_size): ((f64, f64), [f64; 3])) {
+        (self.outlier_uniform, self.outlier_popular) = (Some(uniform), Some(popular));
+        self.outlier_by_size = Some(by_size);
+    }
+
     fn named(method: impl Into<String>) -> Row {
         Row {
             method: method.into(),
             contexts: None,
             missing: None,
+            missing_by_size: None,
             outlier_uniform: None,
+            outlier_by_size: None,
             outlier_popular: None,
             category_knn: None,
             category_centroid: None,
@@ -158,6 +174,8 @@ pub struct Report {
     pub rare: (usize, usize),
     /// Trials per task.
     pub trials: usize,
+    /// Trials in each of [`SIZE_BUCKETS`].
+    pub trials_by_size: [usize; 3],
     /// Categories in train, and (train, test) scenes with a usable category.
     pub categories: (usize, usize, usize),
     /// Validation missing top-5 of each (alpha, beta) tried, and the pair chosen.
@@ -230,9 +248,8 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Result<Report> {
         for (re, how) in variants {
             let mut r = Row::named(format!("{name}, {how}"));
             r.contexts = Some(model.contexts());
-            r.missing = Some(missing_accuracy(&trials, |i, s| re.missing_ids(s, 10, seed(i))));
-            (r.outlier_uniform, r.outlier_popular) =
-                split(outlier_accuracy(&trials, |i, s| re.outlier_scores_ids(s, seed(i))));
+            r.set_missing(missing_accuracy(&trials, |i, s| re.missing_ids(s, 10, seed(i))));
+            r.set_outlier(outlier_accuracy(&trials, |i, s| re.outlier_scores_ids(s, seed(i))));
             (r.category_knn, r.category_centroid) =
                 split(category_from_theta(&re, data, &train_ids, &test_ids, p));
             rows.push(r);
@@ -256,9 +273,8 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Result<Report> {
         p.states
     );
     r.contexts = Some(held.contexts());
-    r.missing = Some(missing_accuracy(&trials, |_, s| ens.missing_ids(s, 10)));
-    (r.outlier_uniform, r.outlier_popular) =
-        split(outlier_accuracy(&trials, |_, s| ens.outlier_scores_ids(s)));
+    r.set_missing(missing_accuracy(&trials, |_, s| ens.missing_ids(s, 10)));
+    r.set_outlier(outlier_accuracy(&trials, |_, s| ens.outlier_scores_ids(s)));
     rows.push(r);
     let n_cat = |s: &[LabeledScene]| s.iter().filter(|s| s.category.is_some()).count();
     Ok(Report {
@@ -270,6 +286,7 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Result<Report> {
         with_unknown,
         rare: (rare, v),
         trials: trials.len(),
+        trials_by_size: bucket_sizes(&trials),
         categories: (cats.len(), n_cat(&data.train), n_cat(&data.test)),
         validation,
         priors: (alpha, beta),
@@ -284,13 +301,11 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Result<Report> {
 fn baseline_rows(trials: &[Trial], pop: Popularity, train: &[Vec<u32>], v: usize) -> Vec<Row> {
     let co = Cooccurrence::from_scenes(train, v);
     let mut r = Row::named("popularity");
-    r.missing = Some(missing_accuracy(trials, |_, s| pop.missing(s, 10)));
-    (r.outlier_uniform, r.outlier_popular) =
-        split(outlier_accuracy(trials, |_, s| pop.outlier_scores(s)));
+    r.set_missing(missing_accuracy(trials, |_, s| pop.missing(s, 10)));
+    r.set_outlier(outlier_accuracy(trials, |_, s| pop.outlier_scores(s)));
     let mut c = Row::named("co-occurrence");
-    c.missing = Some(missing_accuracy(trials, |_, s| co.missing(s, 10)));
-    (c.outlier_uniform, c.outlier_popular) =
-        split(outlier_accuracy(trials, |_, s| co.outlier_scores(s)));
+    c.set_missing(missing_accuracy(trials, |_, s| co.missing(s, 10)));
+    c.set_outlier(outlier_accuracy(trials, |_, s| co.outlier_scores(s)));
     let near = Neighbours::from_scenes(train, v, NEIGHBOURS);
     let mut n = Row::named(format!("nearest training scenes ({NEIGHBOURS}, no LDA)"));
     n.note = format!(
@@ -298,9 +313,8 @@ fn baseline_rows(trials: &[Trial], pop: Popularity, train: &[Vec<u32>], v: usize
          objects, each voting by its similarity (for the intruder, the neighbours of the rest \
          of the scene)"
     );
-    n.missing = Some(missing_accuracy(trials, |_, s| near.missing(s, 10)));
-    (n.outlier_uniform, n.outlier_popular) =
-        split(outlier_accuracy(trials, |_, s| near.outlier_scores(s)));
+    n.set_missing(missing_accuracy(trials, |_, s| near.missing(s, 10)));
+    n.set_outlier(outlier_accuracy(trials, |_, s| near.outlier_scores(s)));
     vec![r, c, n]
 }
 
@@ -409,7 +423,7 @@ fn choose_priors(data: &Dataset, k: usize, p: &ExperimentParams) -> Vec<(f64, f6
             let m = fit(&fit_part, k, alpha, beta, p, 4);
             let re = Reasoner::new(&m, FoldInMethod::FixedPoint);
             let acc = missing_accuracy(&trials, |_, s| re.missing_ids(s, 10, 0));
-            out.push((alpha, beta, acc[1]));
+            out.push((alpha, beta, acc.0[1]));
         }
     }
     out

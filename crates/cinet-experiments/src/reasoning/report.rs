@@ -7,7 +7,7 @@
 
 use std::fmt::Write as _;
 
-use super::{Report, Row};
+use super::{Report, Row, SIZE_BUCKETS};
 use crate::table::Table;
 
 /// A number as the Markdown tables print it: three decimals, or `—` for none.
@@ -41,6 +41,7 @@ impl Report {
                 let _ = writeln!(s, "- *{}*: {}", r.method, r.note);
             }
         }
+        let _ = write!(s, "\n{}", self.by_size());
         let mut priors = Table::new(["alpha", "beta", "validation missing top-5"]);
         for (a, b, t) in &self.validation {
             priors.push([a.to_string(), b.to_string(), format!("{t:.3}")]);
@@ -150,6 +151,34 @@ impl Report {
         t
     }
 
+    /// Missing top-5 and the uniform intruder by scene size, as a Markdown
+    /// section.
+    fn by_size(&self) -> String {
+        let names: Vec<String> = SIZE_BUCKETS.iter().map(|&(a, b)| bucket_name(a, b)).collect();
+        let mut head = vec!["method".to_owned()];
+        head.extend(names.iter().map(|n| format!("missing top-5, {n}")));
+        head.extend(names.iter().map(|n| format!("intruder (uniform), {n}")));
+        let mut t = Table::new(head);
+        for r in self.rows.iter().filter(|r| r.missing_by_size.is_some()) {
+            let mut row = vec![r.method.clone()];
+            for by in [r.missing_by_size, r.outlier_by_size] {
+                row.extend((0..3).map(|b| cell(by.map(|x| x[b]))));
+            }
+            t.push(row);
+        }
+        let counts: Vec<String> = names
+            .iter()
+            .zip(self.trials_by_size)
+            .map(|(n, c)| format!("{c} trials of {n}"))
+            .collect();
+        format!(
+            "## By scene size\n\nThe same trials by the distinct known objects of the test scene before \
+             the removal: {}.\n\n{}",
+            counts.join(", "),
+            t.markdown()
+        )
+    }
+
     /// The results table as CSV, one line per method, empty cells for `—`.
     pub fn csv(&self) -> String {
         let mut t = Table::new([
@@ -164,7 +193,11 @@ impl Report {
             "category_knn",
             "category_centroid",
             "trials",
-        ])
+        ]
+        .into_iter()
+        .map(String::from)
+        .chain(size_columns("missing_top5"))
+        .chain(size_columns("outlier_uniform")))
         .quoted("method");
         for r in &self.rows {
             let m = missing(r);
@@ -180,8 +213,32 @@ impl Report {
                 csv_cell(r.category_knn),
                 csv_cell(r.category_centroid),
                 self.trials.to_string(),
-            ]);
+            ]
+            .into_iter()
+            .chain([r.missing_by_size, r.outlier_by_size].into_iter().flat_map(|by| {
+                (0..3).map(move |b| csv_cell(by.map(|x| x[b])))
+            })));
         }
         t.csv()
     }
+}
+
+/// A size bucket as the tables name it: `2-4 objects`, `10+ objects`.
+fn bucket_name(from: usize, to: usize) -> String {
+    if to == usize::MAX {
+        format!("{from}+ objects")
+    } else {
+        format!("{from}-{to} objects")
+    }
+}
+
+/// The CSV columns of one measure by size bucket: `missing_top5_2_4`, `missing_top5_10_up`.
+fn size_columns(measure: &str) -> impl Iterator<Item = String> + '_ {
+    SIZE_BUCKETS.iter().map(move |&(a, b)| {
+        if b == usize::MAX {
+            format!("{measure}_{a}_up")
+        } else {
+            format!("{measure}_{a}_{b}")
+        }
+    })
 }

@@ -79,32 +79,100 @@ fn draw_weighted(w: &[f64], rng: &mut Rng, keep: impl Fn(u32) -> bool) -> u32 {
     last
 }
 
-/// Top-1/5/10 accuracy of a ranker over the trials.
+/// The scene sizes the results are also given by: the distinct known objects
+/// of the test scene before the removal, from..=to. Rich scenes are where
+/// counting pairs has the most to count.
+pub const SIZE_BUCKETS: [(usize, usize); 3] = [(2, 4), (5, 9), (10, usize::MAX)];
+
+impl Trial {
+    /// The index into [`SIZE_BUCKETS`] of this trial's scene.
+    fn bucket(&self) -> usize {
+        let n = self.rest.len() + 1;
+        SIZE_BUCKETS.iter().position(|&(a, b)| (a..=b).contains(&n)).expect("scenes hold two or more")
+    }
+}
+
+/// The trials in each of [`SIZE_BUCKETS`].
+pub(super) fn bucket_sizes(trials: &[Trial]) -> [usize; 3] {
+    let mut n = [0; 3];
+    trials.iter().for_each(|t| n[t.bucket()] += 1);
+    n
+}
+
+/// Hits over all trials and by size bucket, as shares.
+fn shares(trials: &[Trial], hit: impl Fn(usize) -> bool) -> (f64, [f64; 3]) {
+    let (mut all, mut by) = (0usize, [0usize; 3]);
+    for (i, t) in trials.iter().enumerate() {
+        if hit(i) {
+            all += 1;
+            by[t.bucket()] += 1;
+        }
+    }
+    let n = bucket_sizes(trials);
+    let share = |h: usize, n: usize| h as f64 / n.max(1) as f64;
+    (share(all, trials.len()), std::array::from_fn(|b| share(by[b], n[b])))
+}
+
+/// Top-1/5/10 accuracy of a ranker over the trials, and top-5 by size bucket.
 pub(super) fn missing_accuracy(
     trials: &[Trial],
     rank: impl Fn(usize, &[u32]) -> Vec<(u32, f64)>,
-) -> [f64; 3] {
-    let mut hits = [0usize; 3];
-    for (i, t) in trials.iter().enumerate() {
-        let top = rank(i, &t.rest);
-        let pos = top.iter().position(|&(o, _)| o == t.removed);
-        for (h, n) in hits.iter_mut().zip([1, 5, 10]) {
-            *h += pos.is_some_and(|p| p < n) as usize;
-        }
-    }
-    hits.map(|h| h as f64 / trials.len().max(1) as f64)
+) -> ([f64; 3], [f64; 3]) {
+    let pos: Vec<Option<usize>> = trials
+        .iter()
+        .enumerate()
+        .map(|(i, t)| rank(i, &t.rest).iter().position(|&(o, _)| o == t.removed))
+        .collect();
+    let at = |n: usize| shares(trials, |i| pos[i].is_some_and(|p| p < n));
+    ([at(1).0, at(5).0, at(10).0], at(5).1)
 }
 
-/// Share of trials whose intruder is named, for the uniform and popular draws.
+/// Share of trials whose intruder is named, for the uniform and popular
+/// draws, and for the uniform draw by size bucket.
 pub(super) fn outlier_accuracy(
     trials: &[Trial],
     score: impl Fn(usize, &[u32]) -> Vec<(u32, f64)>,
-) -> (f64, f64) {
-    let (mut u, mut p) = (0usize, 0usize);
-    for (i, t) in trials.iter().enumerate() {
-        u += (argmin(&score(i, &t.uniform.0)) == Some(t.uniform.1)) as usize;
-        p += (argmin(&score(i, &t.popular.0)) == Some(t.popular.1)) as usize;
+) -> ((f64, f64), [f64; 3]) {
+    let named = |i: usize, (s, o): &(Vec<u32>, u32)| argmin(&score(i, s)) == Some(*o);
+    let (u, p): (Vec<bool>, Vec<bool>) = trials
+        .iter()
+        .enumerate()
+        .map(|(i, t)| (named(i, &t.uniform), named(i, &t.popular)))
+        .unzip();
+    let (u, by) = shares(trials, |i| u[i]);
+    ((u, shares(trials, |i| p[i]).0), by)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn accuracies_are_also_given_by_scene_size() {
+        // One scene in each bucket: 3, 6 and 12 distinct objects of 20.
+        let scenes: Vec<Vec<u32>> = [3u32, 6, 12].iter().map(|&n| (0..n).collect()).collect();
+        let pop = Popularity::from_scenes(&scenes, 20);
+        let trials = make_trials(&scenes, &pop, 20, 6, 7);
+        assert_eq!(bucket_sizes(&trials), [2, 2, 2]);
+        // A ranker that finds the removed object only in scenes of 5 or more.
+        let removed: Vec<u32> = trials.iter().map(|t| t.removed).collect();
+        let rank = |i: usize, rest: &[u32]| {
+            if rest.len() + 1 >= 5 {
+                vec![(removed[i], 1.0)]
+            } else {
+                vec![]
+            }
+        };
+        let (all, by) = missing_accuracy(&trials, rank);
+        assert_eq!(all, [4.0 / 6.0; 3]);
+        assert_eq!(by, [0.0, 1.0, 1.0]);
+        // An outlier scorer that names the intruder only in the smallest scenes.
+        let intruders: Vec<u32> = trials.iter().map(|t| t.uniform.1).collect();
+        let score = |i: usize, s: &[u32]| {
+            let small = s.len() <= 4;
+            s.iter().map(|&o| (o, if small && o == intruders[i] { 0.0 } else { 1.0 })).collect()
+        };
+        let ((u, _), by) = outlier_accuracy(&trials, score);
+        assert_eq!((u, by), (2.0 / 6.0, [1.0, 0.0, 0.0]));
     }
-    let n = trials.len().max(1) as f64;
-    (u as f64 / n, p as f64 / n)
 }
