@@ -162,7 +162,7 @@ impl Report {
         for r in self.rows.iter().filter(|r| r.missing_by_size.is_some()) {
             let mut row = vec![r.method.clone()];
             for by in [r.missing_by_size, r.outlier_by_size] {
-                row.extend((0..3).map(|b| cell(by.map(|x| x[b]))));
+                row.extend((0..3).map(|b| cell(self.in_bucket(by, b))));
             }
             t.push(row);
         }
@@ -177,6 +177,11 @@ impl Report {
             counts.join(", "),
             t.markdown()
         )
+    }
+
+    /// A by-size accuracy of bucket `b`: none where the bucket has no trials.
+    fn in_bucket(&self, by: Option<[f64; 3]>, b: usize) -> Option<f64> {
+        by.filter(|_| self.trials_by_size[b] > 0).map(|x| x[b])
     }
 
     /// The results table as CSV, one line per method, empty cells for `—`.
@@ -216,7 +221,7 @@ impl Report {
             ]
             .into_iter()
             .chain([r.missing_by_size, r.outlier_by_size].into_iter().flat_map(|by| {
-                (0..3).map(move |b| csv_cell(by.map(|x| x[b])))
+                (0..3).map(move |b| csv_cell(self.in_bucket(by, b)))
             })));
         }
         t.csv()
