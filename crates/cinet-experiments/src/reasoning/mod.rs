@@ -49,7 +49,7 @@ pub use data::{Dataset, LabeledScene};
 /// | `sweeps` | 300 | Gibbs sweeps of every LDA fit |
 /// | `alphas`, `betas` | [0.1, 0.9], [0.01, 0.1] | priors tried; the pair with the best missing top-5 on the validation part of train is used |
 /// | `validation_share` | 0.2 | share of train held out to choose the priors (never the test split) |
-/// | `k_grid` | 2, 4, 6, 8, 10, 15, 20, 30, 45, 60 | K tried by Deveaud 2014 on train |
+/// | `k_grid` | 2, 4, 6, 8, 10, 15, 20, 30, 45, 60 | K tried by Deveaud 2014 on train, and by missing top-5 on the validation part of train |
 /// | `knn` | 10 | neighbours of the category kNN (cosine on theta) |
 /// | `min_trials` | 1000 | test scenes are reused (fresh draws) until at least this many trials |
 /// | `min_scenes` | 1 | objects kept if seen in at least this many training scenes (removed from every scene otherwise) |
@@ -67,7 +67,7 @@ pub struct ExperimentParams {
     pub betas: Vec<f64>,
     /// Share of train held out for choosing the priors.
     pub validation_share: f64,
-    /// K tried by the Deveaud criterion.
+    /// K tried by the Deveaud criterion and by validation missing top-5.
     pub k_grid: Vec<usize>,
     /// Neighbours for the category kNN.
     pub knn: usize,
@@ -184,6 +184,8 @@ pub struct Report {
     pub priors: (f64, f64),
     /// Deveaud 2014 score of each K tried, and the K chosen.
     pub deveaud: Vec<(usize, f64)>,
+    /// Validation missing top-5 of each K tried (the fixed K that reasons best).
+    pub validation_k: Vec<(usize, f64)>,
     /// One row per method.
     pub rows: Vec<Row>,
     /// Wall-clock seconds of the whole experiment.
@@ -234,7 +236,9 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Result<Report> {
     let eligible = test_ids.iter().filter(|s| distinct(s).len() >= 2).count();
     let mut rows = baseline_rows(&trials, pop, &train_ids, v);
     rows.extend(category_baselines(data, &train_ids, &test_ids));
-    let (models, deveaud) = models(&train, k_cat, (alpha, beta), p)?;
+    let validation_k = choose_k(data, (alpha, beta), p);
+    let k_best = best_k(&validation_k).unwrap_or(k_cat);
+    let (models, deveaud) = models(&train, k_cat, k_best, (alpha, beta), p)?;
     let seed = |i: usize| derive_seed(p.seed, 1_000_000 + i as u64);
     for (name, model) in &models {
         let variants = [
@@ -291,6 +295,7 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Result<Report> {
         validation,
         priors: (alpha, beta),
         deveaud,
+        validation_k,
         rows,
         seconds: start.elapsed().as_secs_f64(),
     })
@@ -325,30 +330,46 @@ pub const NEIGHBOURS: usize = 50;
 /// A model with its name in the report.
 type Named = (String, LdaModel);
 
-/// The four models fitted on all of train, with their row names: LDA at
-/// K = the category count, LDA at the K Deveaud 2014 prefers on `k_grid`
-/// (with the score of each K tried), the context model the default
-/// network grows, and the one the held-out criterion grows.
-/// Deveaud 2014's score at each K tried, (K, score).
+/// A score at each K tried, (K, score).
 type Scores = Vec<(usize, f64)>;
 
+/// The K of the highest score, the fewest contexts among equals.
+fn best_k(scores: &Scores) -> Option<usize> {
+    scores.iter().fold(None, |b: Option<(usize, f64)>, &(k, x)| match b {
+        Some((_, y)) if y >= x => b,
+        _ => Some((k, x)),
+    })
+    .map(|(k, _)| k)
+}
+
+/// The models fitted on all of train, with their row names: LDA at K = the
+/// category count, at the K Deveaud 2014 prefers on `k_grid` (with the score
+/// of each K tried) and at `k_best` (the validation's choice), the context
+/// model the default network grows, and the ones the held-out criterion
+/// grows (learned priors, then its own: last).
 fn models(
     train: &Corpus,
     k_cat: usize,
+    k_best: usize,
     (alpha, beta): (f64, f64),
     p: &ExperimentParams,
 ) -> Result<(Vec<Named>, Scores)> {
     let fixed = fit(train, k_cat, alpha, beta, p, 100);
     let mut deveaud = vec![];
     let mut chosen = (k_cat, f64::NEG_INFINITY, None);
+    let mut at_best = None;
     for &k in p.k_grid.iter().filter(|&&k| k >= 2 && k <= train.len() / 2) {
         let m = fit(train, k, alpha, beta, p, 200 + k as u64);
         let score = deveaud_2014(&m.p_object_given_context()).expect("phi rows are equal length");
         deveaud.push((k, score));
+        if k == k_best {
+            at_best = Some(m.clone());
+        }
         if score > chosen.1 {
             chosen = (k, score, Some(m));
         }
     }
+    let at_best = at_best.unwrap_or_else(|| fit(train, k_best, alpha, beta, p, 200 + k_best as u64));
     // The context model grown on train by the default network, with the
     // priors it was trained with (as `cinet estimate` runs for a user).
     let mut cinet =
@@ -391,6 +412,7 @@ fn models(
             format!("LDA, K = {} (Deveaud 2014 on train)", chosen.0),
             chosen.2.unwrap_or_else(|| fit(train, k_cat, alpha, beta, p, 100)),
         ),
+        (format!("LDA, K = {k_best} (best validation missing top-5 on train)"), at_best),
         (
             format!("cinet-grown, K = {} (default network on train)", grown.contexts),
             grown.model.lda().clone(),
@@ -405,8 +427,9 @@ fn split((a, b): (f64, f64)) -> (Option<f64>, Option<f64>) {
     (Some(a), Some(b))
 }
 
-/// Validation missing top-5 of each (alpha, beta): fit on the rest of train.
-fn choose_priors(data: &Dataset, k: usize, p: &ExperimentParams) -> Vec<(f64, f64, f64)> {
+/// The validation part of train: the scenes models are fitted on, and the
+/// missing-object trials drawn from the rest (at least `min_trials`).
+fn validation(data: &Dataset, p: &ExperimentParams, min_trials: usize) -> (Corpus, Vec<Trial>) {
     let mut order: Vec<usize> = (0..data.train.len()).collect();
     Rng::new(derive_seed(p.seed, 2)).shuffle(&mut order);
     let n_val = (data.train.len() as f64 * p.validation_share).round() as usize;
@@ -416,17 +439,39 @@ fn choose_priors(data: &Dataset, k: usize, p: &ExperimentParams) -> Vec<(f64, f6
     let v = fit_part.vocabulary().len();
     let fit_ids: Vec<Vec<u32>> = fit_part.scenes().iter().map(|s| s.objects.clone()).collect();
     let pop = Popularity::from_scenes(&fit_ids, v);
-    let trials = make_trials(&val_ids, &pop, v, p.min_trials.min(500), derive_seed(p.seed, 3));
+    let trials = make_trials(&val_ids, &pop, v, min_trials, derive_seed(p.seed, 3));
+    (fit_part, trials)
+}
+
+/// Validation missing top-5 of a model fitted on the fitting part.
+fn validation_top5(m: &LdaModel, trials: &[Trial]) -> f64 {
+    let re = Reasoner::new(m, FoldInMethod::FixedPoint);
+    missing_accuracy(trials, |_, s| re.missing_ids(s, 10, 0)).0[1]
+}
+
+/// Validation missing top-5 of each (alpha, beta): fit on the rest of train.
+fn choose_priors(data: &Dataset, k: usize, p: &ExperimentParams) -> Vec<(f64, f64, f64)> {
+    let (fit_part, trials) = validation(data, p, p.min_trials.min(500));
     let mut out = vec![];
     for &alpha in &p.alphas {
         for &beta in &p.betas {
             let m = fit(&fit_part, k, alpha, beta, p, 4);
-            let re = Reasoner::new(&m, FoldInMethod::FixedPoint);
-            let acc = missing_accuracy(&trials, |_, s| re.missing_ids(s, 10, 0));
-            out.push((alpha, beta, acc.0[1]));
+            out.push((alpha, beta, validation_top5(&m, &trials)));
         }
     }
     out
+}
+
+/// Validation missing top-5 at each K of `p.k_grid` with the chosen priors,
+/// on at least `p.min_trials` trials: which fixed K reasons best, chosen on
+/// train alone.
+fn choose_k(data: &Dataset, (alpha, beta): (f64, f64), p: &ExperimentParams) -> Scores {
+    let (fit_part, trials) = validation(data, p, p.min_trials);
+    p.k_grid
+        .iter()
+        .filter(|&&k| k >= 1 && k <= fit_part.len() / 2)
+        .map(|&k| (k, validation_top5(&fit(&fit_part, k, alpha, beta, p, 400 + k as u64), &trials)))
+        .collect()
 }
 
 #[cfg(test)]
@@ -458,6 +503,12 @@ mod tests {
             })
             .collect();
         Dataset::split("synthetic", scenes, 1)
+    }
+
+    #[test]
+    fn the_best_k_is_the_fewest_contexts_among_equal_scores() {
+        assert_eq!(best_k(&vec![(2, 0.3), (4, 0.5), (6, 0.5), (8, 0.4)]), Some(4));
+        assert_eq!(best_k(&vec![]), None);
     }
 
     #[test]
@@ -499,6 +550,11 @@ mod tests {
         assert!(ensemble.missing.unwrap()[1] > pop.missing.unwrap()[1], "{:?}", ensemble);
         assert!(ensemble.outlier_popular.unwrap() > 0.7, "{:?}", ensemble);
         assert_eq!(ensemble.category_knn, None);
+        // The fixed K that reasons best on the validation part of train.
+        assert_eq!(r.validation_k.iter().map(|x| x.0).collect::<Vec<_>>(), [2, 3, 4]);
+        let chosen = r.rows.iter().find(|x| x.method.contains("best validation")).unwrap();
+        assert_eq!(chosen.contexts, best_k(&r.validation_k), "{:?}", r.validation_k);
+        assert!(chosen.missing.unwrap()[1] > pop.missing.unwrap()[1], "{chosen:?}");
         // The held-out criterion finds the three rooms.
         assert_eq!(row("heldout-grown").contexts, Some(3), "{:?}", r.rows);
         let md = r.markdown("cinet reproduce reasoning");

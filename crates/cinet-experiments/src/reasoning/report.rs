@@ -47,9 +47,16 @@ impl Report {
             priors.push([a.to_string(), b.to_string(), format!("{t:.3}")]);
         }
         let _ = write!(s, "\n## Choices made on train\n\n{}", priors.markdown());
-        let mut deveaud = Table::new(["K", "Deveaud 2014 (higher is better)"]);
-        for (k, d) in &self.deveaud {
-            deveaud.push([k.to_string(), format!("{d:.4}")]);
+        let mut deveaud =
+            Table::new(["K", "Deveaud 2014 (higher is better)", "validation missing top-5"]);
+        let mut ks: Vec<usize> =
+            self.deveaud.iter().chain(&self.validation_k).map(|&(k, _)| k).collect();
+        ks.sort_unstable();
+        ks.dedup();
+        let at = |xs: &[(usize, f64)], k: usize| xs.iter().find(|x| x.0 == k).map(|x| x.1);
+        for k in ks {
+            let (d, v) = (at(&self.deveaud, k), at(&self.validation_k, k));
+            deveaud.push([k.to_string(), d.map_or("—".into(), |d| format!("{d:.4}")), cell(v)]);
         }
         let _ = write!(s, "\n{}", deveaud.markdown());
         s
