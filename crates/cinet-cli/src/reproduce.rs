@@ -242,6 +242,7 @@ fn run_real(r: Real) -> Result<()> {
         schedule: Default::default(),
         seed: a.seed,
         seeds: a.seeds,
+        reasoning: !a.no_reasoning,
     };
     let reports = real::run(&params, &progress)?;
     create_dir(&a.out)?;
@@ -251,12 +252,16 @@ fn run_real(r: Real) -> Result<()> {
     write(&md, &real::markdown(&reports, &command))?;
     write(&a.out.join("real.csv"), &real::csv(&reports))?;
     write(&a.out.join("real-seeds.csv"), &real::seeds_csv(&reports))?;
+    if params.reasoning {
+        write(&a.out.join("real-reasoning.csv"), &real::reasoning_csv(&reports))?;
+    }
     let figure = real::figure(&reports)?;
     write(&a.out.join("real-figures.csv"), &figure.data.csv())?;
     plot::write_panels(&figure.panels, figure.columns, &a.out.join("real-figures"))?;
     let seconds = start.elapsed().as_secs_f64();
     eprintln!(
-        "cinet: wrote real.md, real.csv, real-seeds.csv and real-figures.* in {} ({seconds:.0} s)",
+        "cinet: wrote real.md, real.csv, real-seeds.csv{} and real-figures.* in {} ({seconds:.0} s)",
+        if params.reasoning { ", real-reasoning.csv" } else { "" },
         a.out.display()
     );
     if a.json {
@@ -281,19 +286,28 @@ fn run_real(r: Real) -> Result<()> {
                         })
                     })
                     .collect();
+                let reasoning = s.reasoning.as_ref().map(|x| {
+                    json!({
+                        "train_scenes": x.scenes.0, "test_scenes": x.scenes.1, "trials": x.trials,
+                        "rows": x.rows.iter().map(|r| json!({
+                            "method": r.method, "contexts": r.contexts,
+                            "missing_top5": r.missing_top5, "intruder": r.intruder,
+                            "intruder_popular": r.intruder_popular,
+                        })).collect::<Vec<_>>(),
+                    })
+                });
                 json!({ "set": s.name, "scenes": s.scenes, "categories": s.categories,
-                        "best_fixed_k": s.best_fixed().0, "rows": rows })
+                        "best_fixed_k": s.best_fixed().0, "rows": rows, "reasoning": reasoning })
             })
             .collect();
-        let files = [
-            "real.md",
-            "real.csv",
-            "real-seeds.csv",
-            "real-figures.csv",
-            "real-figures.svg",
-            "real-figures.png",
-        ]
-        .map(|f| a.out.join(f));
+        let mut files: Vec<_> =
+            ["real.md", "real.csv", "real-seeds.csv"].iter().map(|f| a.out.join(f)).collect();
+        if params.reasoning {
+            files.push(a.out.join("real-reasoning.csv"));
+        }
+        files.extend(
+            ["real-figures.csv", "real-figures.svg", "real-figures.png"].map(|f| a.out.join(f)),
+        );
         crate::print_json(&json!({ "files": files, "seconds": seconds, "sets": sets }));
     } else {
         let text = real::markdown(&reports, &command);

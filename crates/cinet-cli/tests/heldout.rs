@@ -123,6 +123,24 @@ fn reproduce_real_measures_counts_against_the_fixed_k_yardstick_on_ai2thor() {
     assert!(md.contains("The same from seeds 0, 1"), "{md}");
     let scenes = std::fs::read_to_string(d.path("out/ai2.jsonl")).unwrap();
     assert_eq!(scenes.lines().count(), 120);
+    // Scene reasoning on a held-out fifth: each model grown on the other 96 rooms.
+    let r = &set["reasoning"];
+    assert_eq!((r["train_scenes"].as_u64(), r["test_scenes"].as_u64()), (Some(96), Some(24)));
+    assert!(r["trials"].as_u64().unwrap() >= 1000, "{r}");
+    let methods: Vec<&str> =
+        r["rows"].as_array().unwrap().iter().map(|x| x["method"].as_str().unwrap()).collect();
+    let score = |prefix: &str, field: &str| {
+        let i = methods.iter().position(|m| m.starts_with(prefix)).unwrap_or_else(|| panic!("{r}"));
+        r["rows"][i][field].as_f64().unwrap()
+    };
+    let yardstick = format!("fixed K = {best} (the yardstick's best)");
+    // A room's missing object is far easier to guess from its contexts than from popularity.
+    assert!(score(&yardstick, "missing_top5") > score("popularity", "missing_top5") + 0.3, "{r}");
+    assert!(score("fixed:3", "intruder") > score("popularity", "intruder"), "{r}");
+    assert!(methods.contains(&"co-occurrence") && methods[0] == "popularity", "{methods:?}");
+    let csv = std::fs::read_to_string(d.path("out/real-reasoning.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + methods.len(), "{csv}");
+    assert!(md.contains("Scene reasoning: 24 scenes held out"), "{md}");
     for f in ["real.md", "real.csv", "real-figures.csv", "real-figures.svg", "real-figures.png"] {
         assert!(d.path(&format!("out/{f}")).exists(), "{f}");
     }

@@ -233,7 +233,8 @@ pub struct ReproduceReasoningArgs {
 /// `cinet reproduce real`.
 #[derive(Args, Debug)]
 pub struct RealArgs {
-    /// Where real.md, real.csv, real-seeds.csv and real-figures.{csv,svg,png} go.
+    /// Where real.md, real.csv, real-seeds.csv, real-reasoning.csv and real-figures.{csv,svg,png}
+    /// go.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// The data folder: sunrgbd/scenes.jsonl (scene_type) and ai2thor/floorplans.jsonl (room_type).
@@ -274,6 +275,10 @@ pub struct RealArgs {
     /// Also write each set's scenes (JSON Lines: objects, category), to run other tools on them.
     #[arg(long)]
     pub write_sets: bool,
+    /// Leave out the scene reasoning on a held-out fifth of each set (each policy grown once
+    /// more on the rest; its table in real.md and real-reasoning.csv).
+    #[arg(long)]
+    pub no_reasoning: bool,
     /// Print one JSON object on standard output (the files written, each set's counts).
     #[arg(long)]
     pub json: bool,

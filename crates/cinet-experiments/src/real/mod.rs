@@ -6,9 +6,12 @@
 //! categories). With the paper's Figure 7 (the network's p of adding against
 //! k0) and Figure 8 (system entropy as scenes arrive) on each set.
 //!
+//! With [`RealParams::reasoning`], also each policy's scene reasoning on a
+//! held-out fifth of each set ([`reasoning`]).
+//!
 //! Owns the protocol and its report. Not for: reading the data files (the
-//! CLI reads them and hands over labels and categories), nor scene reasoning
-//! on these sets (`reproduce reasoning`, which has the grown models' rows).
+//! CLI reads them and hands over labels and categories), nor the reasoning
+//! protocol on SUN RGB-D's official split (`reproduce reasoning`).
 
 use std::collections::BTreeMap;
 use std::time::Instant;
@@ -24,9 +27,11 @@ use cinet_lda::{Cleanup, Corpus, LdaModel};
 use crate::machines::Machine;
 use crate::{Progress, Result};
 
+pub mod reasoning;
 mod report;
 
-pub use report::{csv, figure, markdown, seeds_csv};
+pub use reasoning::{ReasoningRow, SetReasoning};
+pub use report::{csv, figure, markdown, reasoning_csv, seeds_csv};
 
 /// A scene's labels and category.
 type LabeledScene = (Vec<String>, Option<String>);
@@ -94,6 +99,7 @@ impl RealSet {
 /// | `schedule` | `Schedule::default()` | when `run` asks its policy |
 /// | `seed` | 0 | every fit follows from it |
 /// | `seeds` | 1 | each policy and fixed K also fitted from seeds `seed + 1 ..`, up to this many in all, for the spread of counts and NMI |
+/// | `reasoning` | on (the CLI's) | each policy's scene reasoning on a held-out fifth of each set ([`reasoning`]) |
 #[derive(Debug, Clone)]
 pub struct RealParams {
     /// The data sets.
@@ -116,6 +122,8 @@ pub struct RealParams {
     pub seed: u64,
     /// Seeds of each policy's fits, from `seed` on (at least 1).
     pub seeds: usize,
+    /// Measure each policy's scene reasoning on a held-out fifth of each set.
+    pub reasoning: bool,
 }
 
 /// One policy (or fixed K) on one set.
@@ -186,6 +194,8 @@ pub struct SetReport {
     pub fig7: Vec<(usize, f64)>,
     /// Figure 8: each policy's (scene, entropy, contexts) as `run` took the scenes in.
     pub fig8: Vec<(String, RunTrace)>,
+    /// Scene reasoning on a held-out fifth of the set, if asked for.
+    pub reasoning: Option<SetReasoning>,
 }
 
 impl SetReport {
@@ -294,6 +304,17 @@ fn run_set(set: &RealSet, p: &RealParams, progress: Progress) -> Result<SetRepor
     let mut d = PolicySpec::Cinet.build(Some(p.net.clone()), 0.5)?;
     let e = online::estimate(&corpus, base.clone(), &mut d, Some(p.fig7_kmax))?;
     let fig7 = e.trace.iter().filter_map(|t| Some((t.contexts, t.p_increment?))).collect();
+    let yard: Vec<(usize, f64)> = yard.collect();
+    let reasoning = if p.reasoning {
+        let best =
+            yard.iter().copied().fold((1, f64::NEG_INFINITY), |b, q| if q.1 > b.1 { q } else { b });
+        let t = Instant::now();
+        let r = reasoning::reasoning(&corpus, p, best.0, yard_alpha)?;
+        progress(&format!("{}: scene reasoning in {:.0} s", set.name, t.elapsed().as_secs_f64()));
+        Some(r)
+    } else {
+        None
+    };
     Ok(SetReport {
         name: set.name.clone(),
         source: set.source.clone(),
@@ -302,9 +323,10 @@ fn run_set(set: &RealSet, p: &RealParams, progress: Progress) -> Result<SetRepor
         objects: (cleanup.objects, cleanup.rare_objects),
         rows,
         yard_alpha,
-        yard: yard.collect(),
+        yard,
         fig7,
         fig8,
+        reasoning,
     })
 }
 

@@ -52,8 +52,72 @@ pub fn markdown(reports: &[SetReport], command: &str) -> String {
         }
         s.push('\n');
         seeds_table(&mut s, r);
+        reasoning_table(&mut s, r);
     }
     s
+}
+
+/// The set's scene reasoning, when it was measured.
+fn reasoning_table(s: &mut String, r: &SetReport) {
+    let Some(x) = &r.reasoning else {
+        return;
+    };
+    let _ = writeln!(
+        s,
+        "Scene reasoning: {} scenes held out (a seeded fifth), every model grown on the other {} \
+         as `estimate` grows it (seed {}); {} trials a task from the held-out scenes, as `reproduce \
+         reasoning` draws them (one object removed: is it in the top 5? one intruder added, \
+         drawn uniformly or by popularity: is it the least explained?). Models answer with \
+         their contexts averaged over 50 states.\n",
+        x.scenes.1,
+        x.scenes.0,
+        r.rows.first().map_or(0, |row| row.first().seed),
+        x.trials
+    );
+    let _ = writeln!(s, "| method | K | missing top-5 | intruder (uniform) | (popular) |");
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|");
+    for row in &x.rows {
+        let k = row.contexts.map_or("-".into(), |k| k.to_string());
+        let _ = writeln!(
+            s,
+            "| {} | {k} | {:.3} | {:.3} | {:.3} |",
+            row.method, row.missing_top5, row.intruder, row.intruder_popular
+        );
+    }
+    s.push('\n');
+}
+
+/// Every set's scene-reasoning rows as CSV (none where it was not measured).
+pub fn reasoning_csv(reports: &[SetReport]) -> String {
+    let mut t = Table::new([
+        "set",
+        "method",
+        "contexts",
+        "missing_top5",
+        "intruder_uniform",
+        "intruder_popular",
+        "trials",
+        "train_scenes",
+        "test_scenes",
+    ])
+    .quoted("method");
+    for r in reports {
+        let Some(x) = &r.reasoning else { continue };
+        for row in &x.rows {
+            t.push([
+                r.name.clone(),
+                row.method.clone(),
+                row.contexts.map_or(String::new(), |k| k.to_string()),
+                format!("{:.4}", row.missing_top5),
+                format!("{:.4}", row.intruder),
+                format!("{:.4}", row.intruder_popular),
+                x.trials.to_string(),
+                x.scenes.0.to_string(),
+                x.scenes.1.to_string(),
+            ]);
+        }
+    }
+    t.csv()
 }
 
 /// Each row's fits over the seeds, when there is more than one: the counts

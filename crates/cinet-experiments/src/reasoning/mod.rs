@@ -30,15 +30,15 @@ use baselines::{Cooccurrence, Popularity};
 use category::{category_baselines, category_from_theta};
 use data::{corpus_of, to_ids};
 use neighbours::Neighbours;
-use trials::{bucket_sizes, make_trials, missing_accuracy, outlier_accuracy, Trial};
 pub use trials::SIZE_BUCKETS;
+use trials::{bucket_sizes, make_trials, missing_accuracy, outlier_accuracy, Trial};
 
 pub mod baselines;
 mod category;
 mod data;
 pub mod neighbours;
 mod report;
-mod trials;
+pub(crate) mod trials;
 
 pub use data::{Dataset, LabeledScene};
 
@@ -335,11 +335,13 @@ type Scores = Vec<(usize, f64)>;
 
 /// The K of the highest score, the fewest contexts among equals.
 fn best_k(scores: &Scores) -> Option<usize> {
-    scores.iter().fold(None, |b: Option<(usize, f64)>, &(k, x)| match b {
-        Some((_, y)) if y >= x => b,
-        _ => Some((k, x)),
-    })
-    .map(|(k, _)| k)
+    scores
+        .iter()
+        .fold(None, |b: Option<(usize, f64)>, &(k, x)| match b {
+            Some((_, y)) if y >= x => b,
+            _ => Some((k, x)),
+        })
+        .map(|(k, _)| k)
 }
 
 /// The models fitted on all of train, with their row names: LDA at K = the
@@ -369,7 +371,8 @@ fn models(
             chosen = (k, score, Some(m));
         }
     }
-    let at_best = at_best.unwrap_or_else(|| fit(train, k_best, alpha, beta, p, 200 + k_best as u64));
+    let at_best =
+        at_best.unwrap_or_else(|| fit(train, k_best, alpha, beta, p, 200 + k_best as u64));
     // The context model grown on train by the default network, with the
     // priors it was trained with (as `cinet estimate` runs for a user).
     let mut cinet =

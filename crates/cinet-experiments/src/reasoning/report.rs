@@ -193,43 +193,49 @@ impl Report {
 
     /// The results table as CSV, one line per method, empty cells for `—`.
     pub fn csv(&self) -> String {
-        let mut t = Table::new([
-            "dataset",
-            "method",
-            "contexts",
-            "missing_top1",
-            "missing_top5",
-            "missing_top10",
-            "outlier_uniform",
-            "outlier_popular",
-            "category_knn",
-            "category_centroid",
-            "trials",
-        ]
-        .into_iter()
-        .map(String::from)
-        .chain(size_columns("missing_top5"))
-        .chain(size_columns("outlier_uniform")))
+        let mut t = Table::new(
+            [
+                "dataset",
+                "method",
+                "contexts",
+                "missing_top1",
+                "missing_top5",
+                "missing_top10",
+                "outlier_uniform",
+                "outlier_popular",
+                "category_knn",
+                "category_centroid",
+                "trials",
+            ]
+            .into_iter()
+            .map(String::from)
+            .chain(size_columns("missing_top5"))
+            .chain(size_columns("outlier_uniform")),
+        )
         .quoted("method");
         for r in &self.rows {
             let m = missing(r);
-            t.push([
-                self.dataset.clone(),
-                r.method.clone(),
-                r.contexts.map_or(String::new(), |k| k.to_string()),
-                csv_cell(m[0]),
-                csv_cell(m[1]),
-                csv_cell(m[2]),
-                csv_cell(r.outlier_uniform),
-                csv_cell(r.outlier_popular),
-                csv_cell(r.category_knn),
-                csv_cell(r.category_centroid),
-                self.trials.to_string(),
-            ]
-            .into_iter()
-            .chain([r.missing_by_size, r.outlier_by_size].into_iter().flat_map(|by| {
-                (0..3).map(move |b| csv_cell(self.in_bucket(by, b)))
-            })));
+            t.push(
+                [
+                    self.dataset.clone(),
+                    r.method.clone(),
+                    r.contexts.map_or(String::new(), |k| k.to_string()),
+                    csv_cell(m[0]),
+                    csv_cell(m[1]),
+                    csv_cell(m[2]),
+                    csv_cell(r.outlier_uniform),
+                    csv_cell(r.outlier_popular),
+                    csv_cell(r.category_knn),
+                    csv_cell(r.category_centroid),
+                    self.trials.to_string(),
+                ]
+                .into_iter()
+                .chain(
+                    [r.missing_by_size, r.outlier_by_size]
+                        .into_iter()
+                        .flat_map(|by| (0..3).map(move |b| csv_cell(self.in_bucket(by, b)))),
+                ),
+            );
         }
         t.csv()
     }

@@ -14,7 +14,7 @@ use cinet_lda::rng::{derive_seed, Rng};
 use super::baselines::Popularity;
 
 /// One test trial: a scene's known objects with one removed, and intruders.
-pub(super) struct Trial {
+pub(crate) struct Trial {
     rest: Vec<u32>,
     removed: u32,
     /// rest with a uniform intruder inserted, and the intruder.
@@ -25,7 +25,7 @@ pub(super) struct Trial {
 
 /// Draws the trials: scenes with at least two distinct known objects, in
 /// order, repeated (with fresh draws) until there are `min_trials`.
-pub(super) fn make_trials(
+pub(crate) fn make_trials(
     scenes: &[Vec<u32>],
     pop: &Popularity,
     v: usize,
@@ -88,7 +88,10 @@ impl Trial {
     /// The index into [`SIZE_BUCKETS`] of this trial's scene.
     fn bucket(&self) -> usize {
         let n = self.rest.len() + 1;
-        SIZE_BUCKETS.iter().position(|&(a, b)| (a..=b).contains(&n)).expect("scenes hold two or more")
+        SIZE_BUCKETS
+            .iter()
+            .position(|&(a, b)| (a..=b).contains(&n))
+            .expect("scenes hold two or more")
     }
 }
 
@@ -114,7 +117,7 @@ fn shares(trials: &[Trial], hit: impl Fn(usize) -> bool) -> (f64, [f64; 3]) {
 }
 
 /// Top-1/5/10 accuracy of a ranker over the trials, and top-5 by size bucket.
-pub(super) fn missing_accuracy(
+pub(crate) fn missing_accuracy(
     trials: &[Trial],
     rank: impl Fn(usize, &[u32]) -> Vec<(u32, f64)>,
 ) -> ([f64; 3], [f64; 3]) {
@@ -129,7 +132,7 @@ pub(super) fn missing_accuracy(
 
 /// Share of trials whose intruder is named, for the uniform and popular
 /// draws, and for the uniform draw by size bucket.
-pub(super) fn outlier_accuracy(
+pub(crate) fn outlier_accuracy(
     trials: &[Trial],
     score: impl Fn(usize, &[u32]) -> Vec<(u32, f64)>,
 ) -> ((f64, f64), [f64; 3]) {
