@@ -75,64 +75,6 @@ fn matched_cosine(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
         .iter()
         .map(|x| b.iter().map(|y| -x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>()).collect())
         .collect();
-    let assign = hungarian(&cost);
-    -assign.iter().enumerate().map(|(i, &j)| cost[i][j]).sum::<f64>() / a.len() as f64
-}
-
-/// The assignment of rows to columns of least total cost (square matrix):
-/// the O(n^3) Hungarian method with potentials.
-fn hungarian(cost: &[Vec<f64>]) -> Vec<usize> {
-    let n = cost.len();
-    let (mut u, mut v) = (vec![0.0; n + 1], vec![0.0; n + 1]);
-    let (mut p, mut way) = (vec![0usize; n + 1], vec![0usize; n + 1]);
-    for i in 1..=n {
-        p[0] = i;
-        let mut j0 = 0;
-        let mut minv = vec![f64::INFINITY; n + 1];
-        let mut used = vec![false; n + 1];
-        loop {
-            used[j0] = true;
-            let (i0, mut delta, mut j1) = (p[j0], f64::INFINITY, 0);
-            for j in 1..=n {
-                if !used[j] {
-                    let cur = cost[i0 - 1][j - 1] - u[i0] - v[j];
-                    if cur < minv[j] {
-                        minv[j] = cur;
-                        way[j] = j0;
-                    }
-                    if minv[j] < delta {
-                        delta = minv[j];
-                        j1 = j;
-                    }
-                }
-            }
-            for j in 0..=n {
-                if used[j] {
-                    u[p[j]] += delta;
-                    v[j] -= delta;
-                } else {
-                    minv[j] -= delta;
-                }
-            }
-            j0 = j1;
-            if p[j0] == 0 {
-                break;
-            }
-        }
-        loop {
-            let j1 = way[j0];
-            p[j0] = p[j1];
-            j0 = j1;
-            if j0 == 0 {
-                break;
-            }
-        }
-    }
-    let mut assign = vec![0; n];
-    for j in 1..=n {
-        if p[j] > 0 {
-            assign[p[j] - 1] = j - 1;
-        }
-    }
-    assign
+    let pairs = cinet_lda::recovery::hungarian(&cost).expect("square, finite costs");
+    -pairs.iter().map(|&(i, j)| cost[i][j]).sum::<f64>() / a.len() as f64
 }
