@@ -68,7 +68,8 @@ fn reasoning_table(s: &mut String, r: &SetReport) {
          as `estimate` grows it (seed {}); {} trials a task from the held-out scenes, as `reproduce \
          reasoning` draws them (one object removed: is it in the top 5? one intruder added, \
          drawn uniformly or by popularity: is it the least explained?). Models answer with \
-         their contexts averaged over 50 states.\n",
+         their contexts averaged over 50 states. The yardstick's best K was chosen on every \
+         scene of the set, the held-out ones too: a reference that favours itself.\n",
         x.scenes.1,
         x.scenes.0,
         r.rows.first().map_or(0, |row| row.first().seed),
