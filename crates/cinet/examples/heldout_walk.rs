@@ -6,7 +6,7 @@
 //! `AVERAGE=N EVERY=S`: phi averaged over N states, S sweeps apart; `SHED=1`:
 //! the Ks below the best fitted again by shedding, `HeldOut::shed`; `FITS=N`:
 //! only the first N folds fitted and scored; `BUDGET=T`: token updates a fit
-//! is given, `HeldOut::budget`).
+//! is given, `HeldOut::budget`; `SEED=S`: the seed of every fit, 0 by default).
 
 use cinet::heldout::{points, HeldOut};
 use cinet::ContextModelParams;
@@ -25,7 +25,8 @@ fn main() {
     }
     let mut walks = vec![];
     for alpha in alphas {
-        let params = ContextModelParams { alpha, ..ContextModelParams::default() };
+        let seed = std::env::var("SEED").map_or(0, |s| s.parse().expect("SEED"));
+        let params = ContextModelParams { alpha, seed, ..ContextModelParams::default() };
         let mut ho = HeldOut::default();
         if let Ok(k) = std::env::var("MIN_WALK") {
             ho.min_walk = k.parse().expect("MIN_WALK");
