@@ -304,18 +304,7 @@ fn run_set(set: &RealSet, p: &RealParams, progress: Progress) -> Result<SetRepor
     let mut d = PolicySpec::Cinet.build(Some(p.net.clone()), 0.5)?;
     let e = online::estimate(&corpus, base.clone(), &mut d, Some(p.fig7_kmax))?;
     let fig7 = e.trace.iter().filter_map(|t| Some((t.contexts, t.p_increment?))).collect();
-    let yard: Vec<(usize, f64)> = yard.collect();
-    let reasoning = if p.reasoning {
-        let best =
-            yard.iter().copied().fold((1, f64::NEG_INFINITY), |b, q| if q.1 > b.1 { q } else { b });
-        let t = Instant::now();
-        let r = reasoning::reasoning(&corpus, p, best.0, yard_alpha)?;
-        progress(&format!("{}: scene reasoning in {:.0} s", set.name, t.elapsed().as_secs_f64()));
-        Some(r)
-    } else {
-        None
-    };
-    Ok(SetReport {
+    let mut report = SetReport {
         name: set.name.clone(),
         source: set.source.clone(),
         scenes: corpus.len(),
@@ -323,11 +312,18 @@ fn run_set(set: &RealSet, p: &RealParams, progress: Progress) -> Result<SetRepor
         objects: (cleanup.objects, cleanup.rare_objects),
         rows,
         yard_alpha,
-        yard,
+        yard: yard.collect(),
         fig7,
         fig8,
-        reasoning,
-    })
+        reasoning: None,
+    };
+    if p.reasoning {
+        let t = Instant::now();
+        let best = report.best_fixed().0;
+        report.reasoning = Some(reasoning::reasoning(&corpus, p, best, yard_alpha)?);
+        progress(&format!("{}: scene reasoning in {:.0} s", set.name, t.elapsed().as_secs_f64()));
+    }
+    Ok(report)
 }
 
 /// A set's cleaned corpus, each scene's category and labels.
