@@ -6,7 +6,7 @@
 //! `AVERAGE=N EVERY=S`: phi averaged over N states, S sweeps apart; `SHED=1`:
 //! the Ks below the best fitted again by shedding, `HeldOut::shed`; `FITS=N`:
 //! only the first N folds fitted and scored; `BUDGET=T`: token updates a fit
-//! is given, `HeldOut::budget`; `SEED=S`: the seed of every fit, 0 by default).
+//! is given, `HeldOut::budget`; `SEED=S`: the seed of every fit, 0 by default; `FOLDS=F`: F folds, 5 by default).
 
 use cinet::heldout::{points, HeldOut};
 use cinet::ContextModelParams;
@@ -42,6 +42,9 @@ fn main() {
         }
         if let Ok(n) = std::env::var("FITS") {
             ho.fits = Some(n.parse().expect("FITS"));
+        }
+        if let Ok(n) = std::env::var("FOLDS") {
+            ho.folds = n.parse().expect("FOLDS");
         }
         if let Ok(n) = std::env::var("BUDGET") {
             ho.budget = n.parse().expect("BUDGET");
