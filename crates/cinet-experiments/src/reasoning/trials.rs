@@ -127,7 +127,8 @@ pub(crate) fn missing_accuracy(
         .map(|(i, t)| rank(i, &t.rest).iter().position(|&(o, _)| o == t.removed))
         .collect();
     let at = |n: usize| shares(trials, |i| pos[i].is_some_and(|p| p < n));
-    ([at(1).0, at(5).0, at(10).0], at(5).1)
+    let five = at(5);
+    ([at(1).0, five.0, at(10).0], five.1)
 }
 
 /// Share of trials whose intruder is named, for the uniform and popular

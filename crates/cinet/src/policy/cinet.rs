@@ -87,13 +87,20 @@ impl SceneShape {
 /// The note of a stream of scenes (`run`, `serve`, Python's `step`): the
 /// shape of the scenes taken so far, until the policy's first decision,
 /// where [`SceneShape::note`] is given once.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct StreamNote(Option<SceneShape>);
+
+impl Default for StreamNote {
+    /// A stream yet to see its first scene (not one already noted).
+    fn default() -> Self {
+        StreamNote(Some(SceneShape::default()))
+    }
+}
 
 impl StreamNote {
     /// A stream yet to see its first scene.
     pub fn new() -> Self {
-        StreamNote(Some(SceneShape::default()))
+        Self::default()
     }
 
     /// Takes in one more scene's objects; where the policy `policy` has just
@@ -141,5 +148,8 @@ mod tests {
         assert!(n.step(&[3, 4], true, "cinet").unwrap().contains("2 scenes hold 2.0 objects"));
         assert_eq!(n.step(&[5], true, "cinet"), None, "once");
         assert_eq!(super::StreamNote::new().step(&[1], true, "fixed:2"), None);
+        // The default is a fresh stream, as new() is.
+        let mut d = super::StreamNote::default();
+        assert!(d.step(&[1, 2], true, "cinet").is_some(), "noted at its first decision");
     }
 }
