@@ -147,6 +147,45 @@ fn reproduce_real_measures_counts_against_the_fixed_k_yardstick_on_ai2thor() {
 }
 
 #[test]
+fn reproduce_real_says_so_when_no_held_out_scene_makes_a_trial() {
+    let Some(data) = ai2thor() else { return };
+    let d = Dir::new("real-no-trials");
+    let folder = data.parent().unwrap().parent().unwrap().to_str().unwrap().to_owned();
+    // Kept only if in 110 of the 120 rooms: the few objects left are in nearly every room,
+    // so no held-out room has both an object to remove and one absent to intrude.
+    let args = [
+        "reproduce",
+        "real",
+        "--data",
+        &folder,
+        "--sets",
+        "ai2",
+        "--policies",
+        "fixed:2",
+        "--min-scenes",
+        "110",
+        "--fixed-kmax",
+        "3",
+        "--fig7-kmax",
+        "2",
+        "--out",
+        "out",
+        "--json",
+    ];
+    let v = one_json(&d.run(&args, ""));
+    let r = &v["sets"][0]["reasoning"];
+    assert_eq!(
+        (r["trials"].as_u64(), r["rows"].as_array().map(Vec::len)),
+        (Some(0), Some(0)),
+        "{r}"
+    );
+    let md = std::fs::read_to_string(d.path("out/real.md")).unwrap();
+    assert!(md.contains("No held-out scene can make a trial"), "{md}");
+    let csv = std::fs::read_to_string(d.path("out/real-reasoning.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1, "the header alone: {csv}");
+}
+
+#[test]
 fn reproduce_like_puts_the_calibrated_world_nearer_the_real_one_than_the_paper_generator() {
     let Some(data) = ai2thor() else { return };
     let d = Dir::new("like");

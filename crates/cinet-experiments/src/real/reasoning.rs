@@ -50,7 +50,7 @@ pub struct SetReasoning {
     pub scenes: (usize, usize),
     /// Trials per task.
     pub trials: usize,
-    /// The references first, then one row per policy.
+    /// The references first, then one row per policy; none without trials.
     pub rows: Vec<ReasoningRow>,
 }
 
@@ -84,6 +84,11 @@ pub(super) fn reasoning(
         .collect();
     let pop = Popularity::from_scenes(&train_ids, v);
     let trials = make_trials(&test_ids, &pop, v, MIN_TRIALS, derive_seed(p.seed, 41));
+    let scenes = (train.len(), test.len());
+    if trials.is_empty() {
+        // No held-out scene can make a trial: nothing to score, no row.
+        return Ok(SetReasoning { scenes, trials: 0, rows: vec![] });
+    }
     let co = Cooccurrence::from_scenes(&train_ids, v);
     let near = Neighbours::from_scenes(&train_ids, v, NEIGHBOURS);
     let mut rows = vec![
@@ -114,7 +119,7 @@ pub(super) fn reasoning(
         let e = online::estimate(&train, base.clone(), &mut decider, None)?;
         rows.push(score_model(name, e.model.lda(), &trials, p.seed));
     }
-    Ok(SetReasoning { scenes: (train.len(), test.len()), trials: trials.len(), rows })
+    Ok(SetReasoning { scenes, trials: trials.len(), rows })
 }
 
 /// The training corpus and the held-out scenes' indices: every fifth scene

@@ -75,6 +75,14 @@ fn reasoning_table(s: &mut String, r: &SetReport) {
         r.rows.first().map_or(0, |row| row.first().seed),
         x.trials
     );
+    if x.trials == 0 {
+        let _ = writeln!(
+            s,
+            "No held-out scene can make a trial: each holds fewer than two of the objects kept, \
+             or all of them. Nothing is scored.\n"
+        );
+        return;
+    }
     let _ = writeln!(s, "| method | K | missing top-5 | intruder (uniform) | (popular) |");
     let _ = writeln!(s, "|---|---:|---:|---:|---:|");
     for row in &x.rows {

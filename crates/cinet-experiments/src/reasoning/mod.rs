@@ -21,7 +21,7 @@ use std::time::Instant;
 
 use cinet::context_model::ContextModelParams;
 use cinet::policy::{CinetPolicy, Decider};
-use cinet::reasoning::{distinct, Ensemble, FoldInMethod, Reasoner};
+use cinet::reasoning::{Ensemble, FoldInMethod, Reasoner};
 use cinet_lda::rng::{derive_seed, Rng};
 use cinet_lda::{deveaud_2014, Corpus, LdaModel, LdaParams};
 
@@ -31,7 +31,7 @@ use category::{category_baselines, category_from_theta};
 use data::{corpus_of, to_ids};
 use neighbours::Neighbours;
 pub use trials::SIZE_BUCKETS;
-use trials::{bucket_sizes, make_trials, missing_accuracy, outlier_accuracy, Trial};
+use trials::{bucket_sizes, make_trials, missing_accuracy, outlier_accuracy, pool_size, Trial};
 
 pub mod baselines;
 mod category;
@@ -233,7 +233,7 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Result<Report> {
     let (test_ids, with_unknown) = to_ids(&data.test, train.vocabulary());
     let pop = Popularity::from_scenes(&train_ids, v);
     let trials = make_trials(&test_ids, &pop, v, p.min_trials, derive_seed(p.seed, 1));
-    let eligible = test_ids.iter().filter(|s| distinct(s).len() >= 2).count();
+    let eligible = pool_size(&test_ids, v);
     let mut rows = baseline_rows(&trials, pop, &train_ids, v);
     rows.extend(category_baselines(data, &train_ids, &test_ids));
     let validation_k = choose_k(data, (alpha, beta), p);

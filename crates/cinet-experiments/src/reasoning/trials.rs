@@ -24,7 +24,9 @@ pub(crate) struct Trial {
 }
 
 /// Draws the trials: scenes with at least two distinct known objects, in
-/// order, repeated (with fresh draws) until there are `min_trials`.
+/// order, repeated (with fresh draws) until there are `min_trials`. A scene
+/// that holds every object of the vocabulary has no intruder to draw, and is
+/// left out.
 pub(crate) fn make_trials(
     scenes: &[Vec<u32>],
     pop: &Popularity,
@@ -32,7 +34,8 @@ pub(crate) fn make_trials(
     min: usize,
     seed: u64,
 ) -> Vec<Trial> {
-    let pool: Vec<Vec<u32>> = scenes.iter().map(|s| distinct(s)).filter(|s| s.len() >= 2).collect();
+    let pool: Vec<Vec<u32>> =
+        scenes.iter().map(|s| distinct(s)).filter(|s| is_pool(s, v)).collect();
     if pool.is_empty() {
         return vec![];
     }
@@ -62,6 +65,17 @@ pub(crate) fn make_trials(
         }
     }
     trials
+}
+
+/// Whether a scene's distinct objects (of a vocabulary of `v`) can make a
+/// trial: two or more to remove one from, and one absent to intrude.
+fn is_pool(distinct: &[u32], v: usize) -> bool {
+    distinct.len() >= 2 && distinct.len() < v
+}
+
+/// The scenes [`make_trials`] draws from.
+pub(crate) fn pool_size(scenes: &[Vec<u32>], v: usize) -> usize {
+    scenes.iter().filter(|s| is_pool(&distinct(s), v)).count()
 }
 
 /// An index drawn with probability ∝ `w`, among those `keep` allows.
@@ -150,6 +164,18 @@ pub(crate) fn outlier_accuracy(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_scene_of_every_object_is_no_trial() {
+        // Over three objects, the first two scenes leave no intruder to draw.
+        let scenes = vec![vec![0, 1, 2], vec![2, 1, 0, 1], vec![0, 1]];
+        let pop = Popularity::from_scenes(&scenes, 3);
+        let trials = make_trials(&scenes, &pop, 3, 4, 7);
+        assert_eq!(trials.len(), 4, "the third scene, drawn four times");
+        assert!(trials.iter().all(|t| t.uniform.1 == 2 && t.popular.1 == 2));
+        assert!(make_trials(&scenes[..2], &pop, 3, 4, 7).is_empty());
+        assert_eq!(pool_size(&scenes, 3), 1);
+    }
 
     #[test]
     fn accuracies_are_also_given_by_scene_size() {
