@@ -119,9 +119,12 @@ fn run_reasoning(a: Reasoning) -> Result<()> {
     write(&md, &report.markdown(&command))?;
     let csv = a.out.join("reasoning.csv");
     write(&csv, &report.csv())?;
+    let trials = a.out.join("trials.jsonl");
+    write(&trials, &report.trials_jsonl())?;
     if a.json {
         crate::print_json(&json!({
-            "markdown": md, "csv": csv, "trials": report.trials, "seconds": report.seconds,
+            "markdown": md, "csv": csv, "trials_file": trials, "trials": report.trials,
+            "seconds": report.seconds,
         }));
     } else {
         let md = report.markdown(&command);
@@ -293,6 +296,10 @@ fn run_real(r: Real) -> Result<()> {
                             "method": r.method, "contexts": r.contexts,
                             "missing_top5": r.missing_top5, "intruder": r.intruder,
                             "intruder_popular": r.intruder_popular,
+                            "vs_cooccurrence": r.vs_cooccurrence.map(|(m, o)| json!({
+                                "missing_top5": m.diff, "missing_top5_half": m.half,
+                                "intruder": o.diff, "intruder_half": o.half,
+                            })),
                         })).collect::<Vec<_>>(),
                     })
                 });

@@ -138,6 +138,14 @@ fn reproduce_real_measures_counts_against_the_fixed_k_yardstick_on_ai2thor() {
     assert!(score(&yardstick, "missing_top5") > score("popularity", "missing_top5") + 0.3, "{r}");
     assert!(score("fixed:3", "intruder") > score("popularity", "intruder"), "{r}");
     assert!(methods.contains(&"co-occurrence") && methods[0] == "popularity", "{methods:?}");
+    // Each row's lead over co-occurrence on the same trials: none for itself.
+    let vs = |prefix: &str| &r["rows"][methods.iter().position(|m| m.starts_with(prefix)).unwrap()];
+    assert!(vs("co-occurrence")["vs_cooccurrence"].is_null(), "{r}");
+    let lead = &vs(&yardstick)["vs_cooccurrence"];
+    let diff = score(&yardstick, "missing_top5") - score("co-occurrence", "missing_top5");
+    assert!((lead["missing_top5"].as_f64().unwrap() - diff).abs() < 1e-9, "{r}");
+    assert!(lead["intruder_half"].as_f64().unwrap() > 0.0, "{r}");
+    assert!(md.contains("less co-occurrence's"), "{md}");
     let csv = std::fs::read_to_string(d.path("out/real-reasoning.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + methods.len(), "{csv}");
     assert!(md.contains("Scene reasoning: 24 scenes held out"), "{md}");

@@ -234,7 +234,54 @@ fn reproduce_reasoning_writes_its_report() {
     assert!(md.contains("at least 2 training scenes: 8 kept, 1 removed from every scene"), "{md}");
     let csv = std::fs::read_to_string(d.path("res/reasoning.csv")).unwrap();
     assert!(csv.starts_with("dataset,method,"));
-    assert!(csv.lines().next().unwrap().ends_with(",outlier_uniform_5_9,outlier_uniform_10_up"));
+    let head: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    assert!(
+        csv.contains(",outlier_uniform_5_9,outlier_uniform_10_up,missing_top5_vs_cooccurrence,")
+    );
+    assert_eq!(head.last(), Some(&"outlier_uniform_vs_cooccurrence_half"));
     assert!(md.contains("## By scene size") && md.contains("missing top-5, 10+ objects"), "{md}");
     assert!(csv.contains("cinet-grown, K = "));
+    // The lead over co-occurrence: none for co-occurrence itself, and
+    // popularity's is the difference of the two rows' accuracies.
+    assert!(md.contains("## Against co-occurrence"), "{md}");
+    let col = |name: &str| head.iter().position(|&h| h == name).unwrap();
+    let row = |method: &str| -> Vec<String> {
+        let line = csv.lines().find(|l| l.contains(&format!(",\"{method}\","))).unwrap();
+        line.replace(&format!("\"{method}\""), method).split(',').map(String::from).collect()
+    };
+    let (pop, co) = (row("popularity"), row("co-occurrence"));
+    assert_eq!(co[col("missing_top5_vs_cooccurrence")], "");
+    let num = |r: &[String], c: &str| r[col(c)].parse::<f64>().unwrap();
+    let lead = num(&pop, "missing_top5") - num(&co, "missing_top5");
+    assert!((num(&pop, "missing_top5_vs_cooccurrence") - lead).abs() < 2e-4, "{csv}");
+    assert!(num(&pop, "missing_top5_vs_cooccurrence_half") > 0.0);
+    // The trials file: a versioned header, then every training scene and
+    // every trial, in the data's labels.
+    assert!(v["trials_file"].as_str().unwrap().ends_with("trials.jsonl"));
+    let text = std::fs::read_to_string(d.path("res/trials.jsonl")).unwrap();
+    let lines: Vec<serde_json::Value> =
+        text.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    let h = &lines[0];
+    assert_eq!(
+        (h["format"].as_str(), h["version"].as_u64()),
+        (Some("cinet-reasoning-trials"), Some(1))
+    );
+    let (train, trials) = (h["train_scenes"].as_u64().unwrap(), h["trials"].as_u64().unwrap());
+    assert_eq!((lines.len() as u64, trials), (1 + train + trials, v["trials"].as_u64().unwrap()));
+    let vocab: Vec<&str> =
+        h["vocabulary"].as_array().unwrap().iter().map(|x| x.as_str().unwrap()).collect();
+    assert!(!vocab.contains(&"unicorn"), "seen in one training scene: removed");
+    let labels = |x: &serde_json::Value| -> Vec<String> {
+        x.as_array().unwrap().iter().map(|o| o.as_str().unwrap().to_owned()).collect()
+    };
+    for t in &lines[1 + train as usize..] {
+        let (rest, removed) = (labels(&t["rest"]), t["removed"].as_str().unwrap());
+        assert!(!rest.contains(&removed.to_owned()) && vocab.contains(&removed), "{t}");
+        for kind in ["uniform", "popular"] {
+            let (scene, intruder) =
+                (labels(&t[kind]["scene"]), t[kind]["intruder"].as_str().unwrap());
+            assert!(scene.contains(&intruder.to_owned()) && !rest.contains(&intruder.to_owned()));
+            assert_eq!(scene.len(), rest.len() + 1, "{t}");
+        }
+    }
 }

@@ -20,7 +20,10 @@ use cinet_lda::{Corpus, LdaModel};
 use super::RealParams;
 use crate::reasoning::baselines::{Cooccurrence, Popularity};
 use crate::reasoning::neighbours::Neighbours;
-use crate::reasoning::trials::{make_trials, missing_accuracy, outlier_accuracy, Trial};
+use crate::reasoning::trials::{
+    make_trials, missing_accuracy, outlier_accuracy, paired, MissingScore, OutlierScore, Trial,
+};
+use crate::reasoning::Paired;
 use crate::reasoning::NEIGHBOURS;
 use crate::Result;
 
@@ -41,6 +44,11 @@ pub struct ReasoningRow {
     pub intruder: f64,
     /// Out of context, the intruder drawn by popularity (harder).
     pub intruder_popular: f64,
+    /// Missing top-5 and the uniform intruder less co-occurrence's, on the
+    /// same trials (none for co-occurrence itself).
+    pub vs_cooccurrence: Option<(Paired, Paired)>,
+    /// Each trial's missing top-5 and uniform intruder hit, for the pairing.
+    hits: (Vec<bool>, Vec<bool>),
 }
 
 /// What one set's reasoning gave.
@@ -119,6 +127,11 @@ pub(super) fn reasoning(
         let e = online::estimate(&train, base.clone(), &mut decider, None)?;
         rows.push(score_model(name, e.model.lda(), &trials, p.seed));
     }
+    let co = rows[1].hits.clone();
+    for r in rows.iter_mut().filter(|r| r.method != "co-occurrence") {
+        let vs = (paired(&trials, &r.hits.0, &co.0), paired(&trials, &r.hits.1, &co.1));
+        r.vs_cooccurrence = Some(vs);
+    }
     Ok(SetReasoning { scenes, trials: trials.len(), rows })
 }
 
@@ -146,14 +159,7 @@ fn score_free(
     outlier: impl Fn(&[u32]) -> Vec<(u32, f64)>,
 ) -> ReasoningRow {
     let m = missing_accuracy(trials, |_, s| missing(s));
-    let ((u, pop), _) = outlier_accuracy(trials, |_, s| outlier(s));
-    ReasoningRow {
-        method: method.into(),
-        contexts: None,
-        missing_top5: m.0[1],
-        intruder: u,
-        intruder_popular: pop,
-    }
+    row(method, None, m, outlier_accuracy(trials, |_, s| outlier(s)))
 }
 
 /// A model's scores, its contexts averaged over `cinet missing`'s default
@@ -162,12 +168,19 @@ fn score_model(method: &str, lda: &LdaModel, trials: &[Trial], seed: u64) -> Rea
     let re = Reasoner::averaged(lda, DEFAULT_STATES, FoldInMethod::FixedPoint);
     let at = |i: usize| derive_seed(seed, 1_000_000 + i as u64);
     let m = missing_accuracy(trials, |i, s| re.missing_ids(s, 5, at(i)));
-    let ((u, pop), _) = outlier_accuracy(trials, |i, s| re.outlier_scores_ids(s, at(i)));
+    let o = outlier_accuracy(trials, |i, s| re.outlier_scores_ids(s, at(i)));
+    row(method, Some(lda.contexts()), m, o)
+}
+
+/// The row of one method's scores.
+fn row(method: &str, contexts: Option<usize>, m: MissingScore, o: OutlierScore) -> ReasoningRow {
     ReasoningRow {
         method: method.into(),
-        contexts: Some(lda.contexts()),
-        missing_top5: m.0[1],
-        intruder: u,
-        intruder_popular: pop,
+        contexts,
+        missing_top5: m.top[1],
+        intruder: o.uniform,
+        intruder_popular: o.popular,
+        vs_cooccurrence: None,
+        hits: (m.hits, o.hits),
     }
 }

@@ -83,47 +83,67 @@ fn reasoning_table(s: &mut String, r: &SetReport) {
         );
         return;
     }
-    let _ = writeln!(s, "| method | K | missing top-5 | intruder (uniform) | (popular) |");
-    let _ = writeln!(s, "|---|---:|---:|---:|---:|");
+    let _ = writeln!(
+        s,
+        "| method | K | missing top-5 | intruder (uniform) | (popular) | missing top-5 less \
+         co-occurrence's | intruder (uniform) less co-occurrence's |"
+    );
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|");
     for row in &x.rows {
         let k = row.contexts.map_or("-".into(), |k| k.to_string());
+        let (m, o) = row.vs_cooccurrence.map_or(("-".into(), "-".into()), |(m, o)| {
+            (crate::reasoning::signed(m), crate::reasoning::signed(o))
+        });
         let _ = writeln!(
             s,
-            "| {} | {k} | {:.3} | {:.3} | {:.3} |",
+            "| {} | {k} | {:.3} | {:.3} | {:.3} | {m} | {o} |",
             row.method, row.missing_top5, row.intruder, row.intruder_popular
         );
     }
-    s.push('\n');
+    let _ = writeln!(
+        s,
+        "\nThe last two columns are paired on the same trials, with the 95% half-width of the \
+         difference (standard errors clustered by held-out scene: each is drawn about {} times).\n",
+        x.trials.div_ceil(x.scenes.1.max(1))
+    );
 }
 
 /// Every set's scene-reasoning rows as CSV (none where it was not measured).
 pub fn reasoning_csv(reports: &[SetReport]) -> String {
-    let mut t = Table::new([
-        "set",
-        "method",
-        "contexts",
-        "missing_top5",
-        "intruder_uniform",
-        "intruder_popular",
-        "trials",
-        "train_scenes",
-        "test_scenes",
-    ])
+    let mut t = Table::new(
+        [
+            "set",
+            "method",
+            "contexts",
+            "missing_top5",
+            "intruder_uniform",
+            "intruder_popular",
+            "trials",
+            "train_scenes",
+            "test_scenes",
+        ]
+        .into_iter()
+        .chain(crate::reasoning::PAIRED_COLUMNS),
+    )
     .quoted("method");
     for r in reports {
         let Some(x) = &r.reasoning else { continue };
         for row in &x.rows {
-            t.push([
-                r.name.clone(),
-                row.method.clone(),
-                row.contexts.map_or(String::new(), |k| k.to_string()),
-                format!("{:.4}", row.missing_top5),
-                format!("{:.4}", row.intruder),
-                format!("{:.4}", row.intruder_popular),
-                x.trials.to_string(),
-                x.scenes.0.to_string(),
-                x.scenes.1.to_string(),
-            ]);
+            t.push(
+                [
+                    r.name.clone(),
+                    row.method.clone(),
+                    row.contexts.map_or(String::new(), |k| k.to_string()),
+                    format!("{:.4}", row.missing_top5),
+                    format!("{:.4}", row.intruder),
+                    format!("{:.4}", row.intruder_popular),
+                    x.trials.to_string(),
+                    x.scenes.0.to_string(),
+                    x.scenes.1.to_string(),
+                ]
+                .into_iter()
+                .chain(crate::reasoning::paired_cells(row.vs_cooccurrence)),
+            );
         }
     }
     t.csv()

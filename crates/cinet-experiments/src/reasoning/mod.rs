@@ -23,15 +23,20 @@ use cinet::context_model::ContextModelParams;
 use cinet::policy::{CinetPolicy, Decider};
 use cinet::reasoning::{Ensemble, FoldInMethod, Reasoner};
 use cinet_lda::rng::{derive_seed, Rng};
-use cinet_lda::{deveaud_2014, Corpus, LdaModel, LdaParams};
+use cinet_lda::{deveaud_2014, Corpus, LdaModel, LdaParams, Vocabulary};
 
 use crate::Result;
 use baselines::{Cooccurrence, Popularity};
 use category::{category_baselines, category_from_theta};
 use data::{corpus_of, to_ids};
 use neighbours::Neighbours;
+pub(crate) use report::{paired_cells, signed, PAIRED_COLUMNS};
+pub use trials::Paired;
 pub use trials::SIZE_BUCKETS;
-use trials::{bucket_sizes, make_trials, missing_accuracy, outlier_accuracy, pool_size, Trial};
+use trials::{
+    bucket_sizes, make_trials, missing_accuracy, outlier_accuracy, paired, pool_size, MissingScore,
+    OutlierScore, Trial,
+};
 
 pub mod baselines;
 mod category;
@@ -125,18 +130,26 @@ pub struct Row {
     pub category_knn: Option<f64>,
     /// Scene category: nearest-centroid accuracy.
     pub category_centroid: Option<f64>,
+    /// Missing top-5 and the uniform intruder less co-occurrence's, paired
+    /// on the same trials; `None` for co-occurrence itself and for rows
+    /// without both tasks.
+    pub vs_cooccurrence: Option<(Paired, Paired)>,
     /// Remarks.
     pub note: String,
+    /// Each trial's missing top-5 and uniform intruder hit, for the pairing.
+    hits: (Vec<bool>, Vec<bool>),
 }
 
 impl Row {
-    fn set_missing(&mut self, (all, by_size): ([f64; 3], [f64; 3])) {
-        (self.missing, self.missing_by_size) = (Some(all), Some(by_size));
+    fn set_missing(&mut self, m: MissingScore) {
+        (self.missing, self.missing_by_size) = (Some(m.top), Some(m.top5_by_size));
+        self.hits.0 = m.hits;
     }
 
-    fn set_outlier(&mut self, ((uniform, popular), by_size): ((f64, f64), [f64; 3])) {
-        (self.outlier_uniform, self.outlier_popular) = (Some(uniform), Some(popular));
-        self.outlier_by_size = Some(by_size);
+    fn set_outlier(&mut self, o: OutlierScore) {
+        (self.outlier_uniform, self.outlier_popular) = (Some(o.uniform), Some(o.popular));
+        self.outlier_by_size = Some(o.uniform_by_size);
+        self.hits.1 = o.hits;
     }
 
     fn named(method: impl Into<String>) -> Row {
@@ -150,7 +163,9 @@ impl Row {
             outlier_popular: None,
             category_knn: None,
             category_centroid: None,
+            vs_cooccurrence: None,
             note: String::new(),
+            hits: (vec![], vec![]),
         }
     }
 }
@@ -190,6 +205,9 @@ pub struct Report {
     pub rows: Vec<Row>,
     /// Wall-clock seconds of the whole experiment.
     pub seconds: f64,
+    /// The training scenes as the methods saw them, the vocabulary and the
+    /// trials: what [`Report::trials_jsonl`] writes.
+    queries: (Vocabulary, Vec<Vec<u32>>, Vec<Trial>),
 }
 
 fn fit(
@@ -280,6 +298,7 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Result<Report> {
     r.set_missing(missing_accuracy(&trials, |_, s| ens.missing_ids(s, 10)));
     r.set_outlier(outlier_accuracy(&trials, |_, s| ens.outlier_scores_ids(s)));
     rows.push(r);
+    against_cooccurrence(&mut rows, &trials);
     let n_cat = |s: &[LabeledScene]| s.iter().filter(|s| s.category.is_some()).count();
     Ok(Report {
         dataset: data.name.clone(),
@@ -298,6 +317,7 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Result<Report> {
         validation_k,
         rows,
         seconds: start.elapsed().as_secs_f64(),
+        queries: (train.vocabulary().clone(), train_ids, trials),
     })
 }
 
@@ -321,6 +341,21 @@ fn baseline_rows(trials: &[Trial], pop: Popularity, train: &[Vec<u32>], v: usize
     n.set_missing(missing_accuracy(trials, |_, s| near.missing(s, 10)));
     n.set_outlier(outlier_accuracy(trials, |_, s| near.outlier_scores(s)));
     vec![r, c, n]
+}
+
+/// Fills each row's `vs_cooccurrence` from the hits of the row named
+/// `co-occurrence`, on the same trials.
+fn against_cooccurrence(rows: &mut [Row], trials: &[Trial]) {
+    let Some(co) = rows.iter().find(|r| r.method == "co-occurrence").map(|r| r.hits.clone()) else {
+        return;
+    };
+    let n = trials.len();
+    for r in rows.iter_mut().filter(|r| r.method != "co-occurrence") {
+        if r.hits.0.len() == n && r.hits.1.len() == n && n > 0 {
+            let m = paired(trials, &r.hits.0, &co.0);
+            r.vs_cooccurrence = Some((m, paired(trials, &r.hits.1, &co.1)));
+        }
+    }
 }
 
 /// The neighbours the nearest-scenes baseline reads (the count the issue's
@@ -449,7 +484,7 @@ fn validation(data: &Dataset, p: &ExperimentParams, min_trials: usize) -> (Corpu
 /// Validation missing top-5 of a model fitted on the fitting part.
 fn validation_top5(m: &LdaModel, trials: &[Trial]) -> f64 {
     let re = Reasoner::new(m, FoldInMethod::FixedPoint);
-    missing_accuracy(trials, |_, s| re.missing_ids(s, 10, 0)).0[1]
+    missing_accuracy(trials, |_, s| re.missing_ids(s, 10, 0)).top[1]
 }
 
 /// Validation missing top-5 of each (alpha, beta): fit on the rest of train.

@@ -7,7 +7,7 @@
 
 use std::fmt::Write as _;
 
-use super::{Report, Row, SIZE_BUCKETS};
+use super::{Paired, Report, Row, SIZE_BUCKETS};
 use crate::table::Table;
 
 /// A number as the Markdown tables print it: three decimals, or `—` for none.
@@ -42,6 +42,7 @@ impl Report {
             }
         }
         let _ = write!(s, "\n{}", self.by_size());
+        let _ = write!(s, "\n{}", self.against_cooccurrence());
         let mut priors = Table::new(["alpha", "beta", "validation missing top-5"]);
         for (a, b, t) in &self.validation {
             priors.push([a.to_string(), b.to_string(), format!("{t:.3}")]);
@@ -186,9 +187,65 @@ impl Report {
         )
     }
 
+    /// Each row's lead over co-occurrence on the same trials, as a Markdown
+    /// section.
+    fn against_cooccurrence(&self) -> String {
+        let mut t = Table::new([
+            "method",
+            "missing top-5 less co-occurrence's",
+            "intruder (uniform) less co-occurrence's",
+        ]);
+        for r in &self.rows {
+            if let Some((m, o)) = r.vs_cooccurrence {
+                t.push([r.method.clone(), signed(m), signed(o)]);
+            }
+        }
+        format!(
+            "## Against co-occurrence\n\nEach method's accuracy less co-occurrence's, on the same \
+             trials, with the 95% half-width of the difference (standard errors clustered by test \
+             scene, as a scene reused with fresh draws is one draw). A lead whose interval holds 0 \
+             is not one.\n\n{}",
+            t.markdown()
+        )
+    }
+
     /// A by-size accuracy of bucket `b`: none where the bucket has no trials.
     fn in_bucket(&self, by: Option<[f64; 3]>, b: usize) -> Option<f64> {
         by.filter(|_| self.trials_by_size[b] > 0).map(|x| x[b])
+    }
+
+    /// The training scenes and the trials as JSON Lines, for scoring other
+    /// tools on exactly these queries (`bench/reasoning_vs_tomotopy.py`). A
+    /// header line (format and version, the data set, the vocabulary), one
+    /// `{"train": [labels]}` line per training scene, then one line per
+    /// trial: `scene` (its test scene in the trials' pool), `rest`,
+    /// `removed`, and the `uniform` and `popular` intruders with the scene
+    /// each is inserted into. Holds the data's labels: written beside the
+    /// report, not committed with it.
+    pub fn trials_jsonl(&self) -> String {
+        let (vocab, train, trials) = &self.queries;
+        let names = |ids: &[u32]| ids.iter().map(|&o| vocab.label(o)).collect::<Vec<_>>();
+        let mut s = serde_json::json!({
+            "format": TRIALS_FORMAT, "version": TRIALS_VERSION, "dataset": self.dataset,
+            "min_scenes": self.params.min_scenes, "seed": self.params.seed,
+            "vocabulary": vocab.labels(), "train_scenes": train.len(), "trials": trials.len(),
+        })
+        .to_string();
+        s.push('\n');
+        for scene in train {
+            s.push_str(&serde_json::json!({ "train": names(scene) }).to_string());
+            s.push('\n');
+        }
+        for t in trials {
+            let line = serde_json::json!({
+                "scene": t.scene, "rest": names(&t.rest), "removed": vocab.label(t.removed),
+                "uniform": { "scene": names(&t.uniform.0), "intruder": vocab.label(t.uniform.1) },
+                "popular": { "scene": names(&t.popular.0), "intruder": vocab.label(t.popular.1) },
+            });
+            s.push_str(&line.to_string());
+            s.push('\n');
+        }
+        s
     }
 
     /// The results table as CSV, one line per method, empty cells for `—`.
@@ -210,7 +267,8 @@ impl Report {
             .into_iter()
             .map(String::from)
             .chain(size_columns("missing_top5"))
-            .chain(size_columns("outlier_uniform")),
+            .chain(size_columns("outlier_uniform"))
+            .chain(PAIRED_COLUMNS.map(String::from)),
         )
         .quoted("method");
         for r in &self.rows {
@@ -234,11 +292,37 @@ impl Report {
                     [r.missing_by_size, r.outlier_by_size]
                         .into_iter()
                         .flat_map(|by| (0..3).map(move |b| csv_cell(self.in_bucket(by, b)))),
-                ),
+                )
+                .chain(paired_cells(r.vs_cooccurrence)),
             );
         }
         t.csv()
     }
+}
+
+/// The `format` of [`Report::trials_jsonl`]'s header.
+pub const TRIALS_FORMAT: &str = "cinet-reasoning-trials";
+
+/// Its `version`; a reader refuses others.
+pub const TRIALS_VERSION: u32 = 1;
+
+/// The CSV columns of [`Row::vs_cooccurrence`].
+pub(crate) const PAIRED_COLUMNS: [&str; 4] = [
+    "missing_top5_vs_cooccurrence",
+    "missing_top5_vs_cooccurrence_half",
+    "outlier_uniform_vs_cooccurrence",
+    "outlier_uniform_vs_cooccurrence_half",
+];
+
+/// The CSV cells of [`PAIRED_COLUMNS`], empty for none.
+pub(crate) fn paired_cells(p: Option<(Paired, Paired)>) -> [String; 4] {
+    let c = |x: Option<f64>| csv_cell(x);
+    [c(p.map(|p| p.0.diff)), c(p.map(|p| p.0.half)), c(p.map(|p| p.1.diff)), c(p.map(|p| p.1.half))]
+}
+
+/// A paired difference as the Markdown prints it: `+0.011 ± 0.009`.
+pub(crate) fn signed(p: Paired) -> String {
+    format!("{:+.3} ± {:.3}", p.diff, p.half)
 }
 
 /// A size bucket as the tables name it: `2-4 objects`, `10+ objects`.

@@ -14,13 +14,17 @@ use cinet_lda::rng::{derive_seed, Rng};
 use super::baselines::Popularity;
 
 /// One test trial: a scene's known objects with one removed, and intruders.
+#[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Trial {
-    rest: Vec<u32>,
-    removed: u32,
+    /// The scene of the pool drawn from: trials of one scene are not
+    /// independent draws ([`Paired`]).
+    pub(super) scene: usize,
+    pub(super) rest: Vec<u32>,
+    pub(super) removed: u32,
     /// rest with a uniform intruder inserted, and the intruder.
-    uniform: (Vec<u32>, u32),
+    pub(super) uniform: (Vec<u32>, u32),
     /// rest with a popularity-drawn intruder inserted, and the intruder.
-    popular: (Vec<u32>, u32),
+    pub(super) popular: (Vec<u32>, u32),
 }
 
 /// Draws the trials: scenes with at least two distinct known objects, in
@@ -61,7 +65,7 @@ pub(crate) fn make_trials(
                 (x, o)
             };
             let (uniform, popular) = (with(uniform, &mut rng), with(popular, &mut rng));
-            trials.push(Trial { rest, removed, uniform, popular });
+            trials.push(Trial { scene: i, rest, removed, uniform, popular });
         }
     }
     trials
@@ -130,11 +134,35 @@ fn shares(trials: &[Trial], hit: impl Fn(usize) -> bool) -> (f64, [f64; 3]) {
     (share(all, trials.len()), std::array::from_fn(|b| share(by[b], n[b])))
 }
 
+/// A ranker's missing-object scores over the trials.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct MissingScore {
+    /// Top-1, top-5 and top-10 accuracy.
+    pub top: [f64; 3],
+    /// Top-5 by size bucket.
+    pub top5_by_size: [f64; 3],
+    /// Whether each trial's removed object was in the top 5.
+    pub hits: Vec<bool>,
+}
+
+/// An outlier scorer's scores over the trials.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct OutlierScore {
+    /// Share of trials whose uniform intruder is named.
+    pub uniform: f64,
+    /// The same for the popularity-drawn intruder.
+    pub popular: f64,
+    /// The uniform share by size bucket.
+    pub uniform_by_size: [f64; 3],
+    /// Whether each trial's uniform intruder was named.
+    pub hits: Vec<bool>,
+}
+
 /// Top-1/5/10 accuracy of a ranker over the trials, and top-5 by size bucket.
 pub(crate) fn missing_accuracy(
     trials: &[Trial],
     rank: impl Fn(usize, &[u32]) -> Vec<(u32, f64)>,
-) -> ([f64; 3], [f64; 3]) {
+) -> MissingScore {
     let pos: Vec<Option<usize>> = trials
         .iter()
         .enumerate()
@@ -142,7 +170,11 @@ pub(crate) fn missing_accuracy(
         .collect();
     let at = |n: usize| shares(trials, |i| pos[i].is_some_and(|p| p < n));
     let five = at(5);
-    ([at(1).0, five.0, at(10).0], five.1)
+    MissingScore {
+        top: [at(1).0, five.0, at(10).0],
+        top5_by_size: five.1,
+        hits: pos.iter().map(|p| p.is_some_and(|p| p < 5)).collect(),
+    }
 }
 
 /// Share of trials whose intruder is named, for the uniform and popular
@@ -150,15 +182,46 @@ pub(crate) fn missing_accuracy(
 pub(crate) fn outlier_accuracy(
     trials: &[Trial],
     score: impl Fn(usize, &[u32]) -> Vec<(u32, f64)>,
-) -> ((f64, f64), [f64; 3]) {
+) -> OutlierScore {
     let named = |i: usize, (s, o): &(Vec<u32>, u32)| argmin(&score(i, s)) == Some(*o);
     let (u, p): (Vec<bool>, Vec<bool>) = trials
         .iter()
         .enumerate()
         .map(|(i, t)| (named(i, &t.uniform), named(i, &t.popular)))
         .unzip();
-    let (u, by) = shares(trials, |i| u[i]);
-    ((u, shares(trials, |i| p[i]).0), by)
+    let (uniform, uniform_by_size) = shares(trials, |i| u[i]);
+    OutlierScore { uniform, popular: shares(trials, |i| p[i]).0, uniform_by_size, hits: u }
+}
+
+/// One method's accuracy less another's on the same trials, with the 95%
+/// half-width of that difference.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Paired {
+    /// Mean of the per-trial differences (hit 1, miss 0).
+    pub diff: f64,
+    /// 1.96 standard errors of it. The errors are clustered by test scene:
+    /// a scene reused with fresh draws gives trials that share its objects,
+    /// so they count as one draw, not several.
+    pub half: f64,
+}
+
+/// `a`'s hits against `b`'s over the same `trials`.
+pub(crate) fn paired(trials: &[Trial], a: &[bool], b: &[bool]) -> Paired {
+    let n = trials.len().max(1) as f64;
+    let d: Vec<f64> = a.iter().zip(b).map(|(&x, &y)| x as u8 as f64 - y as u8 as f64).collect();
+    let diff = d.iter().sum::<f64>() / n;
+    let scenes = trials.iter().map(|t| t.scene + 1).max().unwrap_or(0);
+    let (mut by_scene, mut drawn) = (vec![0.0; scenes], vec![false; scenes]);
+    for (t, x) in trials.iter().zip(&d) {
+        by_scene[t.scene] += x - diff;
+        drawn[t.scene] = true;
+    }
+    let clusters = drawn.iter().filter(|&&x| x).count() as f64;
+    // The small-sample factor of the usual cluster-robust error, so that one
+    // trial a scene gives the familiar sd/sqrt(n).
+    let scale = (clusters / (clusters - 1.0).max(1.0)).sqrt();
+    let se = by_scene.iter().map(|x| x * x).sum::<f64>().sqrt() / n * scale;
+    Paired { diff, half: 1.96 * se }
 }
 
 #[cfg(test)]
@@ -193,16 +256,43 @@ mod tests {
                 vec![]
             }
         };
-        let (all, by) = missing_accuracy(&trials, rank);
-        assert_eq!(all, [4.0 / 6.0; 3]);
-        assert_eq!(by, [0.0, 1.0, 1.0]);
+        let m = missing_accuracy(&trials, rank);
+        assert_eq!(m.top, [4.0 / 6.0; 3]);
+        assert_eq!(m.top5_by_size, [0.0, 1.0, 1.0]);
         // An outlier scorer that names the intruder only in the smallest scenes.
         let intruders: Vec<u32> = trials.iter().map(|t| t.uniform.1).collect();
         let score = |i: usize, s: &[u32]| {
             let small = s.len() <= 4;
             s.iter().map(|&o| (o, if small && o == intruders[i] { 0.0 } else { 1.0 })).collect()
         };
-        let ((u, _), by) = outlier_accuracy(&trials, score);
-        assert_eq!((u, by), (2.0 / 6.0, [1.0, 0.0, 0.0]));
+        let o = outlier_accuracy(&trials, score);
+        assert_eq!((o.uniform, o.uniform_by_size), (2.0 / 6.0, [1.0, 0.0, 0.0]));
+        assert_eq!(o.hits.iter().filter(|&&h| h).count(), 2);
+    }
+
+    #[test]
+    fn a_paired_difference_counts_a_reused_scene_as_one_draw() {
+        // Four scenes of three objects among ten.
+        let scenes: Vec<Vec<u32>> = (0..4).map(|s| vec![s, s + 1, s + 2]).collect();
+        let pop = Popularity::from_scenes(&scenes, 10);
+        let close = |x: f64, y: f64| (x - y).abs() < 1e-12;
+        // One trial a scene: the familiar 1.96 sd / sqrt(n) of d = 1, 0, 0, -1.
+        let once = make_trials(&scenes, &pop, 10, 4, 3);
+        let p = paired(&once, &[true, true, false, false], &[false, true, false, true]);
+        assert!(close(p.diff, 0.0) && close(p.half, 1.96 * (2.0f64 / 3.0).sqrt() / 2.0), "{p:?}");
+        // Each scene twice, its two trials agreeing: d = 1, 0, 0, -1 a scene.
+        let twice = make_trials(&scenes, &pop, 10, 8, 3);
+        assert_eq!(twice.len(), 8);
+        let a: Vec<bool> = twice.iter().map(|t| t.scene == 0).collect();
+        let b: Vec<bool> = twice.iter().map(|t| t.scene == 3).collect();
+        let p = paired(&twice, &a, &b);
+        // Clustered: sums 2, 0, 0, -2 over 8 trials; the trial-by-trial error
+        // (sd of the eight d over sqrt(8)) would be smaller, as if the
+        // repeats were new scenes.
+        let naive = 1.96 * (4.0f64 / 7.0).sqrt() / 8f64.sqrt();
+        assert!(close(p.half, 1.96 * 8f64.sqrt() / 8.0 * (4.0f64 / 3.0).sqrt()), "{p:?}");
+        assert!(p.half > 1.5 * naive);
+        // A method against itself: no difference, no width.
+        assert_eq!(paired(&twice, &a, &a), Paired { diff: 0.0, half: 0.0 });
     }
 }

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# The scene-reasoning trials of `cinet reproduce reasoning`, answered by
+# tomotopy 0.14's LDAModel with its alpha learned (the library the issue
+# measured beside co-occurrence), next to cinet's rows on the same trials.
+# The Python side first recomputes co-occurrence from the trials file and
+# stops unless it matches the run's CSV. Accuracy, not speed.
+#
+#   bash bench/reasoning_vs_tomotopy.sh                 # SUN RGB-D, min-scenes 3
+#   bash bench/reasoning_vs_tomotopy.sh --trials DIR    # a run already made
+#   bash bench/reasoning_vs_tomotopy.sh -- --ks 10,21   # options to the .py
+#
+# Not run by CI: it installs from PyPI and the run takes about ten minutes.
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/.." && pwd)
+venv="$here/.venv"
+if [ ! -x "$venv/bin/python" ]; then
+  python3 -m venv "$venv"
+  "$venv/bin/pip" install --quiet "tomotopy==0.14.0" "numpy<3" "scipy<2"
+fi
+dir=""
+if [ "${1:-}" = "--trials" ]; then
+  dir=$2
+  shift 2
+fi
+[ "${1:-}" = "--" ] && shift
+if [ -z "$dir" ]; then
+  dir=$(mktemp -d)
+  trap 'rm -rf "$dir"' EXIT
+  (cd "$root" && cargo build --release --quiet --bin cinet)
+  "$root/target/release/cinet" reproduce reasoning \
+    --data "$root/../shared/data/sunrgbd/scenes.jsonl" --min-scenes 3 --out "$dir" --quiet >/dev/null
+fi
+"$venv/bin/python" "$here/reasoning_vs_tomotopy.py" "$dir" "$@"
