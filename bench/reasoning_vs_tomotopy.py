@@ -73,7 +73,10 @@ class Cooccurrence:
         return np.mean([self.p_given(g) for g in ids], axis=0)
 
     def outlier_scores(self, ids):
-        return [np.mean([self.p_given(g)[o] for g in ids if g != o]) for o in ids]
+        # In cinet's order of operations, so that near-ties fall the same way.
+        def p(o, g):
+            return (self.n[g, o] + self.p[o]) / (self.df[g] + 1)
+        return [sum(p(o, g) for g in ids if g != o) / (len(ids) - 1) for o in ids]
 
 
 def top5(scores, present):
@@ -82,6 +85,7 @@ def top5(scores, present):
 
 
 def lowest(ids, scores):
+    """The object of least score, ties to the first in the scene."""
     best = None
     for o, s in zip(ids, scores):
         if best is None or s < best[1]:
@@ -96,7 +100,7 @@ def score(trials, index, missing_scores, outlier_scores):
         rest = [index[o] for o in t["rest"]]
         m.append(index[t["removed"]] in top5(missing_scores(rest), set(rest)))
         for kind, hits in (("uniform", u), ("popular", p)):
-            ids = sorted({index[o] for o in t[kind]["scene"]})
+            ids = list(dict.fromkeys(index[o] for o in t[kind]["scene"]))  # cinet's `distinct`
             hits.append(lowest(ids, outlier_scores(ids)) == index[t[kind]["intruder"]])
     return m, u, p
 
