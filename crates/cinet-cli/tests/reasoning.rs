@@ -255,6 +255,17 @@ fn reproduce_reasoning_writes_its_report() {
     let lead = num(&pop, "missing_top5") - num(&co, "missing_top5");
     assert!((num(&pop, "missing_top5_vs_cooccurrence") - lead).abs() < 2e-4, "{csv}");
     assert!(num(&pop, "missing_top5_vs_cooccurrence_half") > 0.0);
+    // States spaced apart: the averaged rows say so; the trials are the same.
+    let args =
+        ["reproduce", "reasoning", "--data", "data.jsonl", "--out", "spaced", "--sweeps", "30"];
+    let more = ["--min-trials", "50", "--min-scenes", "2", "--states-every", "3", "--json"];
+    let spaced = util::one_json(&d.run(&[&args[..], &more[..]].concat(), ""));
+    assert_eq!(spaced["trials"], v["trials"]);
+    let md3 = std::fs::read_to_string(d.path("spaced/reasoning.md")).unwrap();
+    assert!(md3.contains("50 states 3 sweeps apart, fixed-point fold-in"), "{md3}");
+    assert!(md3.contains("49 more states, one every 3 sweeps, of a copy"), "{md3}");
+    let trials3 = std::fs::read_to_string(d.path("spaced/trials.jsonl")).unwrap();
+    assert_eq!(trials3, std::fs::read_to_string(d.path("res/trials.jsonl")).unwrap());
     // The trials file: a versioned header, then every training scene and
     // every trial, in the data's labels.
     assert!(v["trials_file"].as_str().unwrap().ends_with("trials.jsonl"));

@@ -218,6 +218,10 @@ pub struct ReproduceReasoningArgs {
     /// Test scenes are reused with fresh draws until each task has this many trials.
     #[arg(long, value_name = "N", default_value_t = 1000, value_parser = values::at_least(1))]
     pub min_trials: usize,
+    /// Sweeps between two of the 50 states the averaged rows' contexts are averaged over
+    /// (1: consecutive, as `cinet missing` averages them).
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = values::at_least(1))]
+    pub states_every: usize,
     /// Objects kept if seen in at least this many training scenes; the others are removed from
     /// every scene, train and test, before anything else (1 keeps all).
     #[arg(long, value_name = "N", default_value_t = 1, value_parser = values::at_least(1))]

@@ -116,6 +116,7 @@ fn reasoning(a: ReproduceReasoningArgs) -> Reasoning {
         seed: a.seed,
         min_trials: a.min_trials,
         min_scenes: a.min_scenes,
+        states_every: a.states_every,
         ..ExperimentParams::default()
     };
     let (data, out, objects_field, json) = (a.data, a.out, a.objects_field, a.json);

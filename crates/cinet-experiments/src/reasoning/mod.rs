@@ -60,6 +60,7 @@ pub use data::{Dataset, LabeledScene};
 /// | `min_scenes` | 1 | objects kept if seen in at least this many training scenes (removed from every scene otherwise) |
 /// | `heldout` | `HeldOut::default()` | how the held-out criterion's model is grown on train |
 /// | `states` | 50 | states of each chain its contexts are averaged over, in the rows that say so (`Reasoner::averaged`) |
+/// | `states_every` | 1 | sweeps between two of those states (`Reasoner::averaged_every`; the ensemble row keeps consecutive states) |
 /// | `chains` | 5 | chains at the held-out criterion's K whose answers the ensemble row averages |
 /// | `seed` | 0 | every fit and draw follows from it |
 #[derive(Debug, Clone, PartialEq)]
@@ -84,6 +85,8 @@ pub struct ExperimentParams {
     pub heldout: cinet::heldout::HeldOut,
     /// States each averaged row's contexts are averaged over.
     pub states: usize,
+    /// Sweeps between two of those states (1: consecutive).
+    pub states_every: usize,
     /// Chains of the ensemble row.
     pub chains: usize,
     /// Seed.
@@ -103,6 +106,7 @@ impl Default for ExperimentParams {
             min_scenes: 1,
             heldout: Default::default(),
             states: cinet::reasoning::DEFAULT_STATES,
+            states_every: 1,
             chains: 5,
             seed: 0,
         }
@@ -263,8 +267,11 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Result<Report> {
             (Reasoner::new(model, FoldInMethod::FixedPoint), "fixed-point fold-in".to_owned()),
             (Reasoner::new(model, FoldInMethod::Gibbs), "gibbs fold-in".to_owned()),
             (
-                Reasoner::averaged(model, p.states, FoldInMethod::FixedPoint),
-                format!("{} states, fixed-point fold-in", p.states),
+                Reasoner::averaged_every(model, p.states, p.states_every, FoldInMethod::FixedPoint),
+                match p.states_every {
+                    1 => format!("{} states, fixed-point fold-in", p.states),
+                    e => format!("{} states {e} sweeps apart, fixed-point fold-in", p.states),
+                },
             ),
         ];
         for (re, how) in variants {

@@ -109,7 +109,7 @@ impl Report {
             "- LDA: collapsed Gibbs, {} sweeps, alpha = {}, beta = {} (chosen on a {:.0}% validation part of \
              train by missing top-5, never on test; table below). Seed {}. Rows with *{} states*: \
              each model's contexts averaged over {} states of its chain (the saved state and {} \
-             more sweeps of a copy; `cinet missing`'s default `--states`); the other rows read \
+             more {} of a copy; `cinet missing`'s default `--states`); the other rows read \
              the saved state alone.\n",
             p.sweeps,
             self.priors.0,
@@ -118,7 +118,11 @@ impl Report {
             p.seed,
             p.states,
             p.states,
-            p.states.saturating_sub(1)
+            p.states.saturating_sub(1),
+            match p.states_every {
+                1 => "sweeps".to_owned(),
+                e => format!("states, one every {e} sweeps,"),
+            }
         );
         let half = 1.96 * (0.25 / self.trials.max(1) as f64).sqrt();
         let _ = writeln!(

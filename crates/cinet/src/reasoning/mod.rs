@@ -152,11 +152,23 @@ impl Reasoner {
     /// (`docs/results/reasoning-sunrgbd.md`). `states` of 0 or 1 is the
     /// saved state alone.
     pub fn averaged(model: &LdaModel, states: usize, method: FoldInMethod) -> Self {
+        Reasoner::averaged_every(model, states, 1, method)
+    }
+
+    /// [`Reasoner::averaged`] with the states `every` sweeps apart
+    /// (`cinet_lda::heldout::mean_phi_every`): as many states over more of
+    /// the posterior, at `every` times the sweeps.
+    pub fn averaged_every(
+        model: &LdaModel,
+        states: usize,
+        every: usize,
+        method: FoldInMethod,
+    ) -> Self {
         if states <= 1 {
             return Reasoner::new(model, method);
         }
         let mut chain = model.clone();
-        let phi = cinet_lda::heldout::mean_phi(&mut chain, states);
+        let phi = cinet_lda::heldout::mean_phi_every(&mut chain, states, every);
         Reasoner::with_phi(model, phi, method)
     }
 
