@@ -206,6 +206,50 @@ fn serve_learns_answers_many_clients_and_resumes_from_its_snapshot() {
 }
 
 #[test]
+fn serve_answers_queries_as_the_commands_do() {
+    let d = Dir::new("serve-same");
+    let scenes: String = (0..60).map(|i| scene(0, i) + "\n").collect();
+    d.write("scenes.jsonl", &scenes);
+    let args = ["estimate", "--scenes", "scenes.jsonl", "--policy", "fixed:2", "--out", "m.json"];
+    assert!(d.run(&args, "").status.success());
+    let query = json!({ "objects": ["k0", "k1", "b4"] }).to_string();
+    d.write("q.jsonl", &(query.clone() + "\n"));
+    // Each command's line, without the fields that number lines and queries.
+    let command = |cmd: &str, extra: &[&str]| {
+        let base = [cmd, "--model", "m.json", "--scenes", "q.jsonl", "--json"];
+        let mut v = one_json(&d.run(&[&base[..], extra].concat(), ""));
+        v.as_object_mut().unwrap().retain(|k, _| k != "line" && k != "scene");
+        v
+    };
+    let served = |addr: &str, path: &str| {
+        let mut v = ok(addr, "POST", path, &query);
+        v.as_object_mut().unwrap().retain(|k, _| k != "scene");
+        v
+    };
+    let mut answers = vec![];
+    for states in ["50", "1"] {
+        let server =
+            Server::start(&d, &["--resume", "m.json", "--out", "s.json", "--states", states]);
+        let flag = ["--states", states];
+        for (path, cmd) in
+            [("/infer", "infer"), ("/missing?top=3", "missing"), ("/outlier", "outlier")]
+        {
+            let extra: Vec<&str> = if cmd == "missing" {
+                [&flag[..], &["--top", "3"]].concat()
+            } else {
+                flag.to_vec()
+            };
+            let (a, b) = (served(&server.addr, path), command(cmd, &extra));
+            assert_eq!(a, b, "{path} with --states {states}");
+            answers.push(a);
+        }
+        server.stop();
+    }
+    // The check can fail: averaged states and the learning state answer apart.
+    assert_ne!(answers[1], answers[4], "missing: 50 states against one");
+}
+
+#[test]
 fn the_network_policy_on_sparse_scenes_points_to_the_heldout_policy_once() {
     let d = Dir::new("serve-sparse");
     let server = Server::start(&d, &["--out", "m.json", "--warmup", "3"]);

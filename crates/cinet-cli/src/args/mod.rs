@@ -486,6 +486,13 @@ pub struct ServeArgs {
     #[arg(long, value_name = "METHOD", default_value = "fixed-point",
           value_parser = values::fold_in())]
     pub fold_in: FoldInMethod,
+    /// States of the model's chain that /infer, /missing and /outlier average its contexts
+    /// over, as the commands' `--states` (the default is theirs, so the answers are theirs).
+    /// They are taken on the first query after each change of the model, which pays about N
+    /// sweeps; 1 answers from the learning state at once.
+    #[arg(long, value_name = "N", default_value_t = cinet::reasoning::DEFAULT_STATES,
+          value_parser = values::at_least(1))]
+    pub states: usize,
     /// Print the address served on as one JSON object on standard output.
     #[arg(long)]
     pub json: bool,

@@ -570,6 +570,8 @@ pub struct Serve {
     pub cleanup: cinet_lda::Cleanup,
     /// The queries' fold-in.
     pub fold_in: FoldInMethod,
+    /// The states the queries average the contexts over (`--states`).
+    pub states: usize,
     /// `--json`.
     pub json: bool,
     /// The zenoh bridge, if asked for.
@@ -632,6 +634,7 @@ pub fn serve(a: ServeArgs) -> Result<Serve> {
         options,
         cleanup: cinet_lda::Cleanup { min_scenes: 0, drop },
         fold_in: a.fold_in,
+        states: a.states,
         json: a.json,
         zenoh: zenoh(a.zenoh)?,
     })

@@ -15,7 +15,7 @@
 use std::io::Cursor;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{mpsc, Arc, RwLock};
+use std::sync::{mpsc, Arc, OnceLock, RwLock};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
@@ -39,7 +39,12 @@ mod zenoh;
 
 /// What queries read: the model as of the last learning batch.
 struct Snapshot {
-    reasoner: Reasoner,
+    /// Its contexts averaged over `states` states, as `cinet missing`
+    /// averages them: made by the first query that needs them, so that
+    /// publishing stays cheap and learning never waits on the sweeps.
+    reasoner: OnceLock<Reasoner>,
+    states: usize,
+    fold_in: FoldInMethod,
     /// Every context's name (the user's, else automatic).
     names: Vec<String>,
     lda: cinet::lda::LdaModel,
@@ -47,16 +52,31 @@ struct Snapshot {
 }
 
 impl Snapshot {
-    fn of(model: &ContextModel, fold_in: FoldInMethod) -> Snapshot {
+    fn of(model: &ContextModel, query: (FoldInMethod, usize)) -> Snapshot {
         let t = Instant::now();
+        let (fold_in, states) = query;
         let snap = Snapshot {
-            reasoner: Reasoner::new(model.lda(), fold_in),
+            reasoner: OnceLock::new(),
+            states,
+            fold_in,
             names: context_names(model.lda(), model.names()),
             lda: model.lda().clone(),
             user_names: model.names().clone(),
         };
         tracing::debug!(micros = t.elapsed().as_micros() as u64, "snapshot published");
         snap
+    }
+
+    /// The queries' reasoner; the first call after a publish makes it
+    /// (about `states` sweeps of a copy of the model), the others wait for
+    /// that one and share it.
+    fn reasoner(&self) -> &Reasoner {
+        self.reasoner.get_or_init(|| {
+            let t = Instant::now();
+            let r = Reasoner::averaged(&self.lda, self.states, self.fold_in);
+            tracing::debug!(micros = t.elapsed().as_micros() as u64, "query contexts averaged");
+            r
+        })
     }
 }
 
@@ -137,7 +157,7 @@ pub fn run(s: Serve) -> Result<()> {
         .context("starting the async runtime")?;
     let (jobs, queue) = mpsc::channel();
     let app = Arc::new(App {
-        snapshot: RwLock::new(Arc::new(Snapshot::of(&model, s.fold_in))),
+        snapshot: RwLock::new(Arc::new(Snapshot::of(&model, (s.fold_in, s.states)))),
         jobs,
         options: s.options.clone(),
         cleanup: s.cleanup.clone(),
@@ -146,8 +166,8 @@ pub fn run(s: Serve) -> Result<()> {
     let learner = {
         let app = Arc::clone(&app);
         let (spec, net, threshold) = s.policy.clone();
-        let (out, every, schedule, fold_in) =
-            (s.out.clone(), s.snapshot_every, s.schedule, s.fold_in);
+        let (out, every, schedule, query) =
+            (s.out.clone(), s.snapshot_every, s.schedule, (s.fold_in, s.states));
         std::thread::Builder::new()
             .name("cinet-learner".into())
             .spawn(move || {
@@ -167,7 +187,7 @@ pub fn run(s: Serve) -> Result<()> {
                     schedule,
                     out,
                     every,
-                    fold_in,
+                    query,
                     dirty: false,
                     note: StreamNote::new(),
                 };
@@ -261,7 +281,7 @@ async fn infer(State(app): State<Arc<App>>, body: String) -> Answer {
     let raw = app.scene(&body)?;
     let snap = app.current();
     let i = app.queries.fetch_add(1, Ordering::Relaxed);
-    let ctx = snap.reasoner.context(&raw.labels, crate::query::scene_seed(0, i));
+    let ctx = snap.reasoner().context(&raw.labels, crate::query::scene_seed(0, i));
     let c = cinet::lda::argmax(&ctx.theta);
     let known = raw.labels.len() - ctx.unknown.len();
     let fields = json!({
@@ -282,7 +302,8 @@ async fn missing(State(app): State<Arc<App>>, Query(q): Query<Top>, body: String
     let raw = app.scene(&body)?;
     let snap = app.current();
     let i = app.queries.fetch_add(1, Ordering::Relaxed);
-    let m = snap.reasoner.missing(&raw.labels, q.top.unwrap_or(10), crate::query::scene_seed(0, i));
+    let m =
+        snap.reasoner().missing(&raw.labels, q.top.unwrap_or(10), crate::query::scene_seed(0, i));
     let missing: Vec<_> = m.missing.iter().map(|(o, p)| json!({ "object": o, "p": p })).collect();
     Ok(Json(app.line(i, &raw, json!({ "missing": missing, "unknown": m.unknown }))))
 }
@@ -292,7 +313,7 @@ async fn outlier(State(app): State<Arc<App>>, body: String) -> Answer {
     let raw = app.scene(&body)?;
     let snap = app.current();
     let i = app.queries.fetch_add(1, Ordering::Relaxed);
-    let o = snap.reasoner.outlier(&raw.labels, crate::query::scene_seed(0, i));
+    let o = snap.reasoner().outlier(&raw.labels, crate::query::scene_seed(0, i));
     let scores: serde_json::Map<String, Value> =
         o.scores.iter().map(|(l, s)| (l.clone(), json!(s))).collect();
     let fields = json!({ "outlier": o.outlier, "scores": scores, "unknown": o.unknown });
@@ -320,7 +341,8 @@ struct Learner {
     schedule: Schedule,
     out: PathBuf,
     every: Duration,
-    fold_in: FoldInMethod,
+    /// The queries' fold-in and states, for each snapshot.
+    query: (FoldInMethod, usize),
     /// Learned from since the last snapshot.
     dirty: bool,
     /// The one note on scenes not of the network's kind, at the first
@@ -397,7 +419,7 @@ impl Learner {
 
     /// Swaps in a snapshot of the model as it is now.
     fn publish(&self, app: &App) {
-        let snap = Arc::new(Snapshot::of(&self.model, self.fold_in));
+        let snap = Arc::new(Snapshot::of(&self.model, self.query));
         match app.snapshot.write() {
             Ok(mut s) => *s = snap,
             Err(poisoned) => *poisoned.into_inner() = snap,
