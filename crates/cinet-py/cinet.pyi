@@ -69,9 +69,12 @@ class LDA:
     def log_likelihood(self) -> float: ...
     def top_objects(self, c: int, n: int = 10) -> list[Tuple[str, float]]:
         """The `n` most probable objects of context `c`, with p(object | c)."""
-    def infer(self, scene: _Scene, states: int = 50) -> npt.NDArray[np.float64]:
+    def infer(
+        self, scene: _Scene, states: int = 50, states_every: int = 1
+    ) -> npt.NDArray[np.float64]:
         """p(context | scene) of a new scene, contexts held fixed and averaged
-        over `states` states of the chain (`cinet infer --states`)."""
+        over `states` states of the chain `states_every` sweeps apart (`cinet
+        infer --states --states-every`)."""
     def save(self, path: Union[str, os.PathLike]) -> None:
         """Writes the model file (`cinet fit --out`'s format)."""
     @staticmethod
@@ -120,16 +123,18 @@ class ContextModel:
         """A copy of the model's LDA state."""
     def inspect(self, top: int = 10) -> dict[str, Any]:
         """What each context is (`cinet inspect --json`)."""
-    def infer(self, scene: _Scene, states: int = 50) -> npt.NDArray[np.float64]:
+    def infer(
+        self, scene: _Scene, states: int = 50, states_every: int = 1
+    ) -> npt.NDArray[np.float64]:
         """p(context | scene) of a scene, contexts held fixed (`cinet infer`),
-        averaged over `states` states of the chain (1: the current state, cheaper
-        after each `step`)."""
+        averaged over `states` states of the chain `states_every` sweeps apart
+        (1 state: the current state, cheaper after each `step`)."""
     def missing(
-        self, scene: _Scene, top: int = 10, states: int = 50
+        self, scene: _Scene, top: int = 10, states: int = 50, states_every: int = 1
     ) -> list[Tuple[str, float]]:
         """The objects most likely missing from a scene (`cinet missing`)."""
     def outlier(
-        self, scene: _Scene, states: int = 50
+        self, scene: _Scene, states: int = 50, states_every: int = 1
     ) -> Tuple[Optional[str], list[Tuple[str, float]]]:
         """The object least explained by the rest (`cinet outlier`), and every score."""
     def save(self, path: Union[str, os.PathLike]) -> None:

@@ -13,7 +13,8 @@ pub fn run(a: Infer) -> Result<()> {
     let q = &a.query;
     let file = ModelFile::load(&q.model)?;
     let names = context_names(file.lda(), file.names());
-    let r = Reasoner::averaged(file.lda(), q.states, q.fold_in);
+    let (states, every) = q.states;
+    let r = Reasoner::averaged_every(file.lda(), states, every, q.fold_in);
     let (seed, json) = (q.seed, q.json);
     let opts = &q.scenes.options;
     let source = crate::input::name(&q.scenes);

@@ -20,7 +20,8 @@ pub fn reasoner(q: &Query) -> Result<Answerer> {
     let model = cinet::context_model::load_lda(&q.model)?;
     let (chains, sweeps) = q.chains;
     if chains <= 1 {
-        return Ok(Answerer::One(Reasoner::averaged(&model, q.states, q.fold_in)));
+        let (states, every) = q.states;
+        return Ok(Answerer::One(Reasoner::averaged_every(&model, states, every, q.fold_in)));
     }
     let corpus = Ensemble::model_corpus(&model);
     Ok(Answerer::Many(Ensemble::fit(&model, &corpus, chains, q.states, sweeps, q.seed)))

@@ -128,9 +128,10 @@ fn outlier_prints_one_object_per_scene_as_the_contract_says() {
 fn states_average_the_contexts_leave_the_file_alone_and_one_is_the_saved_state() {
     let d = fitted("states");
     let before = std::fs::read(d.path("model.json")).unwrap();
-    let ask = |states: &str| {
+    let ask_every = |states: &str, every: &str| {
         let args = ["missing", "--model", "model.json", "--scenes", "-", "--top", "8"];
-        let out = d.run(&[&args[..], &["--states", states, "--json"]].concat(), QUERIES);
+        let flags = ["--states", states, "--states-every", every, "--json"];
+        let out = d.run(&[&args[..], &flags[..]].concat(), QUERIES);
         let p: Vec<Vec<f64>> = json_lines(&out)
             .iter()
             .map(|s| {
@@ -139,9 +140,14 @@ fn states_average_the_contexts_leave_the_file_alone_and_one_is_the_saved_state()
             .collect();
         p
     };
+    let ask = |states: &str| ask_every(states, "1");
     let (one, many) = (ask("1"), ask("30"));
     assert_eq!(many, ask("30"), "the same file gives the same answers");
     assert_ne!(one, many, "30 states are not the saved one");
+    let spaced = ask_every("30", "5");
+    assert_eq!(spaced, ask_every("30", "5"));
+    assert_ne!(spaced, many, "states 5 sweeps apart are not consecutive ones");
+    assert_eq!(ask_every("1", "5"), one, "one state is the saved one, however far apart");
     let default = d.run(
         &["missing", "--model", "model.json", "--scenes", "-", "--top", "8", "--json"],
         QUERIES,
@@ -152,6 +158,10 @@ fn states_average_the_contexts_leave_the_file_alone_and_one_is_the_saved_state()
     let out = d.run(&["outlier", "--model", "model.json", "--scenes", "-", "--states", "0"], "");
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("--states"));
+    let args = ["outlier", "--model", "model.json", "--scenes", "-", "--states-every", "0"];
+    let out = d.run(&args, "");
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--states-every"));
 }
 
 #[test]

@@ -227,10 +227,11 @@ fn serve_answers_queries_as_the_commands_do() {
         v
     };
     let mut answers = vec![];
-    for states in ["50", "1"] {
+    let settings: [&[&str]; 3] =
+        [&["--states", "50"], &["--states", "1"], &["--states", "10", "--states-every", "3"]];
+    for flag in settings {
         let server =
-            Server::start(&d, &["--resume", "m.json", "--out", "s.json", "--states", states]);
-        let flag = ["--states", states];
+            Server::start(&d, &[&["--resume", "m.json", "--out", "s.json"][..], flag].concat());
         for (path, cmd) in
             [("/infer", "infer"), ("/missing?top=3", "missing"), ("/outlier", "outlier")]
         {
@@ -240,13 +241,14 @@ fn serve_answers_queries_as_the_commands_do() {
                 flag.to_vec()
             };
             let (a, b) = (served(&server.addr, path), command(cmd, &extra));
-            assert_eq!(a, b, "{path} with --states {states}");
+            assert_eq!(a, b, "{path} with {flag:?}");
             answers.push(a);
         }
         server.stop();
     }
     // The check can fail: averaged states and the learning state answer apart.
     assert_ne!(answers[1], answers[4], "missing: 50 states against one");
+    assert_ne!(answers[7], answers[4], "missing: 10 states 3 sweeps apart against one");
 }
 
 #[test]

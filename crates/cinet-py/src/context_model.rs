@@ -43,8 +43,8 @@ pub struct PyContextModel {
     /// `cinet run --out`), not straight after `estimate` (as `cinet estimate --out`).
     online: bool,
     /// The queries' fold-in and the states it averages, built on first use
-    /// after each change (and again for another `states`).
-    reasoner: Option<(usize, Reasoner)>,
+    /// after each change (and again for other `states`, `states_every`).
+    reasoner: Option<((usize, usize), Reasoner)>,
     /// The one warning on scenes not of the network's kind at `step`'s
     /// first decision, as `cinet run` notes it.
     note: StreamNote,
@@ -59,7 +59,7 @@ fn warn_towards_heldout(py: Python<'_>, note: &str) -> PyResult<()> {
 }
 
 impl PyContextModel {
-    fn reasoner(&mut self, states: usize) -> PyResult<&Reasoner> {
+    fn reasoner(&mut self, states: (usize, usize)) -> PyResult<&Reasoner> {
         crate::averaged(&mut self.reasoner, self.model.lda(), states)
     }
 
@@ -265,45 +265,51 @@ impl PyContextModel {
     }
 
     /// The context distribution of a scene, contexts held fixed (`cinet
-    /// infer`), averaged over `states` states of the chain as `--states`
-    /// does (1: the current state alone, cheaper after each `step`).
-    #[pyo3(signature = (scene, states = 50))]
+    /// infer`), averaged over `states` states of the chain `states_every`
+    /// sweeps apart, as `--states` and `--states-every` do (1 state: the
+    /// current state alone, cheaper after each `step`).
+    #[pyo3(signature = (scene, states = 50, states_every = 1))]
     fn infer<'py>(
         &mut self,
         py: Python<'py>,
         scene: &Bound<'py, PyAny>,
         states: usize,
+        states_every: usize,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let labels = scenes::labels(scene)?;
-        Ok(arrays::vector(py, self.reasoner(states)?.context(&labels, 0).theta))
+        let r = self.reasoner((states, states_every))?;
+        Ok(arrays::vector(py, r.context(&labels, 0).theta))
     }
 
     /// The `top` objects most likely missing from a scene, as (label, p)
-    /// pairs, most likely first (`cinet missing`; `states` as in `infer`).
-    /// Labels the model never saw are left out of the fold-in and never listed.
-    #[pyo3(signature = (scene, top = 10, states = 50))]
+    /// pairs, most likely first (`cinet missing`; `states` and
+    /// `states_every` as in `infer`). Labels the model never saw are left
+    /// out of the fold-in and never listed.
+    #[pyo3(signature = (scene, top = 10, states = 50, states_every = 1))]
     fn missing(
         &mut self,
         scene: &Bound<'_, PyAny>,
         top: usize,
         states: usize,
+        states_every: usize,
     ) -> PyResult<Vec<(String, f64)>> {
         let labels = scenes::labels(scene)?;
-        Ok(self.reasoner(states)?.missing(&labels, top, 0).missing)
+        Ok(self.reasoner((states, states_every))?.missing(&labels, top, 0).missing)
     }
 
     /// The object of a scene least explained by the rest (`cinet outlier`;
-    /// `states` as in `infer`): `(label, scores)`, with `scores` p(o | the
-    /// rest) for each distinct known object; the label is None with fewer
-    /// than two known objects.
-    #[pyo3(signature = (scene, states = 50))]
+    /// `states` and `states_every` as in `infer`): `(label, scores)`, with
+    /// `scores` p(o | the rest) for each distinct known object; the label is
+    /// None with fewer than two known objects.
+    #[pyo3(signature = (scene, states = 50, states_every = 1))]
     fn outlier(
         &mut self,
         scene: &Bound<'_, PyAny>,
         states: usize,
+        states_every: usize,
     ) -> PyResult<(Option<String>, Scores)> {
         let labels = scenes::labels(scene)?;
-        let o = self.reasoner(states)?.outlier(&labels, 0);
+        let o = self.reasoner((states, states_every))?.outlier(&labels, 0);
         Ok((o.outlier, o.scores))
     }
 

@@ -37,8 +37,8 @@ pub struct Lda {
     /// The fitted state, from the first `fit` (or a file) on.
     model: Option<LdaModel>,
     /// The fold-in of `infer` and the states it averages, built on first
-    /// use after each change (and again for another `states`).
-    reasoner: Option<(usize, Reasoner)>,
+    /// use after each change (and again for other `states`, `states_every`).
+    reasoner: Option<((usize, usize), Reasoner)>,
 }
 
 impl Lda {
@@ -240,17 +240,19 @@ impl Lda {
     /// sequence of labels), with the contexts held fixed: the deterministic
     /// fold-in of `cinet infer`. Labels the model never saw are left out; a
     /// scene of none it knows gets the uniform 1/K. The contexts are averaged
-    /// over `states` states of the chain, as `--states` does.
-    #[pyo3(signature = (scene, states = 50))]
+    /// over `states` states of the chain `states_every` sweeps apart, as
+    /// `--states` and `--states-every` do.
+    #[pyo3(signature = (scene, states = 50, states_every = 1))]
     fn infer<'py>(
         &mut self,
         py: Python<'py>,
         scene: &Bound<'py, PyAny>,
         states: usize,
+        states_every: usize,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let labels = scenes::labels(scene)?;
         let model = self.model.as_ref().ok_or_else(|| refused(NOT_FITTED))?;
-        let reasoner = crate::averaged(&mut self.reasoner, model, states)?;
+        let reasoner = crate::averaged(&mut self.reasoner, model, (states, states_every))?;
         Ok(arrays::vector(py, reasoner.context(&labels, 0).theta))
     }
 

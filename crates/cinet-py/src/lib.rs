@@ -23,12 +23,13 @@ use pyo3::prelude::*;
 const _: () = assert!(cinet::reasoning::DEFAULT_STATES == 50);
 
 /// The queries' reasoner in `slot`, rebuilt from `model` unless it was built
-/// for the same `states` (the slot is emptied whenever the model changes).
-/// `states` of 0 is refused, as the CLI's `--states` refuses it.
+/// for the same `states` and `every` (the slot is emptied whenever the model
+/// changes). `states` or `every` of 0 is refused, as the CLI's `--states` and
+/// `--states-every` refuse it.
 fn averaged<'a>(
-    slot: &'a mut Option<(usize, cinet::reasoning::Reasoner)>,
+    slot: &'a mut Option<((usize, usize), cinet::reasoning::Reasoner)>,
     model: &cinet_lda::LdaModel,
-    states: usize,
+    (states, every): (usize, usize),
 ) -> PyResult<&'a cinet::reasoning::Reasoner> {
     use cinet::reasoning::{FoldInMethod, Reasoner};
     if states == 0 {
@@ -36,8 +37,14 @@ fn averaged<'a>(
             "states must be at least 1 (1: the model's current state alone)",
         ));
     }
-    if slot.as_ref().is_none_or(|r| r.0 != states) {
-        *slot = Some((states, Reasoner::averaged(model, states, FoldInMethod::FixedPoint)));
+    if every == 0 {
+        return Err(pyo3::exceptions::PyValueError::new_err(
+            "states_every must be at least 1 (1: consecutive states)",
+        ));
+    }
+    if slot.as_ref().is_none_or(|r| r.0 != (states, every)) {
+        let r = Reasoner::averaged_every(model, states, every, FoldInMethod::FixedPoint);
+        *slot = Some(((states, every), r));
     }
     Ok(&slot.as_ref().expect("built above").1)
 }

@@ -151,6 +151,18 @@ def test_states_are_the_clis_and_one_is_the_current_state(cli, corpus, estimated
         model.outlier(scene, states=0)
 
 
+def test_states_every_is_the_clis(cli, corpus, estimated):
+    path, model = estimated
+    spaced = json_lines(cli("missing", "--model", path, "--scenes", corpus, "--top", 3,
+                            "--states", 5, "--states-every", 4, "--json"))
+    scene = cinet.read_scenes(corpus)[0]
+    got = model.missing(scene, 3, states=5, states_every=4)
+    assert got == [(m["object"], m["p"]) for m in spaced[0]["missing"]]
+    assert got != model.missing(scene, 3, states=5)
+    with pytest.raises(ValueError, match="states_every must be at least 1"):
+        model.infer(scene, states_every=0)
+
+
 def test_the_lda_state_is_an_lda(estimated):
     _, model = estimated
     lda = model.lda

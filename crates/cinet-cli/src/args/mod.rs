@@ -383,6 +383,11 @@ pub struct QueryArgs {
     #[arg(long, value_name = "N", default_value_t = cinet::reasoning::DEFAULT_STATES,
           value_parser = values::at_least(1))]
     pub states: usize,
+    /// Sweeps between two of those states. 1 takes consecutive states; 10 spreads them over
+    /// more of the posterior at 10 times the sweeps (on SUN RGB-D's test split the grown
+    /// model's intruder score rises from 0.757 to 0.766, `reproduce reasoning --states-every`).
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = values::at_least(1))]
+    pub states_every: usize,
     /// Chains whose answers are averaged (`missing`, `outlier`): the model's
     /// and N - 1 more fitted from random starts on the model's own scenes at
     /// its K and priors (`--chain-sweeps` each, seeded by `--seed`), every
@@ -493,6 +498,10 @@ pub struct ServeArgs {
     #[arg(long, value_name = "N", default_value_t = cinet::reasoning::DEFAULT_STATES,
           value_parser = values::at_least(1))]
     pub states: usize,
+    /// Sweeps between two of those states, as the commands' `--states-every` (N times the
+    /// sweeps on each first query).
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = values::at_least(1))]
+    pub states_every: usize,
     /// Print the address served on as one JSON object on standard output.
     #[arg(long)]
     pub json: bool,

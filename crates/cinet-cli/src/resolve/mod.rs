@@ -472,8 +472,9 @@ pub struct Query {
     pub scenes: Scenes,
     /// How a scene's mixture is estimated.
     pub fold_in: FoldInMethod,
-    /// States of the chain the contexts are averaged over (`--states`).
-    pub states: usize,
+    /// States of the chain the contexts are averaged over and the sweeps between two
+    /// (`--states`, `--states-every`).
+    pub states: (usize, usize),
     /// Chains whose answers are averaged (`--chains`) and the sweeps of each added one.
     pub chains: (usize, usize),
     /// Seed of the gibbs fold-in.
@@ -487,7 +488,8 @@ fn query(a: QueryArgs) -> Result<Query> {
         let reason = "--chains folds in by the fixed point; drop --fold-in gibbs";
         return Err(cinet::Error::param("fold-in", "gibbs", reason).into());
     }
-    let (model, fold_in, states, seed, json) = (a.model, a.fold_in, a.states, a.seed, a.json);
+    let (model, fold_in, seed, json) = (a.model, a.fold_in, a.seed, a.json);
+    let states = (a.states, a.states_every);
     let chains = (a.chains, a.chain_sweeps);
     Ok(Query { model, scenes: stream(a.input)?, fold_in, states, chains, seed, json })
 }
@@ -570,8 +572,9 @@ pub struct Serve {
     pub cleanup: cinet_lda::Cleanup,
     /// The queries' fold-in.
     pub fold_in: FoldInMethod,
-    /// The states the queries average the contexts over (`--states`).
-    pub states: usize,
+    /// The states the queries average the contexts over and the sweeps between two
+    /// (`--states`, `--states-every`).
+    pub states: (usize, usize),
     /// `--json`.
     pub json: bool,
     /// The zenoh bridge, if asked for.
@@ -634,7 +637,7 @@ pub fn serve(a: ServeArgs) -> Result<Serve> {
         options,
         cleanup: cinet_lda::Cleanup { min_scenes: 0, drop },
         fold_in: a.fold_in,
-        states: a.states,
+        states: (a.states, a.states_every),
         json: a.json,
         zenoh: zenoh(a.zenoh)?,
     })

@@ -39,11 +39,11 @@ mod zenoh;
 
 /// What queries read: the model as of the last learning batch.
 struct Snapshot {
-    /// Its contexts averaged over `states` states, as `cinet missing`
+    /// Its contexts averaged over `states` states (`.0`, `.1` sweeps apart), as `cinet missing`
     /// averages them: made by the first query that needs them, so that
     /// publishing stays cheap and learning never waits on the sweeps.
     reasoner: OnceLock<Reasoner>,
-    states: usize,
+    states: (usize, usize),
     fold_in: FoldInMethod,
     /// Every context's name (the user's, else automatic).
     names: Vec<String>,
@@ -52,7 +52,7 @@ struct Snapshot {
 }
 
 impl Snapshot {
-    fn of(model: &ContextModel, query: (FoldInMethod, usize)) -> Snapshot {
+    fn of(model: &ContextModel, query: (FoldInMethod, (usize, usize))) -> Snapshot {
         let t = Instant::now();
         let (fold_in, states) = query;
         let snap = Snapshot {
@@ -68,12 +68,13 @@ impl Snapshot {
     }
 
     /// The queries' reasoner; the first call after a publish makes it
-    /// (about `states` sweeps of a copy of the model), the others wait for
+    /// (about `states.0 * states.1` sweeps of a copy of the model), the others wait for
     /// that one and share it.
     fn reasoner(&self) -> &Reasoner {
         self.reasoner.get_or_init(|| {
             let t = Instant::now();
-            let r = Reasoner::averaged(&self.lda, self.states, self.fold_in);
+            let (states, every) = self.states;
+            let r = Reasoner::averaged_every(&self.lda, states, every, self.fold_in);
             tracing::debug!(micros = t.elapsed().as_micros() as u64, "query contexts averaged");
             r
         })
@@ -342,7 +343,7 @@ struct Learner {
     out: PathBuf,
     every: Duration,
     /// The queries' fold-in and states, for each snapshot.
-    query: (FoldInMethod, usize),
+    query: (FoldInMethod, (usize, usize)),
     /// Learned from since the last snapshot.
     dirty: bool,
     /// The one note on scenes not of the network's kind, at the first

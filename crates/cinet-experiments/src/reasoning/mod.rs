@@ -60,7 +60,7 @@ pub use data::{Dataset, LabeledScene};
 /// | `min_scenes` | 1 | objects kept if seen in at least this many training scenes (removed from every scene otherwise) |
 /// | `heldout` | `HeldOut::default()` | how the held-out criterion's model is grown on train |
 /// | `states` | 50 | states of each chain its contexts are averaged over, in the rows that say so (`Reasoner::averaged`) |
-/// | `states_every` | 1 | sweeps between two of those states (`Reasoner::averaged_every`; the ensemble row keeps consecutive states) |
+/// | `states_every` | 1 | sweeps between two of those states (`Reasoner::averaged_every`), the ensemble row's too |
 /// | `chains` | 5 | chains at the held-out criterion's K whose answers the ensemble row averages |
 /// | `seed` | 0 | every fit and draw follows from it |
 #[derive(Debug, Clone, PartialEq)]
@@ -262,16 +262,17 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Result<Report> {
     let k_best = best_k(&validation_k).unwrap_or(k_cat);
     let (models, deveaud) = models(&train, k_cat, k_best, (alpha, beta), p)?;
     let seed = |i: usize| derive_seed(p.seed, 1_000_000 + i as u64);
+    let states = match p.states_every {
+        1 => format!("{} states", p.states),
+        e => format!("{} states {e} sweeps apart", p.states),
+    };
     for (name, model) in &models {
         let variants = [
             (Reasoner::new(model, FoldInMethod::FixedPoint), "fixed-point fold-in".to_owned()),
             (Reasoner::new(model, FoldInMethod::Gibbs), "gibbs fold-in".to_owned()),
             (
                 Reasoner::averaged_every(model, p.states, p.states_every, FoldInMethod::FixedPoint),
-                match p.states_every {
-                    1 => format!("{} states, fixed-point fold-in", p.states),
-                    e => format!("{} states {e} sweeps apart, fixed-point fold-in", p.states),
-                },
+                format!("{states}, fixed-point fold-in"),
             ),
         ];
         for (re, how) in variants {
@@ -286,20 +287,19 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Result<Report> {
     }
     // The held-out criterion's model with more chains at its K beside it.
     let (_, held) = models.last().expect("models() returns the held-out model last");
-    let ens = Ensemble::fit(held, &train, p.chains, p.states, p.sweeps, derive_seed(p.seed, 5));
+    let averaging = (p.states, p.states_every);
+    let ens = Ensemble::fit(held, &train, p.chains, averaging, p.sweeps, derive_seed(p.seed, 5));
     let mut r = Row::named(format!(
-        "heldout-grown and {} more chains at K = {}, {} states each, fixed-point fold-in",
+        "heldout-grown and {} more chains at K = {}, {states} each, fixed-point fold-in",
         p.chains.saturating_sub(1),
         held.contexts(),
-        p.states
     ));
     r.note = format!(
         "the grown model and {} chains fitted from scratch at its K ({} sweeps), each averaged \
-         over {} states; each answer is the mean of the chains' p(o|s) (no category: the \
+         over {states}; each answer is the mean of the chains' p(o|s) (no category: the \
          chains' contexts are not one another's)",
         p.chains.saturating_sub(1),
         p.sweeps,
-        p.states
     );
     r.contexts = Some(held.contexts());
     r.set_missing(missing_accuracy(&trials, |_, s| ens.missing_ids(s, 10)));

@@ -20,18 +20,20 @@ pub struct Ensemble {
 impl Ensemble {
     /// `model` and `chains - 1` more chains fitted on `corpus` from random
     /// starts at its K, alpha and beta (`sweeps` each, seeds from `seed`),
-    /// every one averaged over `states` states ([`Reasoner::averaged`],
-    /// fixed-point fold-in). `corpus` is the one the model was fitted on
+    /// every one averaged over `states` states `every` sweeps apart
+    /// ([`Reasoner::averaged_every`], fixed-point fold-in). `corpus` is the one the model was fitted on
     /// ([`Ensemble::model_corpus`] rebuilds it from a model).
     pub fn fit(
         model: &LdaModel,
         corpus: &Corpus,
         chains: usize,
-        states: usize,
+        (states, every): (usize, usize),
         sweeps: usize,
         seed: u64,
     ) -> Self {
-        let mut members = vec![Reasoner::averaged(model, states, FoldInMethod::FixedPoint)];
+        let averaged =
+            |m: &LdaModel| Reasoner::averaged_every(m, states, every, FoldInMethod::FixedPoint);
+        let mut members = vec![averaged(model)];
         for c in 1..chains {
             let params = LdaParams {
                 alpha: model.alpha(),
@@ -41,7 +43,7 @@ impl Ensemble {
                 ..LdaParams::new(model.contexts())
             };
             let fit = LdaModel::fit(corpus, &params.check().expect("a fitted model's priors"));
-            members.push(Reasoner::averaged(&fit, states, FoldInMethod::FixedPoint));
+            members.push(averaged(&fit));
         }
         Ensemble { members }
     }
@@ -129,9 +131,9 @@ mod tests {
         let corpus = Ensemble::model_corpus(&model);
         assert_eq!(corpus.vocabulary(), model.vocabulary());
         assert_eq!(corpus.tokens(), model.tokens());
-        let one = Ensemble::fit(&model, &corpus, 1, 5, 50, 0);
+        let one = Ensemble::fit(&model, &corpus, 1, (5, 1), 50, 0);
         let alone = Reasoner::averaged(&model, 5, FoldInMethod::FixedPoint);
-        let three = Ensemble::fit(&model, &corpus, 3, 5, 50, 0);
+        let three = Ensemble::fit(&model, &corpus, 3, (5, 1), 50, 0);
         assert_eq!(three.chains(), 3);
         for (labels, _) in world.scenes.iter().take(30) {
             assert_eq!(one.missing(labels, 3), alone.missing(labels, 3, 0));
