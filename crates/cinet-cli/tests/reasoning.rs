@@ -144,9 +144,6 @@ fn states_average_the_contexts_leave_the_file_alone_and_one_is_the_saved_state()
     let (one, many) = (ask("1"), ask("30"));
     assert_eq!(many, ask("30"), "the same file gives the same answers");
     assert_ne!(one, many, "30 states are not the saved one");
-    let spaced = ask_every("30", "5");
-    assert_eq!(spaced, ask_every("30", "5"));
-    assert_ne!(spaced, many, "states 5 sweeps apart are not consecutive ones");
     assert_eq!(ask_every("1", "5"), one, "one state is the saved one, however far apart");
     let default = d.run(
         &["missing", "--model", "model.json", "--scenes", "-", "--top", "8", "--json"],
@@ -162,6 +159,32 @@ fn states_average_the_contexts_leave_the_file_alone_and_one_is_the_saved_state()
     let out = d.run(&args, "");
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("--states-every"));
+}
+
+#[test]
+fn states_every_spaces_the_averaged_states() {
+    // Two contexts sharing objects, so the chain keeps moving (on
+    // [`training_scenes`]' separate contexts every state after the first is
+    // the same, and any spacing averages alike).
+    let d = Dir::new("states-every");
+    let scenes: String = (0..60)
+        .map(|i| {
+            let objs: Vec<String> =
+                (0..5).map(|j| format!("\"o{}\"", (i * 7 + j * (1 + i % 2)) % 9)).collect();
+            format!("{{\"objects\": [{}]}}\n", objs.join(", "))
+        })
+        .collect();
+    d.write("train.jsonl", &scenes);
+    let fit = ["fit", "--scenes", "train.jsonl", "--contexts", "3", "--out", "model.json"];
+    assert!(d.run(&fit, "").status.success());
+    let ask = |every: &str| {
+        let args = ["missing", "--model", "model.json", "--scenes", "-", "--top", "9", "--json"];
+        let flags = ["--states", "20", "--states-every", every];
+        d.run(&[&args[..], &flags[..]].concat(), "{\"objects\": [\"o1\", \"o2\"]}\n").stdout
+    };
+    let spaced = ask("5");
+    assert_eq!(spaced, ask("5"), "the same file gives the same answers");
+    assert_ne!(spaced, ask("1"), "states 5 sweeps apart are not consecutive ones");
 }
 
 #[test]

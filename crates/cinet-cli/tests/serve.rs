@@ -235,11 +235,8 @@ fn serve_answers_queries_as_the_commands_do() {
         for (path, cmd) in
             [("/infer", "infer"), ("/missing?top=3", "missing"), ("/outlier", "outlier")]
         {
-            let extra: Vec<&str> = if cmd == "missing" {
-                [&flag[..], &["--top", "3"]].concat()
-            } else {
-                flag.to_vec()
-            };
+            let extra: Vec<&str> =
+                if cmd == "missing" { [flag, &["--top", "3"]].concat() } else { flag.to_vec() };
             let (a, b) = (served(&server.addr, path), command(cmd, &extra));
             assert_eq!(a, b, "{path} with {flag:?}");
             answers.push(a);
