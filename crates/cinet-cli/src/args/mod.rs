@@ -361,6 +361,29 @@ pub struct DemoArgs {
     pub json: bool,
 }
 
+/// How a scene is read against a model's contexts (`infer`, `missing`,
+/// `outlier`, and `serve`'s queries).
+#[derive(Args, Debug)]
+pub struct ContextsArgs {
+    /// How each scene's context mixture is estimated, the model's contexts held
+    /// fixed: by deterministic EM (fixed-point) or 50 Gibbs sweeps seeded per scene (gibbs).
+    #[arg(long, value_name = "METHOD", default_value = "fixed-point",
+          value_parser = values::fold_in())]
+    pub fold_in: FoldInMethod,
+    /// States of the model's chain its contexts are averaged over: the model's
+    /// state and N - 1 more of a copy (the model is not changed; the same model
+    /// gives the same answers), taken before the first scene (`serve`: on the
+    /// first query after each change of the model). 1 uses the model's state alone.
+    #[arg(long, value_name = "N", default_value_t = cinet::reasoning::DEFAULT_STATES,
+          value_parser = values::at_least(1))]
+    pub states: usize,
+    /// Sweeps between two of those states. 1 takes consecutive states; 10 spreads them over
+    /// more of the posterior at 10 times the sweeps (on SUN RGB-D's test split the grown
+    /// model's intruder score rises from 0.757 to 0.766, `reproduce reasoning --states-every`).
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = values::at_least(1))]
+    pub states_every: usize,
+}
+
 /// A model and the scenes to ask it about (`missing`, `outlier`).
 #[derive(Args, Debug)]
 pub struct QueryArgs {
@@ -371,23 +394,9 @@ pub struct QueryArgs {
     /// The scenes to ask about.
     #[command(flatten)]
     pub input: ScenesArgs,
-    /// How each scene's context mixture is estimated, the model's contexts held
-    /// fixed: by deterministic EM (fixed-point) or 50 Gibbs sweeps seeded per scene (gibbs).
-    #[arg(long, value_name = "METHOD", default_value = "fixed-point",
-          value_parser = values::fold_in())]
-    pub fold_in: FoldInMethod,
-    /// States of the model's chain its contexts are averaged over before the
-    /// first scene: the saved state and N - 1 more sweeps of a copy (the
-    /// file is not changed; the same file gives the same answers). 1 uses the
-    /// saved state alone.
-    #[arg(long, value_name = "N", default_value_t = cinet::reasoning::DEFAULT_STATES,
-          value_parser = values::at_least(1))]
-    pub states: usize,
-    /// Sweeps between two of those states. 1 takes consecutive states; 10 spreads them over
-    /// more of the posterior at 10 times the sweeps (on SUN RGB-D's test split the grown
-    /// model's intruder score rises from 0.757 to 0.766, `reproduce reasoning --states-every`).
-    #[arg(long, value_name = "N", default_value_t = 1, value_parser = values::at_least(1))]
-    pub states_every: usize,
+    /// How a scene is read against the model's contexts.
+    #[command(flatten)]
+    pub contexts: ContextsArgs,
     /// Chains whose answers are averaged (`missing`, `outlier`): the model's
     /// and N - 1 more fitted from random starts on the model's own scenes at
     /// its K and priors (`--chain-sweeps` each, seeded by `--seed`), every
@@ -487,21 +496,10 @@ pub struct ServeArgs {
     /// How a POSTed scene is read.
     #[command(flatten)]
     pub input: SceneFormatArgs,
-    /// How /infer, /missing and /outlier estimate a scene's context mixture.
-    #[arg(long, value_name = "METHOD", default_value = "fixed-point",
-          value_parser = values::fold_in())]
-    pub fold_in: FoldInMethod,
-    /// States of the model's chain that /infer, /missing and /outlier average its contexts
-    /// over, as the commands' `--states` (the default is theirs, so the answers are theirs).
-    /// They are taken on the first query after each change of the model, which pays about N
-    /// sweeps; 1 answers from the learning state at once.
-    #[arg(long, value_name = "N", default_value_t = cinet::reasoning::DEFAULT_STATES,
-          value_parser = values::at_least(1))]
-    pub states: usize,
-    /// Sweeps between two of those states, as the commands' `--states-every` (N times the
-    /// sweeps on each first query).
-    #[arg(long, value_name = "N", default_value_t = 1, value_parser = values::at_least(1))]
-    pub states_every: usize,
+    /// How /infer, /missing and /outlier read a scene against the model's contexts, as the
+    /// commands do (the defaults are theirs, so the answers are theirs).
+    #[command(flatten)]
+    pub contexts: ContextsArgs,
     /// Print the address served on as one JSON object on standard output.
     #[arg(long)]
     pub json: bool,

@@ -484,12 +484,12 @@ pub struct Query {
 }
 
 fn query(a: QueryArgs) -> Result<Query> {
-    if a.chains > 1 && a.fold_in == FoldInMethod::Gibbs {
+    if a.chains > 1 && a.contexts.fold_in == FoldInMethod::Gibbs {
         let reason = "--chains folds in by the fixed point; drop --fold-in gibbs";
         return Err(cinet::Error::param("fold-in", "gibbs", reason).into());
     }
-    let (model, fold_in, seed, json) = (a.model, a.fold_in, a.seed, a.json);
-    let states = (a.states, a.states_every);
+    let (model, fold_in, seed, json) = (a.model, a.contexts.fold_in, a.seed, a.json);
+    let states = (a.contexts.states, a.contexts.states_every);
     let chains = (a.chains, a.chain_sweeps);
     Ok(Query { model, scenes: stream(a.input)?, fold_in, states, chains, seed, json })
 }
@@ -527,7 +527,7 @@ pub fn infer(a: InferArgs) -> Result<Infer> {
                       averaged; --chains is for missing and outlier";
         return Err(cinet::Error::param("chains", a.query.chains, reason).into());
     }
-    if a.weigh_scores && a.query.fold_in == FoldInMethod::Gibbs {
+    if a.weigh_scores && a.query.contexts.fold_in == FoldInMethod::Gibbs {
         let reason = "--weigh-scores folds in by the fixed point; drop --fold-in gibbs";
         return Err(cinet::Error::param("fold-in", "gibbs", reason).into());
     }
@@ -636,8 +636,8 @@ pub fn serve(a: ServeArgs) -> Result<Serve> {
         schedule: schedule(a.warmup, a.decide_every)?,
         options,
         cleanup: cinet_lda::Cleanup { min_scenes: 0, drop },
-        fold_in: a.fold_in,
-        states: (a.states, a.states_every),
+        fold_in: a.contexts.fold_in,
+        states: (a.contexts.states, a.contexts.states_every),
         json: a.json,
         zenoh: zenoh(a.zenoh)?,
     })
