@@ -17,11 +17,19 @@ pub fn run(mut a: Estimate) -> Result<()> {
     }
     let max_contexts = a.model.max_contexts;
     let kmax = a.sweep.unwrap_or(max_contexts).min(max_contexts);
-    // The walk's length is not known beforehand: the bar runs to the largest K it may try.
-    let progress = crate::progress::Progress::new("estimate", kmax as u64, "contexts");
+    // A policy's walk runs up to the largest K it may try. The held-out walk goes up and
+    // back down (shedding), once per alpha, to a length not known beforehand: it counts the
+    // models it has scored.
+    let heldout = matches!(a.decider, cinet::Decider::HeldOut(_));
+    let progress = match heldout {
+        true => crate::progress::Progress::new("estimate", 0, "models scored"),
+        false => crate::progress::Progress::new("estimate", kmax as u64, "contexts"),
+    };
+    let mut scored = 0;
     let e =
         online::estimate_observed(&report.corpus, a.model, &mut a.decider, a.sweep, &mut |t| {
-            progress.set(t.contexts as u64)
+            scored += 1;
+            progress.set(if heldout { scored } else { t.contexts as u64 })
         })?;
     progress.finish();
     // The policy still said "add" at the largest model allowed.

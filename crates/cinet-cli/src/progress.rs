@@ -46,9 +46,14 @@ impl Progress {
             Mode::Quiet
         } else if std::io::stderr().is_terminal() {
             let bar = indicatif::ProgressBar::new(total);
-            let template = format!(
-                "{what}: {{elapsed_precise}} [{{bar:40}}] {{pos}}/{{len}} {unit}, eta {{eta}}"
-            );
+            // No total (a stream, a walk of unknown length): a count, not a bar to nowhere.
+            let template = if total > 0 {
+                format!(
+                    "{what}: {{elapsed_precise}} [{{bar:40}}] {{pos}}/{{len}} {unit}, eta {{eta}}"
+                )
+            } else {
+                format!("{what}: {{elapsed_precise}} {{pos}} {unit}")
+            };
             if let Ok(style) = indicatif::ProgressStyle::with_template(&template) {
                 bar.set_style(style);
             }

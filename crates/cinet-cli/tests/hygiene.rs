@@ -139,6 +139,15 @@ fn progress_lines_go_to_standard_error_unless_quiet() {
     let est = ["estimate", "--scenes", "c.jsonl", "--policy", "fixed:2", "--sweep", "3", "--json"];
     let err = String::from_utf8_lossy(&with_progress(&d, &est).stderr).into_owned();
     assert!(err.contains("cinet: estimate: 3/3 contexts (100%)"), "{err}");
+    let heldout = ["estimate", "--scenes", "c.jsonl", "--policy", "heldout", "--sweep", "3"];
+    let err = String::from_utf8_lossy(&with_progress(&d, &heldout).stderr).into_owned();
+    // The walk goes up and back down once per alpha: its count only rises.
+    let counts: Vec<u64> = err
+        .lines()
+        .filter_map(|l| l.strip_prefix("cinet: estimate: ")?.split(' ').next()?.parse().ok())
+        .collect();
+    assert!(counts.len() > 3 && counts.windows(2).all(|w| w[1] == w[0] + 1), "{err}");
+    assert!(err.contains(" models scored, "), "{err}");
     let dataset = ["dataset", "--train-worlds", "10", "--test-worlds", "2", "--scenes", "40"];
     let small = ["--scene-size", "10", "--k-max", "3", "--out", "ds.bin", "--quiet"];
     assert!(d.run(&[&dataset[..], &small[..]].concat(), "").status.success());
