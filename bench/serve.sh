@@ -2,7 +2,8 @@
 # Requests per second and p50/p99 latency of `cinet serve` on loopback, for
 # /infer (no learning) and /scenes (the online step), at 25 contexts and
 # 1,000 objects. Bounded: each run stops after REQUESTS requests or 30 s.
-# Goals (issue 12): infer p99 under 1 ms, learning at least 1,000 scenes/s.
+# Goals (issue 12): infer p99 under 1 ms, learning at least 1,000 scenes/s. Last, both at
+# once, at --states 50 and 1.
 #
 #     bash bench/serve.sh [REQUESTS] [CLIENTS]
 set -euo pipefail
@@ -29,5 +30,22 @@ for policy in fixed:25 cinet; do
   "$LOAD" "$ADDR" /infer "$DIR/queries.jsonl" --requests "$REQUESTS" --clients "$CLIENTS"
   "$LOAD" "$ADDR" /infer "$DIR/queries.jsonl" --requests "$REQUESTS" --clients 1
   "$LOAD" "$ADDR" /scenes "$DIR/queries.jsonl" --requests "$REQUESTS" --clients "$CLIENTS"
+  kill -TERM "$PID"; wait "$PID" || true
+done
+# Learning and answering at once: /scenes from 2 clients while one client asks /infer. Each
+# change of the model makes the next query average its states again (--states, 50 by
+# default), so queries pay for learning here; --states 1 is the learning state alone.
+for states in 50 1; do
+  "$CINET" serve --listen 127.0.0.1:0 --resume "$DIR/m25.json" --out "$DIR/snap.json" \
+    --policy fixed:25 --max-contexts 25 --snapshot-every 3600 --states "$states" --json \
+    > "$DIR/addr" 2>"$DIR/err" &
+  PID=$!
+  for _ in $(seq 100); do [ -s "$DIR/addr" ] && break; sleep 0.1; done
+  ADDR=$(sed 's/.*"listen":"\([^"]*\)".*/\1/' "$DIR/addr")
+  echo "learning and answering, --states $states:"
+  "$LOAD" "$ADDR" /scenes "$DIR/queries.jsonl" --requests "$REQUESTS" --clients 2 &
+  SCENES=$!
+  "$LOAD" "$ADDR" /infer "$DIR/queries.jsonl" --seconds 1 --requests "$REQUESTS" --clients 1
+  wait "$SCENES"
   kill -TERM "$PID"; wait "$PID" || true
 done

@@ -104,7 +104,10 @@ fn serve_learns_answers_many_clients_and_resumes_from_its_snapshot() {
     ];
     let server = Server::start(&d, &args);
     let addr = server.addr.clone();
-    assert_eq!(ok(&addr, "GET", "/health", ""), json!({"ok": true, "contexts": 1, "scenes": 0}));
+    assert_eq!(
+        ok(&addr, "GET", "/health", ""),
+        json!({"ok": true, "contexts": 1, "scenes": 0, "answers_scenes": 0})
+    );
     // Four clients at once, each learning 30 scenes with queries between them.
     let clients: Vec<_> = (0..4)
         .map(|c| {
@@ -129,11 +132,12 @@ fn serve_learns_answers_many_clients_and_resumes_from_its_snapshot() {
     for c in clients {
         c.join().unwrap();
     }
-    // Queries read a snapshot published at most 20 ms after the last scene.
+    // Queries read a snapshot published at most 20 ms after the last scene,
+    // and /infer, /missing and /outlier its contexts once the averager is done.
     let start = Instant::now();
     let health = loop {
         let h = ok(&addr, "GET", "/health", "");
-        if h["scenes"] == 120 {
+        if h["scenes"] == 120 && h["answers_scenes"] == 120 {
             break h;
         }
         assert!(start.elapsed() < Duration::from_secs(30), "never published: {h}");

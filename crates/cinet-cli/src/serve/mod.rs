@@ -3,19 +3,24 @@
 //! Learning and answering are kept apart so a query never waits for a
 //! learning step: one thread (the learner) owns the model and the policy,
 //! takes `POST /scenes` jobs from a queue, runs the online step of `cinet run`
-//! on each, and publishes a new [`Snapshot`] (the frozen query side: a
-//! `Reasoner`, the names, the LDA state) by swapping an `Arc` under a lock
-//! held only for the swap: at once when the model grew, else at most every
-//! [`PUBLISH_EVERY`] (20 ms) while scenes arrive and 20 ms after the last. Queries (`/infer`, `/missing`,
-//! `/outlier`, `/model`, `/health`) clone the current `Arc` and answer from
-//! it on tokio's workers. The learner writes a snapshot of the model to
+//! on each, and publishes a new [`Snapshot`] (the frozen model: the names,
+//! the LDA state) by swapping an `Arc` under a lock held only for the swap:
+//! at once when the model grew, else at most every [`PUBLISH_EVERY`] (20 ms)
+//! while scenes arrive and 20 ms after the last. A second thread (the
+//! averager) makes the [`Answers`] of the latest snapshot, its contexts
+//! averaged over `--states` states, and swaps them in the same way, so no
+//! query waits for those sweeps either. Queries clone the current `Arc`s and
+//! answer on tokio's workers: `/model` and `/health` from the snapshot,
+//! `/infer`, `/missing` and `/outlier` from the answers, at most one
+//! averaging behind the snapshot while scenes arrive and the same as the
+//! commands' once they stop. The learner writes a snapshot of the model to
 //! `--out` every `--snapshot-every` seconds if it changed, and once more on
 //! SIGINT or SIGTERM, through the atomic writer (`cinet_bits::save`).
 
 use std::io::Cursor;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{mpsc, Arc, OnceLock, RwLock};
+use std::sync::{mpsc, Arc, RwLock};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
@@ -37,14 +42,8 @@ use crate::resolve::{Serve, Start};
 #[cfg(feature = "zenoh")]
 mod zenoh;
 
-/// What queries read: the model as of the last learning batch.
+/// The model as of the last learning batch.
 struct Snapshot {
-    /// Its contexts averaged over `states` states (`.0`, `.1` sweeps apart), as `cinet missing`
-    /// averages them: made by the first query that needs them, so that
-    /// publishing stays cheap and learning never waits on the sweeps.
-    reasoner: OnceLock<Reasoner>,
-    states: (usize, usize),
-    fold_in: FoldInMethod,
     /// Every context's name (the user's, else automatic).
     names: Vec<String>,
     lda: cinet::lda::LdaModel,
@@ -52,13 +51,9 @@ struct Snapshot {
 }
 
 impl Snapshot {
-    fn of(model: &ContextModel, query: (FoldInMethod, (usize, usize))) -> Snapshot {
+    fn of(model: &ContextModel) -> Snapshot {
         let t = Instant::now();
-        let (fold_in, states) = query;
         let snap = Snapshot {
-            reasoner: OnceLock::new(),
-            states,
-            fold_in,
             names: context_names(model.lda(), model.names()),
             lda: model.lda().clone(),
             user_names: model.names().clone(),
@@ -66,18 +61,32 @@ impl Snapshot {
         tracing::debug!(micros = t.elapsed().as_micros() as u64, "snapshot published");
         snap
     }
+}
 
-    /// The queries' reasoner; the first call after a publish makes it
-    /// (about `states.0 * states.1` sweeps of a copy of the model), the others wait for
-    /// that one and share it.
-    fn reasoner(&self) -> &Reasoner {
-        self.reasoner.get_or_init(|| {
-            let t = Instant::now();
-            let (states, every) = self.states;
-            let r = Reasoner::averaged_every(&self.lda, states, every, self.fold_in);
-            tracing::debug!(micros = t.elapsed().as_micros() as u64, "query contexts averaged");
-            r
-        })
+/// How /infer, /missing and /outlier read a snapshot: the fold-in, and the
+/// states averaged and the sweeps between two (`--states`, `--states-every`).
+type Reading = (FoldInMethod, (usize, usize));
+
+/// What /infer, /missing and /outlier answer from: one snapshot's contexts
+/// averaged as `cinet missing` averages them, with that snapshot's names.
+struct Answers {
+    snapshot: Arc<Snapshot>,
+    reasoner: Reasoner,
+}
+
+impl Answers {
+    /// `snapshot`'s answers: about `states * every` sweeps of a copy of its model.
+    fn of(snapshot: Arc<Snapshot>, (fold_in, (states, every)): Reading) -> Answers {
+        let t = Instant::now();
+        let reasoner = Reasoner::averaged_every(&snapshot.lda, states, every, fold_in);
+        tracing::debug!(micros = t.elapsed().as_micros() as u64, "query contexts averaged");
+        Answers { snapshot, reasoner }
+    }
+
+    /// Whether the answers need sweeps of their own, and so their own thread:
+    /// one state is the snapshot's, read at once.
+    fn averaged((_, (states, _)): Reading) -> bool {
+        states > 1
     }
 }
 
@@ -95,6 +104,7 @@ enum Job {
 /// What every handler shares.
 struct App {
     snapshot: RwLock<Arc<Snapshot>>,
+    answers: RwLock<Arc<Answers>>,
     jobs: mpsc::Sender<Job>,
     options: ReadOptions,
     cleanup: cinet::lda::Cleanup,
@@ -102,12 +112,29 @@ struct App {
     queries: AtomicUsize,
 }
 
+/// The `Arc` under `lock`, whatever a panicking writer left.
+fn read<T>(lock: &RwLock<Arc<T>>) -> Arc<T> {
+    match lock.read() {
+        Ok(s) => Arc::clone(&s),
+        Err(poisoned) => Arc::clone(&poisoned.into_inner()),
+    }
+}
+
+/// Puts `value` under `lock`, whatever a panicking writer left.
+fn swap<T>(lock: &RwLock<Arc<T>>, value: Arc<T>) {
+    match lock.write() {
+        Ok(mut s) => *s = value,
+        Err(poisoned) => *poisoned.into_inner() = value,
+    }
+}
+
 impl App {
     fn current(&self) -> Arc<Snapshot> {
-        match self.snapshot.read() {
-            Ok(s) => Arc::clone(&s),
-            Err(poisoned) => Arc::clone(&poisoned.into_inner()),
-        }
+        read(&self.snapshot)
+    }
+
+    fn answers(&self) -> Arc<Answers> {
+        read(&self.answers)
     }
 
     /// The request body as one scene, read by the same rules as a line of a scene file.
@@ -157,18 +184,31 @@ pub fn run(s: Serve) -> Result<()> {
         .build()
         .context("starting the async runtime")?;
     let (jobs, queue) = mpsc::channel();
+    let reading = (s.fold_in, s.states);
+    let first = Arc::new(Snapshot::of(&model));
     let app = Arc::new(App {
-        snapshot: RwLock::new(Arc::new(Snapshot::of(&model, (s.fold_in, s.states)))),
+        snapshot: RwLock::new(Arc::clone(&first)),
+        answers: RwLock::new(Arc::new(Answers::of(first, reading))),
         jobs,
         options: s.options.clone(),
         cleanup: s.cleanup.clone(),
         queries: AtomicUsize::new(0),
     });
+    let (averager, to_average) = if Answers::averaged(reading) {
+        let (tx, snapshots) = mpsc::channel::<Arc<Snapshot>>();
+        let app = Arc::clone(&app);
+        let thread = std::thread::Builder::new()
+            .name("cinet-averager".into())
+            .spawn(move || average(&app, &snapshots, reading))
+            .context("starting the averager")?;
+        (Some(thread), Some(tx))
+    } else {
+        (None, None)
+    };
     let learner = {
         let app = Arc::clone(&app);
         let (spec, net, threshold) = s.policy.clone();
-        let (out, every, schedule, query) =
-            (s.out.clone(), s.snapshot_every, s.schedule, (s.fold_in, s.states));
+        let (out, every, schedule) = (s.out.clone(), s.snapshot_every, s.schedule);
         std::thread::Builder::new()
             .name("cinet-learner".into())
             .spawn(move || {
@@ -188,7 +228,8 @@ pub fn run(s: Serve) -> Result<()> {
                     schedule,
                     out,
                     every,
-                    query,
+                    reading,
+                    to_average,
                     dirty: false,
                     note: StreamNote::new(),
                 };
@@ -200,8 +241,21 @@ pub fn run(s: Serve) -> Result<()> {
     // Whatever stopped the server, the learner saves and stops.
     let _ = app.jobs.send(Job::Stop);
     let saved = learner.join().map_err(|_| anyhow::anyhow!("the learner panicked"))?;
+    // The learner's end closes the averager's queue.
+    if let Some(thread) = averager {
+        thread.join().map_err(|_| anyhow::anyhow!("the averager panicked"))?;
+    }
     served?;
     saved
+}
+
+/// The averager: the answers of each snapshot the learner publishes, the
+/// latest of those queued first (older ones are skipped), until the learner stops.
+fn average(app: &App, snapshots: &mpsc::Receiver<Arc<Snapshot>>, reading: Reading) {
+    while let Ok(first) = snapshots.recv() {
+        let latest = snapshots.try_iter().last().unwrap_or(first);
+        swap(&app.answers, Arc::new(Answers::of(latest, reading)));
+    }
 }
 
 /// Serves until SIGINT or SIGTERM, with the zenoh bridge beside the routes if asked for.
@@ -280,13 +334,13 @@ async fn learn_scene(app: &App, body: &str) -> Answer {
 /// `POST /infer`: the scene's `infer` line, learning nothing.
 async fn infer(State(app): State<Arc<App>>, body: String) -> Answer {
     let raw = app.scene(&body)?;
-    let snap = app.current();
+    let a = app.answers();
     let i = app.queries.fetch_add(1, Ordering::Relaxed);
-    let ctx = snap.reasoner().context(&raw.labels, crate::query::scene_seed(0, i));
+    let ctx = a.reasoner.context(&raw.labels, crate::query::scene_seed(0, i));
     let c = cinet::lda::argmax(&ctx.theta);
     let known = raw.labels.len() - ctx.unknown.len();
     let fields = json!({
-        "context": c, "name": snap.names[c], "p": ctx.theta[c], "theta": ctx.theta,
+        "context": c, "name": a.snapshot.names[c], "p": ctx.theta[c], "theta": ctx.theta,
         "known": known, "unknown": ctx.unknown,
     });
     Ok(Json(app.line(i, &raw, fields)))
@@ -301,10 +355,9 @@ struct Top {
 /// `POST /missing?top=N`: the scene's `missing` line (10 objects by default).
 async fn missing(State(app): State<Arc<App>>, Query(q): Query<Top>, body: String) -> Answer {
     let raw = app.scene(&body)?;
-    let snap = app.current();
+    let a = app.answers();
     let i = app.queries.fetch_add(1, Ordering::Relaxed);
-    let m =
-        snap.reasoner().missing(&raw.labels, q.top.unwrap_or(10), crate::query::scene_seed(0, i));
+    let m = a.reasoner.missing(&raw.labels, q.top.unwrap_or(10), crate::query::scene_seed(0, i));
     let missing: Vec<_> = m.missing.iter().map(|(o, p)| json!({ "object": o, "p": p })).collect();
     Ok(Json(app.line(i, &raw, json!({ "missing": missing, "unknown": m.unknown }))))
 }
@@ -312,9 +365,9 @@ async fn missing(State(app): State<Arc<App>>, Query(q): Query<Top>, body: String
 /// `POST /outlier`: the scene's `outlier` line.
 async fn outlier(State(app): State<Arc<App>>, body: String) -> Answer {
     let raw = app.scene(&body)?;
-    let snap = app.current();
+    let a = app.answers();
     let i = app.queries.fetch_add(1, Ordering::Relaxed);
-    let o = snap.reasoner().outlier(&raw.labels, crate::query::scene_seed(0, i));
+    let o = a.reasoner.outlier(&raw.labels, crate::query::scene_seed(0, i));
     let scores: serde_json::Map<String, Value> =
         o.scores.iter().map(|(l, s)| (l.clone(), json!(s))).collect();
     let fields = json!({ "outlier": o.outlier, "scores": scores, "unknown": o.unknown });
@@ -329,10 +382,14 @@ async fn model(State(app): State<Arc<App>>, Query(q): Query<Top>) -> Json<Value>
     Json(v)
 }
 
-/// `GET /health`.
+/// `GET /health`: the snapshot's contexts and scenes, and the scenes of the
+/// one the query answers come from (behind it while the averager works).
 async fn health(State(app): State<Arc<App>>) -> Json<Value> {
-    let snap = app.current();
-    Json(json!({ "ok": true, "contexts": snap.lda.contexts(), "scenes": snap.lda.scenes() }))
+    let (snap, answers) = (app.current(), app.answers());
+    Json(json!({
+        "ok": true, "contexts": snap.lda.contexts(), "scenes": snap.lda.scenes(),
+        "answers_scenes": answers.snapshot.lda.scenes(),
+    }))
 }
 
 /// The learning thread's state.
@@ -342,8 +399,11 @@ struct Learner {
     schedule: Schedule,
     out: PathBuf,
     every: Duration,
-    /// The queries' fold-in and states, for each snapshot.
-    query: (FoldInMethod, (usize, usize)),
+    /// How the queries read each snapshot.
+    reading: Reading,
+    /// The averager's queue, where the queries' answers need sweeps
+    /// ([`Answers::averaged`]); else the learner makes them as it publishes.
+    to_average: Option<mpsc::Sender<Arc<Snapshot>>>,
     /// Learned from since the last snapshot.
     dirty: bool,
     /// The one note on scenes not of the network's kind, at the first
@@ -418,12 +478,17 @@ impl Learner {
         Ok(())
     }
 
-    /// Swaps in a snapshot of the model as it is now.
+    /// Swaps in a snapshot of the model as it is now, and queues it for the
+    /// averager (or swaps in its answers at once, where they need no sweeps).
     fn publish(&self, app: &App) {
-        let snap = Arc::new(Snapshot::of(&self.model, self.query));
-        match app.snapshot.write() {
-            Ok(mut s) => *s = snap,
-            Err(poisoned) => *poisoned.into_inner() = snap,
+        let snap = Arc::new(Snapshot::of(&self.model));
+        swap(&app.snapshot, Arc::clone(&snap));
+        match &self.to_average {
+            // The averager stops only after the learner, so a send cannot fail.
+            Some(queue) => {
+                let _ = queue.send(snap);
+            }
+            None => swap(&app.answers, Arc::new(Answers::of(snap, self.reading))),
         }
     }
 
