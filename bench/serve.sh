@@ -20,28 +20,34 @@ date -u +"%Y-%m-%d %H:%M UTC"; uname -srm; nproc
 head -n 1000 "$DIR/all.jsonl" > "$DIR/train.jsonl"
 tail -n 5000 "$DIR/all.jsonl" > "$DIR/queries.jsonl"
 "$CINET" estimate --scenes "$DIR/train.jsonl" --policy fixed:25 --max-contexts 25 --out "$DIR/m25.json" --quiet >/dev/null
-for policy in fixed:25 cinet; do
+# Starts `cinet serve` on the model with the flags given; sets PID and ADDR. The address is
+# read once its line is whole (a check for a non-empty file raced the write).
+serve_on() {
+  rm -f "$DIR/addr"
   "$CINET" serve --listen 127.0.0.1:0 --resume "$DIR/m25.json" --out "$DIR/snap.json" \
-    --policy "$policy" --max-contexts 25 --snapshot-every 3600 --json > "$DIR/addr" 2>"$DIR/err" &
+    --max-contexts 25 --snapshot-every 3600 --json "$@" > "$DIR/addr" 2>"$DIR/err" &
   PID=$!
-  for _ in $(seq 100); do [ -s "$DIR/addr" ] && break; sleep 0.1; done
-  ADDR=$(sed 's/.*"listen":"\([^"]*\)".*/\1/' "$DIR/addr")
+  ADDR=
+  for _ in $(seq 300); do
+    ADDR=$(grep -o '"listen":"[^"]*"' "$DIR/addr" 2>/dev/null | cut -d'"' -f4 || true)
+    [ -n "$ADDR" ] && return
+    sleep 0.1
+  done
+  echo "serve did not start:" >&2; cat "$DIR/err" >&2; exit 1
+}
+for policy in fixed:25 cinet; do
+  serve_on --policy "$policy"
   echo "policy $policy:"
   "$LOAD" "$ADDR" /infer "$DIR/queries.jsonl" --requests "$REQUESTS" --clients "$CLIENTS"
   "$LOAD" "$ADDR" /infer "$DIR/queries.jsonl" --requests "$REQUESTS" --clients 1
   "$LOAD" "$ADDR" /scenes "$DIR/queries.jsonl" --requests "$REQUESTS" --clients "$CLIENTS"
   kill -TERM "$PID"; wait "$PID" || true
 done
-# Learning and answering at once: /scenes from 2 clients while one client asks /infer. Each
-# change of the model makes the next query average its states again (--states, 50 by
-# default), so queries pay for learning here; --states 1 is the learning state alone.
+# Learning and answering at once: /scenes from 2 clients while one client asks /infer for a
+# second. Queries answer from the contexts of the latest snapshot averaged over --states
+# states (50 by default) by a thread of their own; --states 1 is the learning state alone.
 for states in 50 1; do
-  "$CINET" serve --listen 127.0.0.1:0 --resume "$DIR/m25.json" --out "$DIR/snap.json" \
-    --policy fixed:25 --max-contexts 25 --snapshot-every 3600 --states "$states" --json \
-    > "$DIR/addr" 2>"$DIR/err" &
-  PID=$!
-  for _ in $(seq 100); do [ -s "$DIR/addr" ] && break; sleep 0.1; done
-  ADDR=$(sed 's/.*"listen":"\([^"]*\)".*/\1/' "$DIR/addr")
+  serve_on --policy fixed:25 --states "$states"
   echo "learning and answering, --states $states:"
   "$LOAD" "$ADDR" /scenes "$DIR/queries.jsonl" --requests "$REQUESTS" --clients 2 &
   SCENES=$!

@@ -42,7 +42,20 @@ fn main() {
             std::thread::spawn(move || client(&addr, &route, &mine, start, limit))
         })
         .collect();
-    let mut lat: Vec<f64> = threads.into_iter().flat_map(|t| t.join().expect("a client")).collect();
+    let mut lat = vec![];
+    for (c, t) in threads.into_iter().enumerate() {
+        match t.join() {
+            Ok(Ok(mine)) => lat.extend(mine),
+            Ok(Err(e)) => {
+                eprintln!("serve_load: client {c} on {addr}{route}: {e}");
+                std::process::exit(1);
+            }
+            Err(_) => {
+                eprintln!("serve_load: client {c} panicked");
+                std::process::exit(1);
+            }
+        }
+    }
     let seconds = start.elapsed().as_secs_f64();
     lat.sort_by(f64::total_cmp);
     let pct = |p: f64| lat.get(((lat.len() as f64 * p) as usize).min(lat.len().saturating_sub(1)));
@@ -57,10 +70,16 @@ fn main() {
 }
 
 /// Sends `bodies` one after another on one connection; the latency of each, in ms.
-fn client(addr: &str, route: &str, bodies: &[String], start: Instant, limit: Duration) -> Vec<f64> {
-    let stream = TcpStream::connect(addr).expect("connect");
-    stream.set_nodelay(true).expect("nodelay");
-    let mut reader = BufReader::new(stream.try_clone().expect("clone"));
+fn client(
+    addr: &str,
+    route: &str,
+    bodies: &[String],
+    start: Instant,
+    limit: Duration,
+) -> Result<Vec<f64>, String> {
+    let stream = TcpStream::connect(addr).map_err(|e| format!("connecting: {e}"))?;
+    stream.set_nodelay(true).map_err(|e| format!("nodelay: {e}"))?;
+    let mut reader = BufReader::new(stream.try_clone().map_err(|e| format!("cloning: {e}"))?);
     let mut writer = stream;
     let mut out = Vec::with_capacity(bodies.len());
     for body in bodies {
@@ -73,22 +92,27 @@ fn client(addr: &str, route: &str, bodies: &[String], start: Instant, limit: Dur
             "POST {route} HTTP/1.1\r\nHost: {addr}\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n{body}",
             body.len()
         )
-        .expect("write");
+        .map_err(|e| format!("request {}: writing: {e}", out.len()))?;
         let mut len = 0usize;
         let mut line = String::new();
         loop {
             line.clear();
-            reader.read_line(&mut line).expect("read");
-            if line == "\r\n" || line.is_empty() {
+            reader
+                .read_line(&mut line)
+                .map_err(|e| format!("request {}: reading: {e}", out.len()))?;
+            if line.is_empty() {
+                return Err(format!("request {}: the server closed the connection", out.len()));
+            }
+            if line == "\r\n" {
                 break;
             }
             if let Some(v) = line.to_ascii_lowercase().strip_prefix("content-length:") {
-                len = v.trim().parse().expect("a length");
+                len = v.trim().parse().map_err(|_| format!("a bad Content-Length: {line:?}"))?;
             }
         }
         let mut buf = vec![0; len];
-        reader.read_exact(&mut buf).expect("body");
+        reader.read_exact(&mut buf).map_err(|e| format!("request {}: the body: {e}", out.len()))?;
         out.push(t.elapsed().as_secs_f64() * 1e3);
     }
-    out
+    Ok(out)
 }
