@@ -253,6 +253,35 @@ fn serve_answers_queries_as_the_commands_do() {
 }
 
 #[test]
+fn answers_catch_up_once_learning_pauses_though_nobody_asked() {
+    let d = Dir::new("serve-rest");
+    let server = Server::start(&d, &["--out", "m.json", "--policy", "fixed:2", "--warmup", "3"]);
+    // Learning with no query: the averager waits for the learner to pause.
+    for i in 0..30 {
+        ok(&server.addr, "POST", "/scenes", &scene(i % 2, i));
+    }
+    let start = Instant::now();
+    loop {
+        let h = ok(&server.addr, "GET", "/health", "");
+        if h["scenes"] == 30 && h["answers_scenes"] == 30 {
+            break;
+        }
+        assert!(start.elapsed() < Duration::from_secs(30), "the answers never caught up: {h}");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let query = json!({ "objects": ["k0", "k1", "b4"] }).to_string();
+    let mut served = ok(&server.addr, "POST", "/missing?top=3", &query);
+    server.stop();
+    // The model saved on stop is the one learned: the command answers alike.
+    d.write("q.jsonl", &(query + "\n"));
+    let args = ["missing", "--model", "m.json", "--scenes", "q.jsonl", "--top", "3", "--json"];
+    let mut command = one_json(&d.run(&args, ""));
+    command.as_object_mut().unwrap().retain(|k, _| k != "line" && k != "scene");
+    served.as_object_mut().unwrap().remove("scene");
+    assert_eq!(served, command);
+}
+
+#[test]
 fn the_network_policy_on_sparse_scenes_points_to_the_heldout_policy_once() {
     let d = Dir::new("serve-sparse");
     let server = Server::start(&d, &["--out", "m.json", "--warmup", "3"]);

@@ -8,18 +8,18 @@
 //! at once when the model grew, else at most every [`PUBLISH_EVERY`] (20 ms)
 //! while scenes arrive and 20 ms after the last. A second thread (the
 //! averager) makes the [`Answers`] of the latest snapshot, its contexts
-//! averaged over `--states` states, and swaps them in the same way, so no
-//! query waits for those sweeps either. Queries clone the current `Arc`s and
-//! answer on tokio's workers: `/model` and `/health` from the snapshot,
-//! `/infer`, `/missing` and `/outlier` from the answers, at most one
-//! averaging behind the snapshot while scenes arrive and the same as the
-//! commands' once they stop. The learner writes a snapshot of the model to
+//! averaged over `--states` states, while queries read them or once
+//! learning pauses, and swaps them in the same way, so no query waits for
+//! those sweeps either. Queries clone the current `Arc`s and answer on
+//! tokio's workers: `/model` and `/health` from the snapshot, `/infer`,
+//! `/missing` and `/outlier` from the answers, behind the snapshot while
+//! scenes arrive and the same as the commands' once they stop. The learner writes a snapshot of the model to
 //! `--out` every `--snapshot-every` seconds if it changed, and once more on
 //! SIGINT or SIGTERM, through the atomic writer (`cinet_bits::save`).
 
 use std::io::Cursor;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{mpsc, Arc, RwLock};
 use std::time::{Duration, Instant};
 
@@ -110,6 +110,8 @@ struct App {
     cleanup: cinet::lda::Cleanup,
     /// Queries answered, numbering the `scene` of query answers.
     queries: AtomicUsize,
+    /// Whether a query has read the answers since the averager last looked.
+    asked: AtomicBool,
 }
 
 /// The `Arc` under `lock`, whatever a panicking writer left.
@@ -133,7 +135,9 @@ impl App {
         read(&self.snapshot)
     }
 
+    /// The queries' answers (and word to the averager that they are wanted).
     fn answers(&self) -> Arc<Answers> {
+        self.asked.store(true, Ordering::Relaxed);
         read(&self.answers)
     }
 
@@ -193,6 +197,7 @@ pub fn run(s: Serve) -> Result<()> {
         options: s.options.clone(),
         cleanup: s.cleanup.clone(),
         queries: AtomicUsize::new(0),
+        asked: AtomicBool::new(false),
     });
     let (averager, to_average) = if Answers::averaged(reading) {
         let (tx, snapshots) = mpsc::channel::<Arc<Snapshot>>();
@@ -249,12 +254,36 @@ pub fn run(s: Serve) -> Result<()> {
     saved
 }
 
-/// The averager: the answers of each snapshot the learner publishes, the
-/// latest of those queued first (older ones are skipped), until the learner stops.
+/// How long the learner must publish nothing before the averager takes up
+/// a snapshot no query has asked for: learning has paused, and the next
+/// query should find the model's own answers.
+const AT_REST: Duration = Duration::from_millis(50);
+
+/// The averager: the answers of the latest snapshot the learner published
+/// (older ones queued behind it are skipped), until the learner stops. It
+/// averages at once when a query has read the answers since the last
+/// averaging, else once the learner has published nothing for [`AT_REST`]:
+/// scenes learned with nobody asking cost no sweeps of it.
 fn average(app: &App, snapshots: &mpsc::Receiver<Arc<Snapshot>>, reading: Reading) {
-    while let Ok(first) = snapshots.recv() {
-        let latest = snapshots.try_iter().last().unwrap_or(first);
-        swap(&app.answers, Arc::new(Answers::of(latest, reading)));
+    let mut pending: Option<Arc<Snapshot>> = None;
+    let make = |snapshot| swap(&app.answers, Arc::new(Answers::of(snapshot, reading)));
+    loop {
+        match snapshots.recv_timeout(AT_REST) {
+            Ok(first) => {
+                pending = Some(snapshots.try_iter().last().unwrap_or(first));
+                if app.asked.swap(false, Ordering::Relaxed) {
+                    if let Some(snapshot) = pending.take() {
+                        make(snapshot);
+                    }
+                }
+            }
+            Err(mpsc::RecvTimeoutError::Timeout) => {
+                if let Some(snapshot) = pending.take() {
+                    make(snapshot);
+                }
+            }
+            Err(mpsc::RecvTimeoutError::Disconnected) => break,
+        }
     }
 }
 
@@ -385,7 +414,8 @@ async fn model(State(app): State<Arc<App>>, Query(q): Query<Top>) -> Json<Value>
 /// `GET /health`: the snapshot's contexts and scenes, and the scenes of the
 /// one the query answers come from (behind it while the averager works).
 async fn health(State(app): State<Arc<App>>) -> Json<Value> {
-    let (snap, answers) = (app.current(), app.answers());
+    // Read past App::answers: asking after the model's health is no query.
+    let (snap, answers) = (app.current(), read(&app.answers));
     Json(json!({
         "ok": true, "contexts": snap.lda.contexts(), "scenes": snap.lda.scenes(),
         "answers_scenes": answers.snapshot.lda.scenes(),
