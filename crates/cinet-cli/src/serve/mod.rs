@@ -13,9 +13,10 @@
 //! those sweeps either. Queries clone the current `Arc`s and answer on
 //! tokio's workers: `/model` and `/health` from the snapshot, `/infer`,
 //! `/missing` and `/outlier` from the answers, behind the snapshot while
-//! scenes arrive and the same as the commands' once they stop. The learner writes a snapshot of the model to
-//! `--out` every `--snapshot-every` seconds if it changed, and once more on
-//! SIGINT or SIGTERM, through the atomic writer (`cinet_bits::save`).
+//! scenes arrive and the same as the commands' once they stop. The learner
+//! writes a snapshot of the model to `--out` every `--snapshot-every`
+//! seconds if it changed, and once more on SIGINT or SIGTERM, through the
+//! atomic writer (`cinet_bits::save`).
 
 use std::io::Cursor;
 use std::path::PathBuf;
