@@ -372,8 +372,9 @@ pub struct ContextsArgs {
     pub fold_in: FoldInMethod,
     /// States of the model's chain its contexts are averaged over: the model's
     /// state and N - 1 more of a copy (the model is not changed; the same model
-    /// gives the same answers), taken before the first scene (`serve`: on the
-    /// first query after each change of the model). 1 uses the model's state alone.
+    /// gives the same answers), taken before the first scene (`serve`: by a thread
+    /// of their own after each change of the model, while queries come or once
+    /// learning pauses). 1 uses the model's state alone.
     #[arg(long, value_name = "N", default_value_t = cinet::reasoning::DEFAULT_STATES,
           value_parser = values::at_least(1))]
     pub states: usize,
