@@ -22,10 +22,8 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/.." && pwd)
 venv="$here/.venv"
-if [ ! -x "$venv/bin/python" ]; then
-  python3 -m venv "$venv"
-  "$venv/bin/pip" install --quiet "tomotopy==0.14.0" "numpy<3" "scipy<2"
-fi
+. "$here/venv.sh"
+bench_venv "$venv" "${TOMOTOPY[@]}"
 (cd "$root" && cargo build --release --quiet --bin cinet)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT

@@ -14,10 +14,8 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/.." && pwd)
 venv="$here/.venv-torch"
-if [ ! -x "$venv/bin/python" ]; then
-  python3 -m venv "$venv"
-  "$venv/bin/pip" install --quiet torch numpy
-fi
+. "$here/venv.sh"
+bench_venv "$venv" torch numpy
 (cd "$root" && cargo build --release --quiet -p cinet-nn --example throughput)
 rounds=${ROUNDS:-5}
 for round in $(seq "$rounds"); do

@@ -14,10 +14,8 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/.." && pwd)
 venv="$here/.venv"
-if [ ! -x "$venv/bin/python" ]; then
-  python3 -m venv "$venv"
-  "$venv/bin/pip" install --quiet "tomotopy==0.14.0" "numpy<3" "scipy<2"
-fi
+. "$here/venv.sh"
+bench_venv "$venv" "${TOMOTOPY[@]}"
 dir=""
 if [ "${1:-}" = "--trials" ]; then
   dir=$2
