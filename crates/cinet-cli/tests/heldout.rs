@@ -6,7 +6,7 @@
 mod util;
 
 use std::collections::HashMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use util::{one_json, Dir};
 
@@ -19,6 +19,14 @@ fn ai2thor() -> Option<PathBuf> {
         return None;
     }
     Some(data)
+}
+
+/// `cinet reproduce real` on AI2-THOR alone (`data`: its scenes file), written to `out/`
+/// in `d`, with `flags`; its JSON.
+fn real_on_ai2(d: &Dir, data: &Path, flags: &[&str]) -> serde_json::Value {
+    let folder = data.parent().unwrap().parent().unwrap().to_str().unwrap();
+    let base = ["reproduce", "real", "--data", folder, "--sets", "ai2", "--out", "out", "--json"];
+    one_json(&d.run(&[&base[..], flags].concat(), ""))
 }
 
 #[test]
@@ -69,14 +77,7 @@ fn the_held_out_criterion_finds_the_room_types_of_ai2thor() {
 fn reproduce_real_measures_counts_against_the_fixed_k_yardstick_on_ai2thor() {
     let Some(data) = ai2thor() else { return };
     let d = Dir::new("real");
-    let folder = data.parent().unwrap().parent().unwrap().to_str().unwrap().to_owned();
-    let args = [
-        "reproduce",
-        "real",
-        "--data",
-        &folder,
-        "--sets",
-        "ai2",
+    let flags = [
         "--policies",
         "fixed:3",
         "--fixed-kmax",
@@ -85,12 +86,9 @@ fn reproduce_real_measures_counts_against_the_fixed_k_yardstick_on_ai2thor() {
         "3",
         "--seeds",
         "2",
-        "--out",
-        "out",
-        "--json",
         "--write-sets",
     ];
-    let v = one_json(&d.run(&args, ""));
+    let v = real_on_ai2(&d, &data, &flags);
     let set = &v["sets"][0];
     assert_eq!((set["set"].as_str(), set["categories"].as_u64()), (Some("ai2"), Some(4)));
     // Held-out prediction alone, no categories, puts the best plain LDA at about the 4 room types.
@@ -158,29 +156,11 @@ fn reproduce_real_measures_counts_against_the_fixed_k_yardstick_on_ai2thor() {
 fn reproduce_real_says_so_when_no_held_out_scene_makes_a_trial() {
     let Some(data) = ai2thor() else { return };
     let d = Dir::new("real-no-trials");
-    let folder = data.parent().unwrap().parent().unwrap().to_str().unwrap().to_owned();
     // Kept only if in 110 of the 120 rooms: the few objects left are in nearly every room,
     // so no held-out room has both an object to remove and one absent to intrude.
-    let args = [
-        "reproduce",
-        "real",
-        "--data",
-        &folder,
-        "--sets",
-        "ai2",
-        "--policies",
-        "fixed:2",
-        "--min-scenes",
-        "110",
-        "--fixed-kmax",
-        "3",
-        "--fig7-kmax",
-        "2",
-        "--out",
-        "out",
-        "--json",
-    ];
-    let v = one_json(&d.run(&args, ""));
+    let flags =
+        ["--policies", "fixed:2", "--min-scenes", "110", "--fixed-kmax", "3", "--fig7-kmax", "2"];
+    let v = real_on_ai2(&d, &data, &flags);
     let r = &v["sets"][0]["reasoning"];
     assert_eq!(
         (r["trials"].as_u64(), r["rows"].as_array().map(Vec::len)),
