@@ -21,7 +21,7 @@ use super::RealParams;
 use crate::reasoning::baselines::{Cooccurrence, Popularity};
 use crate::reasoning::neighbours::Neighbours;
 use crate::reasoning::trials::{
-    make_trials, missing_accuracy, outlier_accuracy, paired, MissingScore, OutlierScore, Trial,
+    lead, make_trials, missing_accuracy, outlier_accuracy, Hits, MissingScore, OutlierScore, Trial,
 };
 use crate::reasoning::Paired;
 use crate::reasoning::NEIGHBOURS;
@@ -48,7 +48,7 @@ pub struct ReasoningRow {
     /// same trials (none for co-occurrence itself).
     pub vs_cooccurrence: Option<(Paired, Paired)>,
     /// Each trial's missing top-5 and uniform intruder hit, for the pairing.
-    hits: (Vec<bool>, Vec<bool>),
+    hits: Hits,
 }
 
 /// What one set's reasoning gave.
@@ -127,10 +127,9 @@ pub(super) fn reasoning(
         let e = online::estimate(&train, base.clone(), &mut decider, None)?;
         rows.push(score_model(name, e.model.lda(), &trials, p.seed));
     }
-    let co = rows[1].hits.clone();
+    let co = rows.iter().find(|r| r.method == "co-occurrence").map(|r| r.hits.clone());
     for r in rows.iter_mut().filter(|r| r.method != "co-occurrence") {
-        let vs = (paired(&trials, &r.hits.0, &co.0), paired(&trials, &r.hits.1, &co.1));
-        r.vs_cooccurrence = Some(vs);
+        r.vs_cooccurrence = co.as_ref().and_then(|co| lead(&trials, &r.hits, co));
     }
     Ok(SetReasoning { scenes, trials: trials.len(), rows })
 }

@@ -34,8 +34,8 @@ pub(crate) use report::{paired_cells, signed, PAIRED_COLUMNS};
 pub use trials::Paired;
 pub use trials::SIZE_BUCKETS;
 use trials::{
-    bucket_sizes, make_trials, missing_accuracy, outlier_accuracy, paired, pool_size, MissingScore,
-    OutlierScore, Trial,
+    bucket_sizes, lead, make_trials, missing_accuracy, outlier_accuracy, pool_size, Hits,
+    MissingScore, OutlierScore, Trial,
 };
 
 pub mod baselines;
@@ -141,7 +141,7 @@ pub struct Row {
     /// Remarks.
     pub note: String,
     /// Each trial's missing top-5 and uniform intruder hit, for the pairing.
-    hits: (Vec<bool>, Vec<bool>),
+    hits: Hits,
 }
 
 impl Row {
@@ -356,12 +356,8 @@ fn against_cooccurrence(rows: &mut [Row], trials: &[Trial]) {
     let Some(co) = rows.iter().find(|r| r.method == "co-occurrence").map(|r| r.hits.clone()) else {
         return;
     };
-    let n = trials.len();
     for r in rows.iter_mut().filter(|r| r.method != "co-occurrence") {
-        if r.hits.0.len() == n && r.hits.1.len() == n && n > 0 {
-            let m = paired(trials, &r.hits.0, &co.0);
-            r.vs_cooccurrence = Some((m, paired(trials, &r.hits.1, &co.1)));
-        }
+        r.vs_cooccurrence = lead(trials, &r.hits, &co);
     }
 }
 

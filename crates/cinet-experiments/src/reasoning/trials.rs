@@ -224,6 +224,19 @@ pub(crate) fn paired(trials: &[Trial], a: &[bool], b: &[bool]) -> Paired {
     Paired { diff, half: 1.96 * se }
 }
 
+/// One method's hits on the two tasks, trial by trial: missing top-5 and
+/// the uniform intruder.
+pub(crate) type Hits = (Vec<bool>, Vec<bool>);
+
+/// `hits`' lead over `base`'s on both tasks ([`paired`]); none unless both
+/// cover every one of the `trials` and there are some.
+pub(crate) fn lead(trials: &[Trial], hits: &Hits, base: &Hits) -> Option<(Paired, Paired)> {
+    let n = trials.len();
+    let whole = |h: &Hits| h.0.len() == n && h.1.len() == n;
+    (n > 0 && whole(hits) && whole(base))
+        .then(|| (paired(trials, &hits.0, &base.0), paired(trials, &hits.1, &base.1)))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
