@@ -130,11 +130,22 @@ class ContextModel:
         averaged over `states` states of the chain `states_every` sweeps apart
         (1 state: the current state, cheaper after each `step`)."""
     def missing(
-        self, scene: _Scene, top: int = 10, states: int = 50, states_every: int = 1
+        self,
+        scene: _Scene,
+        top: int = 10,
+        states: int = 50,
+        states_every: int = 1,
+        neighbours: int = 0,
+        neighbour_share: float = 0.8,
     ) -> list[Tuple[str, float]]:
         """The objects most likely missing from a scene (`cinet missing`)."""
     def outlier(
-        self, scene: _Scene, states: int = 50, states_every: int = 1
+        self,
+        scene: _Scene,
+        states: int = 50,
+        states_every: int = 1,
+        neighbours: int = 0,
+        neighbour_share: float = 0.8,
     ) -> Tuple[Optional[str], list[Tuple[str, float]]]:
         """The object least explained by the rest (`cinet outlier`), and every score."""
     def save(self, path: Union[str, os.PathLike]) -> None:

@@ -5,7 +5,7 @@
 use std::io::{self, Write};
 
 use anyhow::{Context, Result};
-use cinet::reasoning::{Ensemble, Missing, Outlier, Reasoner};
+use cinet::reasoning::{Ensemble, Memory, Missing, Outlier, Reasoner};
 use cinet_lda::scenes::{RawScene, ReadOptions};
 use cinet_lda::Error;
 use serde_json::Value;
@@ -19,20 +19,29 @@ use crate::resolve::Query;
 pub fn reasoner(q: &Query) -> Result<Answerer> {
     let model = cinet::context_model::load_lda(&q.model)?;
     let (chains, sweeps) = q.chains;
-    if chains <= 1 {
-        let (states, every) = q.states;
+    let (states, every) = q.states;
+    let many = if chains > 1 {
+        let corpus = Ensemble::model_corpus(&model);
+        Ensemble::fit(&model, &corpus, chains, q.states, sweeps, q.seed)
+    } else if q.memory.is_some() {
+        Ensemble::of(Reasoner::averaged_every(&model, states, every, q.fold_in))
+    } else {
         return Ok(Answerer::One(Reasoner::averaged_every(&model, states, every, q.fold_in)));
-    }
-    let corpus = Ensemble::model_corpus(&model);
-    Ok(Answerer::Many(Ensemble::fit(&model, &corpus, chains, q.states, sweeps, q.seed)))
+    };
+    Ok(Answerer::Many(match q.memory {
+        Some((neighbours, share)) => {
+            many.with_memory(Memory::from_model(&model, neighbours), share)
+        }
+        None => many,
+    }))
 }
 
 /// What answers `missing` and `outlier`: the model alone, or it and more
-/// chains (`--chains`).
+/// chains (`--chains`) and the scenes it learned from (`--neighbours`).
 pub enum Answerer {
     /// The model's contexts.
     One(Reasoner),
-    /// Several chains' answers averaged.
+    /// Several chains' answers averaged, or one's with a memory mixed in.
     Many(Ensemble),
 }
 

@@ -215,6 +215,35 @@ fn chains_average_their_answers_the_same_way_twice_and_infer_refuses_them() {
 }
 
 #[test]
+fn neighbours_mix_in_the_remembered_scenes_and_share_zero_is_the_contexts_alone() {
+    let d = fitted("neighbours");
+    let args = ["missing", "--model", "model.json", "--scenes", "-", "--top", "3", "--json"];
+    let run = |extra: &[&str]| json_lines(&d.run(&[&args[..], extra].concat(), QUERIES));
+    let alone = run(&[]);
+    let mixed = run(&["--neighbours", "10"]);
+    assert_ne!(mixed, alone, "the memory's answer is mixed in");
+    assert_eq!(mixed[0]["missing"][0]["object"], "k3", "k0 k1 k2 misses k3 either way");
+    assert_eq!(keys(&mixed[1]), keys(&alone[1]), "the contract's fields");
+    let p = |v: &[serde_json::Value]| v[0]["missing"][0]["p"].as_f64().unwrap();
+    assert!(p(&mixed) > 0.0 && p(&mixed) < 1.0);
+    assert_eq!(run(&["--neighbours", "10", "--neighbour-share", "0"]), alone);
+    let out = d.run(
+        &["outlier", "--model", "model.json", "--scenes", "-", "--neighbours", "10", "--json"],
+        QUERIES,
+    );
+    assert_eq!(json_lines(&out)[1]["outlier"], "b2");
+    for extra in [
+        vec!["infer", "--neighbours", "5"],
+        vec!["missing", "--neighbours", "5", "--fold-in", "gibbs"],
+        vec!["missing", "--neighbours", "5", "--neighbour-share", "1.5"],
+    ] {
+        let out = d.run(&[&extra[..], &["--model", "model.json", "--scenes", "-"]].concat(), "");
+        assert!(!out.status.success(), "{extra:?}");
+        assert!(String::from_utf8_lossy(&out.stderr).contains("neighbour"), "{extra:?}");
+    }
+}
+
+#[test]
 fn bad_lines_fail_or_are_skipped_and_reported() {
     let d = fitted("bad");
     let input = "{\"objects\": [\"k0\", \"k1\"]}\nnot json\n{\"objects\": [\"b0\", \"b1\"]}\n";

@@ -8,7 +8,7 @@ use std::sync::Mutex;
 use cinet::context_model::{ContextModelParams, PolicyState};
 use cinet::policy::cinet::{SceneShape, StreamNote};
 use cinet::policy::{Decider, Policy};
-use cinet::reasoning::Reasoner;
+use cinet::reasoning::{Ensemble, Memory, Reasoner};
 use cinet::{online, ContextModel, IncrementNet, PolicySpec, Schedule};
 use numpy::PyArray1;
 use pyo3::prelude::*;
@@ -45,6 +45,9 @@ pub struct PyContextModel {
     /// The queries' fold-in and the states it averages, built on first use
     /// after each change (and again for other `states`, `states_every`).
     reasoner: Option<((usize, usize), Reasoner)>,
+    /// `missing` and `outlier`'s answers with remembered scenes mixed in,
+    /// built on first use after each change (and again for other arguments).
+    answers: Option<(AnswersKey, Ensemble)>,
     /// The one warning on scenes not of the network's kind at `step`'s
     /// first decision, as `cinet run` notes it.
     note: StreamNote,
@@ -58,9 +61,33 @@ fn warn_towards_heldout(py: Python<'_>, note: &str) -> PyResult<()> {
     PyErr::warn(py, &warning, &std::ffi::CString::new(note).unwrap_or_default(), 1)
 }
 
+/// What `answers` was built for: (states, states_every), neighbours, and the share's bits.
+type AnswersKey = ((usize, usize), usize, u64);
+
 impl PyContextModel {
     fn reasoner(&mut self, states: (usize, usize)) -> PyResult<&Reasoner> {
         crate::averaged(&mut self.reasoner, self.model.lda(), states)
+    }
+
+    /// The contexts averaged over `states`, with `neighbours` remembered
+    /// scenes mixed in at `share` (as `cinet missing --neighbours`).
+    fn answers(
+        &mut self,
+        states: (usize, usize),
+        neighbours: usize,
+        share: f64,
+    ) -> PyResult<&Ensemble> {
+        if !(0.0..=1.0).contains(&share) {
+            let e = format!("neighbour_share must be from 0 to 1, not {share}");
+            return Err(pyo3::exceptions::PyValueError::new_err(e));
+        }
+        let key = (states, neighbours, share.to_bits());
+        if self.answers.as_ref().is_none_or(|a| a.0 != key) {
+            let r = self.reasoner(states)?.clone();
+            let memory = Memory::from_model(self.model.lda(), neighbours);
+            self.answers = Some((key, Ensemble::of(r).with_memory(memory, share)));
+        }
+        Ok(&self.answers.as_ref().expect("built above").1)
     }
 
     fn online_policy(
@@ -131,6 +158,7 @@ impl PyContextModel {
             schedule,
             online: false,
             reasoner: None,
+            answers: None,
             note: StreamNote::new(),
         })
     }
@@ -181,6 +209,7 @@ impl PyContextModel {
         });
         self.model = e.model;
         self.reasoner = None;
+        self.answers = None;
         self.online = false;
         *self.policy.get_mut().expect("never poisoned: no panic holds it") =
             Self::online_policy(py, self.spec, &self.net, self.threshold)?;
@@ -208,6 +237,7 @@ impl PyContextModel {
         let (model, schedule) = (&mut self.model, &self.schedule);
         let s = py.detach(|| online::scheduled_step(model, &labels, policy.as_mut(), schedule));
         self.reasoner = None;
+        self.answers = None;
         self.online = true;
         if let Some(note) = self.note.step(&labels, s.p_increment.is_some(), &self.spec.to_string())
         {
@@ -228,6 +258,7 @@ impl PyContextModel {
         let model = &mut self.model;
         let settled = py.detach(|| online::settle(model, policy.as_mut()))?;
         self.reasoner = None;
+        self.answers = None;
         Some((settled.from, settled.contexts))
     }
 
@@ -284,32 +315,49 @@ impl PyContextModel {
     /// The `top` objects most likely missing from a scene, as (label, p)
     /// pairs, most likely first (`cinet missing`; `states` and
     /// `states_every` as in `infer`). Labels the model never saw are left
-    /// out of the fold-in and never listed.
-    #[pyo3(signature = (scene, top = 10, states = 50, states_every = 1))]
+    /// out of the fold-in and never listed. `neighbours` > 0 mixes in the
+    /// answer of that many remembered scenes most like this one, at share
+    /// `neighbour_share` (`--neighbours`, `--neighbour-share`).
+    #[pyo3(signature = (scene, top = 10, states = 50, states_every = 1, neighbours = 0,
+                        neighbour_share = cinet::reasoning::memory::DEFAULT_SHARE))]
     fn missing(
         &mut self,
         scene: &Bound<'_, PyAny>,
         top: usize,
         states: usize,
         states_every: usize,
+        neighbours: usize,
+        neighbour_share: f64,
     ) -> PyResult<Vec<(String, f64)>> {
         let labels = scenes::labels(scene)?;
+        if neighbours > 0 {
+            let e = self.answers((states, states_every), neighbours, neighbour_share)?;
+            return Ok(e.missing(&labels, top).missing);
+        }
         Ok(self.reasoner((states, states_every))?.missing(&labels, top, 0).missing)
     }
 
     /// The object of a scene least explained by the rest (`cinet outlier`;
-    /// `states` and `states_every` as in `infer`): `(label, scores)`, with
-    /// `scores` p(o | the rest) for each distinct known object; the label is
-    /// None with fewer than two known objects.
-    #[pyo3(signature = (scene, states = 50, states_every = 1))]
+    /// `states`, `states_every` as in `infer`, `neighbours` and
+    /// `neighbour_share` as in `missing`): `(label, scores)`, with `scores`
+    /// p(o | the rest) for each distinct known object; the label is None
+    /// with fewer than two known objects.
+    #[pyo3(signature = (scene, states = 50, states_every = 1, neighbours = 0,
+                        neighbour_share = cinet::reasoning::memory::DEFAULT_SHARE))]
     fn outlier(
         &mut self,
         scene: &Bound<'_, PyAny>,
         states: usize,
         states_every: usize,
+        neighbours: usize,
+        neighbour_share: f64,
     ) -> PyResult<(Option<String>, Scores)> {
         let labels = scenes::labels(scene)?;
-        let o = self.reasoner((states, states_every))?.outlier(&labels, 0);
+        let o = if neighbours > 0 {
+            self.answers((states, states_every), neighbours, neighbour_share)?.outlier(&labels)
+        } else {
+            self.reasoner((states, states_every))?.outlier(&labels, 0)
+        };
         Ok((o.outlier, o.scores))
     }
 
@@ -375,6 +423,7 @@ impl PyContextModel {
             schedule,
             online: true,
             reasoner: None,
+            answers: None,
             note: StreamNote::new(),
         })
     }

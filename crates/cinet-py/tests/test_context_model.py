@@ -163,6 +163,22 @@ def test_states_every_is_the_clis(cli, corpus, estimated):
         model.infer(scene, states_every=0)
 
 
+def test_neighbours_are_the_clis(cli, corpus, estimated):
+    path, model = estimated
+    scene = cinet.read_scenes(corpus)[0]
+    args = ("--model", path, "--scenes", corpus, "--states", 5, "--neighbours", 20,
+            "--neighbour-share", 0.5, "--json")
+    mixed = json_lines(cli("missing", *args, "--top", 3))
+    got = model.missing(scene, 3, states=5, neighbours=20, neighbour_share=0.5)
+    assert got == [(m["object"], m["p"]) for m in mixed[0]["missing"]]
+    assert got != model.missing(scene, 3, states=5)
+    odd = json_lines(cli("outlier", *args))[0]
+    label, scores = model.outlier(scene, states=5, neighbours=20, neighbour_share=0.5)
+    assert (label, dict(scores)) == (odd["outlier"], odd["scores"])
+    with pytest.raises(ValueError, match="neighbour_share must be from 0 to 1"):
+        model.missing(scene, neighbours=5, neighbour_share=1.5)
+
+
 def test_the_lda_state_is_an_lda(estimated):
     _, model = estimated
     lda = model.lda

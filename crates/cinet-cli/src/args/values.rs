@@ -105,6 +105,14 @@ pub fn at_least(min: usize) -> impl TypedValueParser<Value = usize> {
     }
 }
 
+/// The parser of a share: a number in [0, 1].
+pub fn share(s: &str) -> Result<f64, BadValue> {
+    match s.trim().parse::<f64>() {
+        Ok(x) if (0.0..=1.0).contains(&x) => Ok(x),
+        _ => Err(BadValue("want a number from 0 to 1".to_string())),
+    }
+}
+
 /// `--shard I/N`: shard I of N, 0 <= I < N; the worlds w with w mod N = I.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Shard {

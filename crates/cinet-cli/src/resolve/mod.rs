@@ -477,6 +477,9 @@ pub struct Query {
     pub states: (usize, usize),
     /// Chains whose answers are averaged (`--chains`) and the sweeps of each added one.
     pub chains: (usize, usize),
+    /// The remembered scenes mixed in and their share (`--neighbours`,
+    /// `--neighbour-share`); `None` for the contexts alone.
+    pub memory: Option<(usize, f64)>,
     /// Seed of the gibbs fold-in.
     pub seed: u64,
     /// `--json`.
@@ -488,10 +491,15 @@ fn query(a: QueryArgs) -> Result<Query> {
         let reason = "--chains folds in by the fixed point; drop --fold-in gibbs";
         return Err(cinet::Error::param("fold-in", "gibbs", reason).into());
     }
+    if a.neighbours > 0 && a.contexts.fold_in == FoldInMethod::Gibbs {
+        let reason = "--neighbours mixes with the fixed point's answers; drop --fold-in gibbs";
+        return Err(cinet::Error::param("fold-in", "gibbs", reason).into());
+    }
+    let memory = (a.neighbours > 0).then_some((a.neighbours, a.neighbour_share));
     let (model, fold_in, seed, json) = (a.model, a.contexts.fold_in, a.seed, a.json);
     let states = (a.contexts.states, a.contexts.states_every);
     let chains = (a.chains, a.chain_sweeps);
-    Ok(Query { model, scenes: stream(a.input)?, fold_in, states, chains, seed, json })
+    Ok(Query { model, scenes: stream(a.input)?, fold_in, states, chains, memory, seed, json })
 }
 
 /// `cinet missing`, resolved.
@@ -526,6 +534,10 @@ pub fn infer(a: InferArgs) -> Result<Infer> {
         let reason = "the chains' contexts are not one another's, so their thetas cannot be \
                       averaged; --chains is for missing and outlier";
         return Err(cinet::Error::param("chains", a.query.chains, reason).into());
+    }
+    if a.query.neighbours > 0 {
+        let reason = "a scene's neighbours are no context; --neighbours is for missing and outlier";
+        return Err(cinet::Error::param("neighbours", a.query.neighbours, reason).into());
     }
     if a.weigh_scores && a.query.contexts.fold_in == FoldInMethod::Gibbs {
         let reason = "--weigh-scores folds in by the fixed point; drop --fold-in gibbs";

@@ -21,7 +21,8 @@ use std::time::Instant;
 
 use cinet::context_model::ContextModelParams;
 use cinet::policy::{CinetPolicy, Decider};
-use cinet::reasoning::{Ensemble, FoldInMethod, Reasoner};
+use cinet::reasoning::memory::{DEFAULT_NEIGHBOURS, DEFAULT_SHARE, DEFAULT_SHARPNESS};
+use cinet::reasoning::{Ensemble, FoldInMethod, Memory, Reasoner};
 use cinet_lda::rng::{derive_seed, Rng};
 use cinet_lda::{deveaud_2014, Corpus, LdaModel, LdaParams, Vocabulary};
 
@@ -305,6 +306,7 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Result<Report> {
     r.set_missing(missing_accuracy(&trials, |_, s| ens.missing_ids(s, 10)));
     r.set_outlier(outlier_accuracy(&trials, |_, s| ens.outlier_scores_ids(s)));
     rows.push(r);
+    rows.extend(memory_rows(held, &ens, averaging, &states, &trials));
     against_cooccurrence(&mut rows, &trials);
     let n_cat = |s: &[LabeledScene]| s.iter().filter(|s| s.category.is_some()).count();
     Ok(Report {
@@ -348,6 +350,58 @@ fn baseline_rows(trials: &[Trial], pop: Popularity, train: &[Vec<u32>], v: usize
     n.set_missing(missing_accuracy(trials, |_, s| near.missing(s, 10)));
     n.set_outlier(outlier_accuracy(trials, |_, s| near.outlier_scores(s)));
     vec![r, c, n]
+}
+
+/// The held-out criterion's model and its chains with the memory of the
+/// training scenes mixed in (`cinet missing --neighbours`, at the library's
+/// defaults, chosen on SUN RGB-D's training split by
+/// `bench/scene_memory_cv.sh`), and the memory alone.
+fn memory_rows(
+    held: &LdaModel,
+    ens: &Ensemble,
+    (states, every): (usize, usize),
+    states_name: &str,
+    trials: &[Trial],
+) -> Vec<Row> {
+    let memory = || Memory::from_model(held, DEFAULT_NEIGHBOURS);
+    let how = format!(
+        "the {DEFAULT_NEIGHBOURS} training scenes most like the query, each weighted by its \
+         cosine similarity to the power {DEFAULT_SHARPNESS}"
+    );
+    let alone =
+        Ensemble::of(Reasoner::averaged_every(held, states, every, FoldInMethod::FixedPoint));
+    let k = held.contexts();
+    let cases = [
+        (
+            format!("heldout-grown, K = {k}, {states_name}, with memory (share {DEFAULT_SHARE})"),
+            alone.clone().with_memory(memory(), DEFAULT_SHARE),
+            format!("the grown model's p(o|s) mixed with memory's: {how}, answering p(o) = the share of their objects that are o (`cinet missing --neighbours {DEFAULT_NEIGHBOURS}`)"),
+            Some(k),
+        ),
+        (
+            format!("heldout-grown and {} more chains, with memory (share {DEFAULT_SHARE})", ens.chains() - 1),
+            ens.clone().with_memory(memory(), DEFAULT_SHARE),
+            format!("the chains' mean p(o|s) mixed with memory's ({how})"),
+            Some(k),
+        ),
+        (
+            format!("memory alone ({DEFAULT_NEIGHBOURS} scenes, no LDA)"),
+            alone.with_memory(memory(), 1.0),
+            format!("{how}, alone (share 1): what the contexts add to the rows above; an object no neighbour holds scores 0, so the intruder is named among ties"),
+            None,
+        ),
+    ];
+    cases
+        .into_iter()
+        .map(|(name, e, note, contexts)| {
+            let mut r = Row::named(name);
+            r.note = note;
+            r.contexts = contexts;
+            r.set_missing(missing_accuracy(trials, |_, s| e.missing_ids(s, 10)));
+            r.set_outlier(outlier_accuracy(trials, |_, s| e.outlier_scores_ids(s)));
+            r
+        })
+        .collect()
 }
 
 /// Fills each row's `vs_cooccurrence` from the hits of the row named

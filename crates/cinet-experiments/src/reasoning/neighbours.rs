@@ -4,8 +4,8 @@
 //! similarity. Owns the inverted index and the two scores; like
 //! [`super::baselines`], it exists to be measured against.
 
-use cinet::reasoning::distinct;
 use cinet::reasoning::missing::top_n;
+use cinet::reasoning::{distinct, Memory};
 
 use super::baselines::Popularity;
 
@@ -25,57 +25,31 @@ use super::baselines::Popularity;
 #[derive(Debug, Clone, PartialEq)]
 pub struct Neighbours {
     popularity: Popularity,
-    /// Each training scene's distinct objects.
-    scenes: Vec<Vec<u32>>,
-    /// For each object, the training scenes that hold it, ascending.
-    postings: Vec<Vec<u32>>,
-    k: usize,
+    /// The training scenes, recalled by [`Memory::nearest`].
+    memory: Memory,
+    objects: usize,
 }
 
 impl Neighbours {
     /// Indexes `scenes` (object ids below `objects`) for `k` neighbours a query.
     pub fn from_scenes(scenes: &[Vec<u32>], objects: usize, k: usize) -> Self {
-        let scenes: Vec<Vec<u32>> = scenes.iter().map(|s| distinct(s)).collect();
-        let mut postings = vec![Vec::new(); objects];
-        for (d, s) in scenes.iter().enumerate() {
-            s.iter().for_each(|&o| postings[o as usize].push(d as u32));
-        }
-        let popularity = Popularity::from_scenes(&scenes, objects);
-        Neighbours { popularity, scenes, postings, k }
+        let popularity = Popularity::from_scenes(scenes, objects);
+        Neighbours { popularity, memory: Memory::from_scenes(scenes, objects, k), objects }
     }
 
     /// The `k` nearest training scenes of the distinct objects `query`, as
     /// (scene, similarity), most similar first.
     pub fn nearest(&self, query: &[u32]) -> Vec<(usize, f64)> {
-        let mut overlap: std::collections::HashMap<u32, u32> = Default::default();
-        for &o in query {
-            for &d in &self.postings[o as usize] {
-                *overlap.entry(d).or_default() += 1;
-            }
-        }
-        let q = query.len() as f64;
-        let mut near: Vec<(usize, f64)> = overlap
-            .into_iter()
-            .map(|(d, n)| {
-                (d as usize, n as f64 / (q * self.scenes[d as usize].len() as f64).sqrt())
-            })
-            .collect();
-        let order = |a: &(usize, f64), b: &(usize, f64)| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0));
-        if self.k < near.len() {
-            near.select_nth_unstable_by(self.k, order);
-            near.truncate(self.k);
-        }
-        near.sort_by(order);
-        near
+        self.memory.nearest(query)
     }
 
     /// The `top` objects not in `ids` that the scene's neighbours hold most.
     pub fn missing(&self, ids: &[u32], top: usize) -> Vec<(u32, f64)> {
         let given = distinct(ids);
         let mut scores: Vec<f64> =
-            (0..self.postings.len() as u32).map(|o| self.popularity.p(o) * 1e-9).collect();
+            (0..self.objects as u32).map(|o| self.popularity.p(o) * 1e-9).collect();
         for (d, sim) in self.nearest(&given) {
-            self.scenes[d].iter().for_each(|&o| scores[o as usize] += sim);
+            self.memory.scene(d).iter().for_each(|&o| scores[o as usize] += sim);
         }
         top_n(&scores, top, |o| !given.contains(&o))
     }
@@ -93,7 +67,7 @@ impl Neighbours {
                 let (mut held, mut total) = (0.0, 0.0);
                 for (d, sim) in self.nearest(&rest) {
                     total += sim;
-                    if self.scenes[d].contains(&o) {
+                    if self.memory.scene(d).contains(&o) {
                         held += sim;
                     }
                 }

@@ -1,23 +1,52 @@
-//! Several chains at one K answering together: each answer about objects is
-//! the mean of the chains' p(o|s). Owns the chains and the averaging; each
-//! chain's answer is [`Reasoner`]'s. Not for theta or `infer`: the chains'
-//! contexts are not one another's (context 3 of one chain is no context of
-//! another), so only answers about objects can be averaged.
+//! Several chains at one K answering together, and with them the scenes
+//! they learned from: each answer about objects is the mean of the chains'
+//! p(o|s), mixed with a [`Memory`]'s where one is given. Owns the chains, the
+//! averaging and the mixing; each chain's answer is [`Reasoner`]'s, the
+//! memory's is [`Memory`]'s. Not for theta or `infer`: the chains' contexts
+//! are not one another's (context 3 of one chain is no context of another),
+//! so only answers about objects can be averaged.
 
 use cinet_lda::rng::derive_seed;
 use cinet_lda::{Corpus, LdaModel, LdaParams};
 
+use super::memory::Memory;
 use super::missing::top_n;
 use super::outlier::argmin;
-use super::{FoldInMethod, Missing, Outlier, Reasoner};
+use super::{distinct, FoldInMethod, Missing, Outlier, Reasoner};
 
-/// Chains whose object answers are averaged.
+/// Chains whose object answers are averaged, and a memory mixed in.
+///
+/// With m(o | q) the chains' mean p(o|q) and a memory of share w,
+///
+/// p(o | q) = (1 - w) m(o | q) + w p_mem(o | q),
+///
+/// where the memory has an answer for q (it shares an object with some
+/// remembered scene), m(o | q) alone where not. `missing` ranks by it;
+/// `outlier` scores o by it with q = s∖o.
 #[derive(Debug, Clone)]
 pub struct Ensemble {
     members: Vec<Reasoner>,
+    memory: Option<(Memory, f64)>,
 }
 
 impl Ensemble {
+    /// One reasoner alone: its answers, fixed-point fold-in or not, with the
+    /// seed 0 for a Gibbs fold-in.
+    pub fn of(reasoner: Reasoner) -> Self {
+        Ensemble { members: vec![reasoner], memory: None }
+    }
+
+    /// The same chains with `memory` mixed in at share `share` (in [0, 1]).
+    pub fn with_memory(mut self, memory: Memory, share: f64) -> Self {
+        self.memory = Some((memory, share));
+        self
+    }
+
+    /// The memory and its share, if one is mixed in.
+    pub fn memory(&self) -> Option<(&Memory, f64)> {
+        self.memory.as_ref().map(|(m, w)| (m, *w))
+    }
+
     /// `model` and `chains - 1` more chains fitted on `corpus` from random
     /// starts at its K, alpha and beta (`sweeps` each, seeds from `seed`),
     /// every one averaged over `states` states `every` sweeps apart
@@ -45,7 +74,7 @@ impl Ensemble {
             let fit = LdaModel::fit(corpus, &params.check().expect("a fitted model's priors"));
             members.push(averaged(&fit));
         }
-        Ensemble { members }
+        Ensemble { members, memory: None }
     }
 
     /// The scenes a model holds, over its vocabulary in its id order: the
@@ -100,6 +129,10 @@ impl Ensemble {
                 *m += r.p_object(o as u32, &theta) / self.members.len() as f64;
             }
         }
+        if let Some(p) = self.memory.as_ref().and_then(|(m, w)| Some((m.p_objects(ids)?, *w))) {
+            let (mem, w) = p;
+            mean.iter_mut().zip(&mem).for_each(|(x, y)| *x = (1.0 - w) * *x + w * y);
+        }
         let mut present = vec![false; v];
         ids.iter().for_each(|&o| present[o as usize] = true);
         top_n(&mean, top, |o| !present[o as usize])
@@ -116,6 +149,15 @@ impl Ensemble {
         }
         let n = self.members.len() as f64;
         mean.iter_mut().for_each(|m| m.1 /= n);
+        if let Some((memory, w)) = &self.memory {
+            let objects = distinct(ids);
+            for (o, s) in mean.iter_mut() {
+                let rest: Vec<u32> = objects.iter().copied().filter(|x| x != o).collect();
+                if let Some(p) = memory.p_objects(&rest) {
+                    *s = (1.0 - w) * *s + w * p[*o as usize];
+                }
+            }
+        }
         mean
     }
 }
@@ -124,6 +166,7 @@ impl Ensemble {
 mod tests {
     use super::super::test_world;
     use super::*;
+    use cinet_lda::LdaParams;
 
     #[test]
     fn one_chain_is_the_averaged_reasoner_and_more_chains_answer_alike() {
@@ -155,5 +198,45 @@ mod tests {
         let none = three.outlier(&["c0o1", "zebra"]);
         assert_eq!((none.outlier, none.scores.len()), (None, 0));
         assert_eq!(none.unknown, ["zebra"]);
+    }
+
+    #[test]
+    fn memory_tells_what_too_few_contexts_cannot_and_share_zero_changes_nothing() {
+        // Four well-separated contexts, fitted with one: the contexts alone
+        // answer every scene with the objects popular overall.
+        let (_, four) = test_world::world_and_model(4, 32);
+        let corpus = Ensemble::model_corpus(&four);
+        let params = LdaParams { alpha: 0.1, beta: 0.01, sweeps: 50, ..LdaParams::new(1) };
+        let one = LdaModel::fit(&corpus, &params.check().unwrap());
+        let alone = Ensemble::of(Reasoner::new(&one, FoldInMethod::FixedPoint));
+        let memory = || Memory::from_model(&one, 20);
+        let none = alone.clone().with_memory(memory(), 0.0);
+        let mixed = alone.clone().with_memory(memory(), 0.8);
+        assert_eq!(mixed.memory().map(|(m, w)| (m.scenes(), w)), Some((400, 0.8)));
+        let own = |c: usize, got: &[(String, f64)]| {
+            got.iter().filter(|(l, _)| l.starts_with(&format!("c{c}o"))).count()
+        };
+        let (mut hits_alone, mut hits_mixed) = (0, 0);
+        for c in 0..4 {
+            let labels: Vec<String> = (0..4).map(|j| test_world::label(c, j)).collect();
+            assert_eq!(none.missing(&labels, 4), alone.missing(&labels, 4));
+            hits_alone += own(c, &alone.missing(&labels, 4).missing);
+            let m = mixed.missing(&labels, 4).missing;
+            hits_mixed += own(c, &m);
+            assert!(m.iter().all(|(_, p)| *p > 0.0 && *p < 1.0));
+            // An object of another context among them is named by the mix.
+            let mut with = labels.clone();
+            with.push(test_world::label((c + 1) % 4, 5));
+            assert_eq!(mixed.outlier(&with).outlier, Some(test_world::label((c + 1) % 4, 5)));
+            assert_eq!(none.outlier(&with), alone.outlier(&with));
+        }
+        assert_eq!(hits_mixed, 16, "the memory names each scene's own missing objects");
+        assert!(hits_alone <= 8, "one context cannot: {hits_alone} of 16");
+        // A scene the memory knows nothing of gets the contexts' answer.
+        let far = four.vocabulary().id(&test_world::label(3, 7)).unwrap();
+        let plain = Ensemble::of(Reasoner::new(&four, FoldInMethod::FixedPoint));
+        let blind = plain.clone().with_memory(Memory::from_scenes(&[vec![far]], 32, 5), 0.8);
+        let scene: Vec<String> = (0..4).map(|j| test_world::label(0, j)).collect();
+        assert_eq!(blind.missing(&scene, 3), plain.missing(&scene, 3));
     }
 }

@@ -1,7 +1,8 @@
 //! Scene reasoning with a fitted context model, its contexts (phi) held
 //! fixed: the context distribution of a scene, the objects most likely
 //! missing from it ([`missing`]) and the object least explained by the rest
-//! ([`outlier`]).
+//! ([`outlier`]); the scenes the model learned from, recalled as a second
+//! answer about objects ([`memory`], mixed in by [`Ensemble`]).
 //!
 //! It owns the query side only. Fitting and growing models is `cinet-lda`'s;
 //! reading files and printing JSON is the CLI's; the `reproduce reasoning`
@@ -9,6 +10,7 @@
 //! are `cinet-experiments`'.
 
 pub mod ensemble;
+pub mod memory;
 pub mod missing;
 pub mod outlier;
 
@@ -16,6 +18,7 @@ use cinet_lda::incremental::fold_in_ids;
 use cinet_lda::{LdaModel, Vocabulary};
 
 pub use ensemble::Ensemble;
+pub use memory::Memory;
 pub use missing::Missing;
 pub use outlier::Outlier;
 
