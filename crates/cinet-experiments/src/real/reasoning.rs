@@ -12,7 +12,8 @@
 
 use cinet::context_model::ContextModelParams;
 use cinet::policy::{Decider, FixedPolicy};
-use cinet::reasoning::{distinct, FoldInMethod, DEFAULT_STATES};
+use cinet::reasoning::memory::{DEFAULT_NEIGHBOURS, DEFAULT_SHARE};
+use cinet::reasoning::{distinct, Ensemble, FoldInMethod, Memory, DEFAULT_STATES};
 use cinet::{online, PolicySpec, Reasoner};
 use cinet_lda::rng::{derive_seed, Rng};
 use cinet_lda::{Corpus, LdaModel};
@@ -126,6 +127,7 @@ pub(super) fn reasoning(
         }
         let e = online::estimate(&train, base.clone(), &mut decider, None)?;
         rows.push(score_model(name, e.model.lda(), &trials, p.seed));
+        rows.push(score_with_memory(name, e.model.lda(), &trials));
     }
     let co = rows.iter().find(|r| r.method == "co-occurrence").map(|r| r.hits.clone());
     for r in rows.iter_mut().filter(|r| r.method != "co-occurrence") {
@@ -169,6 +171,17 @@ fn score_model(method: &str, lda: &LdaModel, trials: &[Trial], seed: u64) -> Rea
     let m = missing_accuracy(trials, |i, s| re.missing_ids(s, 5, at(i)));
     let o = outlier_accuracy(trials, |i, s| re.outlier_scores_ids(s, at(i)));
     row(method, Some(lda.contexts()), m, o)
+}
+
+/// [`score_model`]'s answers with the memory of the training scenes mixed
+/// in at the library's defaults (`cinet missing --neighbours 200`).
+fn score_with_memory(policy: &str, lda: &LdaModel, trials: &[Trial]) -> ReasoningRow {
+    let re = Reasoner::averaged(lda, DEFAULT_STATES, FoldInMethod::FixedPoint);
+    let e = Ensemble::of(re).with_memory(Memory::from_model(lda, DEFAULT_NEIGHBOURS), DEFAULT_SHARE);
+    let m = missing_accuracy(trials, |_, s| e.missing_ids(s, 5));
+    let o = outlier_accuracy(trials, |_, s| e.outlier_scores_ids(s));
+    let name = format!("{policy}, with memory ({DEFAULT_NEIGHBOURS} scenes, share {DEFAULT_SHARE})");
+    row(&name, Some(lda.contexts()), m, o)
 }
 
 /// The row of one method's scores.
