@@ -231,24 +231,33 @@ fn serve_answers_queries_as_the_commands_do() {
         v
     };
     let mut answers = vec![];
-    let settings: [&[&str]; 3] =
-        [&["--states", "50"], &["--states", "1"], &["--states", "10", "--states-every", "3"]];
-    for flag in settings {
-        let server =
-            Server::start(&d, &[&["--resume", "m.json", "--out", "s.json"][..], flag].concat());
+    // (how the contexts are read, the memory mixed into /missing and /outlier)
+    let memory: &[&str] = &["--neighbours", "20", "--neighbour-share", "0.5"];
+    let settings: [(&[&str], &[&str]); 4] = [
+        (&["--states", "50"], &[]),
+        (&["--states", "1"], &[]),
+        (&["--states", "10", "--states-every", "3"], &[]),
+        (&["--states", "10", "--states-every", "3"], memory),
+    ];
+    for (flag, mixed) in settings {
+        let start = [&["--resume", "m.json", "--out", "s.json"][..], flag, mixed].concat();
+        let server = Server::start(&d, &start);
         for (path, cmd) in
             [("/infer", "infer"), ("/missing?top=3", "missing"), ("/outlier", "outlier")]
         {
-            let extra: Vec<&str> =
-                if cmd == "missing" { [flag, &["--top", "3"]].concat() } else { flag.to_vec() };
+            let extra: Vec<&str> = match cmd {
+                "missing" => [flag, mixed, &["--top", "3"]].concat(),
+                "outlier" => [flag, mixed].concat(),
+                _ => flag.to_vec(),
+            };
             let (a, b) = (served(&server.addr, path), command(cmd, &extra));
-            assert_eq!(a, b, "{path} with {flag:?}");
+            assert_eq!(a, b, "{path} with {flag:?} {mixed:?}");
             answers.push(a);
         }
         server.stop();
     }
-    // The check can fail: averaged states and the learning state answer apart.
-    assert_ne!(answers[1], answers[4], "missing: 50 states against one");
+    assert_ne!(answers[10], answers[7], "missing: the memory mixed in against the contexts alone");
+    assert_eq!(answers[9], answers[6], "infer: the memory is no context");
     assert_ne!(answers[7], answers[4], "missing: 10 states 3 sweeps apart against one");
 }
 

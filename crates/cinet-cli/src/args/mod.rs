@@ -385,6 +385,24 @@ pub struct ContextsArgs {
     pub states_every: usize,
 }
 
+/// The scenes a model learned from, mixed into its answers about objects
+/// (`missing`, `outlier`, and `serve`'s).
+#[derive(Args, Debug)]
+pub struct MemoryArgs {
+    /// Also answer from the N scenes the model learned from that are most like the
+    /// query (cosine on their sets of objects, the nearest weighing most), mixed with the
+    /// contexts' answer (`missing`, `outlier`, `serve`'s /missing and /outlier; `--neighbour-share`). Cross-validated on
+    /// SUN RGB-D's training scenes, 200 of them raise a K = 21 model's missing top-5 from
+    /// 0.412 to 0.445 and its intruder score from 0.738 to 0.757
+    /// (`bench/scene_memory_cv.sh`). 0 asks the contexts alone.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub neighbours: usize,
+    /// The neighbours' share of a mixed answer, from 0 (the contexts alone) to 1.
+    #[arg(long, value_name = "W", default_value_t = cinet::reasoning::memory::DEFAULT_SHARE,
+          value_parser = values::share)]
+    pub neighbour_share: f64,
+}
+
 /// A model and the scenes to ask it about (`missing`, `outlier`).
 #[derive(Args, Debug)]
 pub struct QueryArgs {
@@ -407,18 +425,9 @@ pub struct QueryArgs {
     /// Gibbs sweeps of each chain `--chains` adds.
     #[arg(long, value_name = "N", default_value_t = 300, value_parser = values::at_least(1))]
     pub chain_sweeps: usize,
-    /// Also answer from the N scenes the model learned from that are most like the
-    /// query (cosine on their sets of objects, the nearest weighing most), mixed with the
-    /// contexts' answer (`missing`, `outlier`; `--neighbour-share`). Cross-validated on
-    /// SUN RGB-D's training scenes, 200 of them raise a K = 21 model's missing top-5 from
-    /// 0.412 to 0.445 and its intruder score from 0.738 to 0.757
-    /// (`bench/scene_memory_cv.sh`). 0 asks the contexts alone.
-    #[arg(long, value_name = "N", default_value_t = 0)]
-    pub neighbours: usize,
-    /// The neighbours' share of a mixed answer, from 0 (the contexts alone) to 1.
-    #[arg(long, value_name = "W", default_value_t = cinet::reasoning::memory::DEFAULT_SHARE,
-          value_parser = values::share)]
-    pub neighbour_share: f64,
+    /// The remembered scenes mixed into the answers.
+    #[command(flatten)]
+    pub memory: MemoryArgs,
     /// Seed of the gibbs fold-in (one seed per scene is derived from it).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -513,6 +522,9 @@ pub struct ServeArgs {
     /// commands do (the defaults are theirs, so the answers are theirs).
     #[command(flatten)]
     pub contexts: ContextsArgs,
+    /// The remembered scenes mixed into /missing and /outlier, as the commands mix them.
+    #[command(flatten)]
+    pub memory: MemoryArgs,
     /// Print the address served on as one JSON object on standard output.
     #[arg(long)]
     pub json: bool,

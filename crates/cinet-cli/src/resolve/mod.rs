@@ -28,8 +28,8 @@ pub use reproduce::{
 };
 
 use crate::args::{
-    DemoArgs, EstimateArgs, FitArgs, InferArgs, InspectArgs, MissingArgs, ModelArgs, OutlierArgs,
-    PolicyArgs, QueryArgs, RunArgs, SceneFormatArgs, ScenesArgs, ServeArgs, SynthArgs,
+    DemoArgs, EstimateArgs, FitArgs, InferArgs, InspectArgs, MemoryArgs, MissingArgs, ModelArgs,
+    OutlierArgs, PolicyArgs, QueryArgs, RunArgs, SceneFormatArgs, ScenesArgs, ServeArgs, SynthArgs,
 };
 
 /// Where scenes come from and how to read them.
@@ -486,16 +486,21 @@ pub struct Query {
     pub json: bool,
 }
 
+/// `--neighbours` and `--neighbour-share`: `None` for the contexts alone.
+fn memory(m: &MemoryArgs, fold_in: FoldInMethod) -> Result<Option<(usize, f64)>> {
+    if m.neighbours > 0 && fold_in == FoldInMethod::Gibbs {
+        let reason = "--neighbours mixes with the fixed point's answers; drop --fold-in gibbs";
+        return Err(cinet::Error::param("fold-in", "gibbs", reason).into());
+    }
+    Ok((m.neighbours > 0).then_some((m.neighbours, m.neighbour_share)))
+}
+
 fn query(a: QueryArgs) -> Result<Query> {
     if a.chains > 1 && a.contexts.fold_in == FoldInMethod::Gibbs {
         let reason = "--chains folds in by the fixed point; drop --fold-in gibbs";
         return Err(cinet::Error::param("fold-in", "gibbs", reason).into());
     }
-    if a.neighbours > 0 && a.contexts.fold_in == FoldInMethod::Gibbs {
-        let reason = "--neighbours mixes with the fixed point's answers; drop --fold-in gibbs";
-        return Err(cinet::Error::param("fold-in", "gibbs", reason).into());
-    }
-    let memory = (a.neighbours > 0).then_some((a.neighbours, a.neighbour_share));
+    let memory = memory(&a.memory, a.contexts.fold_in)?;
     let (model, fold_in, seed, json) = (a.model, a.contexts.fold_in, a.seed, a.json);
     let states = (a.contexts.states, a.contexts.states_every);
     let chains = (a.chains, a.chain_sweeps);
@@ -535,9 +540,9 @@ pub fn infer(a: InferArgs) -> Result<Infer> {
                       averaged; --chains is for missing and outlier";
         return Err(cinet::Error::param("chains", a.query.chains, reason).into());
     }
-    if a.query.neighbours > 0 {
+    if a.query.memory.neighbours > 0 {
         let reason = "a scene's neighbours are no context; --neighbours is for missing and outlier";
-        return Err(cinet::Error::param("neighbours", a.query.neighbours, reason).into());
+        return Err(cinet::Error::param("neighbours", a.query.memory.neighbours, reason).into());
     }
     if a.weigh_scores && a.query.contexts.fold_in == FoldInMethod::Gibbs {
         let reason = "--weigh-scores folds in by the fixed point; drop --fold-in gibbs";
@@ -587,6 +592,8 @@ pub struct Serve {
     /// The states the queries average the contexts over and the sweeps between two
     /// (`--states`, `--states-every`).
     pub states: (usize, usize),
+    /// The remembered scenes mixed into /missing and /outlier and their share.
+    pub memory: Option<(usize, f64)>,
     /// `--json`.
     pub json: bool,
     /// The zenoh bridge, if asked for.
@@ -650,6 +657,7 @@ pub fn serve(a: ServeArgs) -> Result<Serve> {
         cleanup: cinet_lda::Cleanup { min_scenes: 0, drop },
         fold_in: a.contexts.fold_in,
         states: (a.contexts.states, a.contexts.states_every),
+        memory: memory(&a.memory, a.contexts.fold_in)?,
         json: a.json,
         zenoh: zenoh(a.zenoh)?,
     })

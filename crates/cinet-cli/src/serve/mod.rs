@@ -33,7 +33,7 @@ use cinet::context_model::{ContextModel, PolicyState};
 use cinet::inspect::{self, context_names};
 use cinet::lda::scenes::{RawScene, ReadOptions, SceneReader};
 use cinet::policy::cinet::StreamNote;
-use cinet::reasoning::{FoldInMethod, Reasoner};
+use cinet::reasoning::{Ensemble, FoldInMethod, Memory, Reasoner};
 use cinet::{Policy, Schedule};
 use serde_json::{json, Value};
 use tokio::sync::oneshot;
@@ -64,30 +64,38 @@ impl Snapshot {
     }
 }
 
-/// How /infer, /missing and /outlier read a snapshot: the fold-in, and the
-/// states averaged and the sweeps between two (`--states`, `--states-every`).
-type Reading = (FoldInMethod, (usize, usize));
+/// How /infer, /missing and /outlier read a snapshot: the fold-in, the
+/// states averaged and the sweeps between two (`--states`, `--states-every`),
+/// and the remembered scenes mixed in (`--neighbours`, `--neighbour-share`).
+type Reading = (FoldInMethod, (usize, usize), Option<(usize, f64)>);
 
 /// What /infer, /missing and /outlier answer from: one snapshot's contexts
-/// averaged as `cinet missing` averages them, with that snapshot's names.
+/// averaged as `cinet missing` averages them, with that snapshot's names,
+/// and its scenes mixed in where `--neighbours` asks.
 struct Answers {
     snapshot: Arc<Snapshot>,
     reasoner: Reasoner,
+    mixed: Option<Ensemble>,
 }
 
 impl Answers {
-    /// `snapshot`'s answers: about `states * every` sweeps of a copy of its model.
-    fn of(snapshot: Arc<Snapshot>, (fold_in, (states, every)): Reading) -> Answers {
+    /// `snapshot`'s answers: about `states * every` sweeps of a copy of its
+    /// model, and an index of its scenes.
+    fn of(snapshot: Arc<Snapshot>, (fold_in, (states, every), memory): Reading) -> Answers {
         let t = Instant::now();
         let reasoner = Reasoner::averaged_every(&snapshot.lda, states, every, fold_in);
+        let mixed = memory.map(|(n, share)| {
+            let memory = Memory::from_model(&snapshot.lda, n);
+            Ensemble::of(reasoner.clone()).with_memory(memory, share)
+        });
         tracing::debug!(micros = t.elapsed().as_micros() as u64, "query contexts averaged");
-        Answers { snapshot, reasoner }
+        Answers { snapshot, reasoner, mixed }
     }
 
-    /// Whether the answers need sweeps of their own, and so their own thread:
-    /// one state is the snapshot's, read at once.
-    fn averaged((_, (states, _)): Reading) -> bool {
-        states > 1
+    /// Whether the answers need work of their own, and so their own thread:
+    /// one state without memory is the snapshot's, read at once.
+    fn averaged((_, (states, _), memory): Reading) -> bool {
+        states > 1 || memory.is_some()
     }
 }
 
@@ -189,7 +197,7 @@ pub fn run(s: Serve) -> Result<()> {
         .build()
         .context("starting the async runtime")?;
     let (jobs, queue) = mpsc::channel();
-    let reading = (s.fold_in, s.states);
+    let reading = (s.fold_in, s.states, s.memory);
     let first = Arc::new(Snapshot::of(&model));
     let app = Arc::new(App {
         snapshot: RwLock::new(Arc::clone(&first)),
@@ -387,7 +395,11 @@ async fn missing(State(app): State<Arc<App>>, Query(q): Query<Top>, body: String
     let raw = app.scene(&body)?;
     let a = app.answers();
     let i = app.queries.fetch_add(1, Ordering::Relaxed);
-    let m = a.reasoner.missing(&raw.labels, q.top.unwrap_or(10), crate::query::scene_seed(0, i));
+    let (top, seed) = (q.top.unwrap_or(10), crate::query::scene_seed(0, i));
+    let m = match &a.mixed {
+        Some(e) => e.missing(&raw.labels, top),
+        None => a.reasoner.missing(&raw.labels, top, seed),
+    };
     let missing: Vec<_> = m.missing.iter().map(|(o, p)| json!({ "object": o, "p": p })).collect();
     Ok(Json(app.line(i, &raw, json!({ "missing": missing, "unknown": m.unknown }))))
 }
@@ -397,7 +409,10 @@ async fn outlier(State(app): State<Arc<App>>, body: String) -> Answer {
     let raw = app.scene(&body)?;
     let a = app.answers();
     let i = app.queries.fetch_add(1, Ordering::Relaxed);
-    let o = a.reasoner.outlier(&raw.labels, crate::query::scene_seed(0, i));
+    let o = match &a.mixed {
+        Some(e) => e.outlier(&raw.labels),
+        None => a.reasoner.outlier(&raw.labels, crate::query::scene_seed(0, i)),
+    };
     let scores: serde_json::Map<String, Value> =
         o.scores.iter().map(|(l, s)| (l.clone(), json!(s))).collect();
     let fields = json!({ "outlier": o.outlier, "scores": scores, "unknown": o.unknown });

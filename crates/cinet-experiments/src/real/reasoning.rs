@@ -177,10 +177,12 @@ fn score_model(method: &str, lda: &LdaModel, trials: &[Trial], seed: u64) -> Rea
 /// in at the library's defaults (`cinet missing --neighbours 200`).
 fn score_with_memory(policy: &str, lda: &LdaModel, trials: &[Trial]) -> ReasoningRow {
     let re = Reasoner::averaged(lda, DEFAULT_STATES, FoldInMethod::FixedPoint);
-    let e = Ensemble::of(re).with_memory(Memory::from_model(lda, DEFAULT_NEIGHBOURS), DEFAULT_SHARE);
+    let e =
+        Ensemble::of(re).with_memory(Memory::from_model(lda, DEFAULT_NEIGHBOURS), DEFAULT_SHARE);
     let m = missing_accuracy(trials, |_, s| e.missing_ids(s, 5));
     let o = outlier_accuracy(trials, |_, s| e.outlier_scores_ids(s));
-    let name = format!("{policy}, with memory ({DEFAULT_NEIGHBOURS} scenes, share {DEFAULT_SHARE})");
+    let name =
+        format!("{policy}, with memory ({DEFAULT_NEIGHBOURS} scenes, share {DEFAULT_SHARE})");
     row(&name, Some(lda.contexts()), m, o)
 }
 
