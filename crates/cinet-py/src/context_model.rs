@@ -317,9 +317,11 @@ impl PyContextModel {
     /// `states_every` as in `infer`). Labels the model never saw are left
     /// out of the fold-in and never listed. `neighbours` > 0 mixes in the
     /// answer of that many remembered scenes most like this one, at share
-    /// `neighbour_share` (`--neighbours`, `--neighbour-share`).
+    /// `neighbour_share` (`--neighbours`, `--neighbour-share`; its default is
+    /// `cinet::reasoning::memory::DEFAULT_SHARE`, written out so that Python
+    /// shows it).
     #[pyo3(signature = (scene, top = 10, states = 50, states_every = 1, neighbours = 0,
-                        neighbour_share = cinet::reasoning::memory::DEFAULT_SHARE))]
+                        neighbour_share = 0.8))]
     fn missing(
         &mut self,
         scene: &Bound<'_, PyAny>,
@@ -343,7 +345,7 @@ impl PyContextModel {
     /// p(o | the rest) for each distinct known object; the label is None
     /// with fewer than two known objects.
     #[pyo3(signature = (scene, states = 50, states_every = 1, neighbours = 0,
-                        neighbour_share = cinet::reasoning::memory::DEFAULT_SHARE))]
+                        neighbour_share = 0.8))]
     fn outlier(
         &mut self,
         scene: &Bound<'_, PyAny>,

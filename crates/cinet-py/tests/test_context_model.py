@@ -1,6 +1,7 @@
 """cinet.ContextModel against `cinet estimate`, `run`, `inspect`, `missing`
 and `outlier`: the same answers and the same files, both ways."""
 
+import inspect
 import json
 import warnings
 
@@ -177,6 +178,9 @@ def test_neighbours_are_the_clis(cli, corpus, estimated):
     assert (label, dict(scores)) == (odd["outlier"], odd["scores"])
     with pytest.raises(ValueError, match="neighbour_share must be from 0 to 1"):
         model.missing(scene, neighbours=5, neighbour_share=1.5)
+    # The default share is the CLI's.
+    default = inspect.signature(cinet.ContextModel.missing).parameters["neighbour_share"].default
+    assert f"to 1 [default: {default}]" in cli("missing", "--help")
 
 
 def test_the_lda_state_is_an_lda(estimated):
