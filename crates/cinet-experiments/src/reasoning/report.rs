@@ -20,9 +20,12 @@ fn csv_cell(x: Option<f64>) -> String {
     x.map_or(String::new(), |x| format!("{x:.4}"))
 }
 
-/// A row's three missing-object accuracies, each `None` if it has none.
-fn missing(r: &Row) -> [Option<f64>; 3] {
-    r.missing.map(|m| m.map(Some)).unwrap_or([None; 3])
+/// A row's accuracies in the results table's order (missing top-1, 5 and
+/// 10, the two intruders, the two category columns), `None` where it has none.
+fn accuracies(r: &Row) -> [Option<f64>; 7] {
+    let m = r.missing.map(|m| m.map(Some)).unwrap_or([None; 3]);
+    let (u, p, k, c) = (r.outlier_uniform, r.outlier_popular, r.category_knn, r.category_centroid);
+    [m[0], m[1], m[2], u, p, k, c]
 }
 
 impl Report {
@@ -147,18 +150,8 @@ impl Report {
             "category centroid",
         ]);
         for r in &self.rows {
-            let m = missing(r);
-            t.push([
-                r.method.clone(),
-                r.contexts.map_or("—".into(), |k| k.to_string()),
-                cell(m[0]),
-                cell(m[1]),
-                cell(m[2]),
-                cell(r.outlier_uniform),
-                cell(r.outlier_popular),
-                cell(r.category_knn),
-                cell(r.category_centroid),
-            ]);
+            let head = [r.method.clone(), r.contexts.map_or("—".into(), |k| k.to_string())];
+            t.push(head.into_iter().chain(accuracies(r).map(cell)));
         }
         t
     }
@@ -276,28 +269,18 @@ impl Report {
         )
         .quoted("method");
         for r in &self.rows {
-            let m = missing(r);
+            let contexts = r.contexts.map_or(String::new(), |k| k.to_string());
             t.push(
-                [
-                    self.dataset.clone(),
-                    r.method.clone(),
-                    r.contexts.map_or(String::new(), |k| k.to_string()),
-                    csv_cell(m[0]),
-                    csv_cell(m[1]),
-                    csv_cell(m[2]),
-                    csv_cell(r.outlier_uniform),
-                    csv_cell(r.outlier_popular),
-                    csv_cell(r.category_knn),
-                    csv_cell(r.category_centroid),
-                    self.trials.to_string(),
-                ]
-                .into_iter()
-                .chain(
-                    [r.missing_by_size, r.outlier_by_size]
-                        .into_iter()
-                        .flat_map(|by| (0..3).map(move |b| csv_cell(self.in_bucket(by, b)))),
-                )
-                .chain(paired_cells(r.vs_cooccurrence)),
+                [self.dataset.clone(), r.method.clone(), contexts]
+                    .into_iter()
+                    .chain(accuracies(r).map(csv_cell))
+                    .chain([self.trials.to_string()])
+                    .chain(
+                        [r.missing_by_size, r.outlier_by_size]
+                            .into_iter()
+                            .flat_map(|by| (0..3).map(move |b| csv_cell(self.in_bucket(by, b)))),
+                    )
+                    .chain(paired_cells(r.vs_cooccurrence)),
             );
         }
         t.csv()
