@@ -652,6 +652,13 @@ mod tests {
         assert!(chosen.missing.unwrap()[1] > pop.missing.unwrap()[1], "{chosen:?}");
         // The held-out criterion finds the three rooms.
         assert_eq!(row("heldout-grown").contexts, Some(3), "{:?}", r.rows);
+        // The grown model with the training scenes mixed in, and the memory alone.
+        let mixed = row("heldout-grown, K = 3, 5 states, with memory");
+        assert_eq!(mixed.contexts, Some(3));
+        assert!(mixed.missing.unwrap()[1] > pop.missing.unwrap()[1], "{mixed:?}");
+        assert!(mixed.outlier_popular.unwrap() > 0.7, "{mixed:?}");
+        assert!(row("heldout-grown and 1 more chains, with memory").missing.is_some());
+        assert_eq!(row("memory alone").contexts, None);
         let md = r.markdown("cinet reproduce reasoning");
         assert!(md.contains("| popularity |") && md.contains("Deveaud"));
         assert_eq!(r.csv().lines().count(), r.rows.len() + 1);
