@@ -92,17 +92,24 @@ impl Memory {
     /// similarity), most similar first, ties to the earlier scene; only
     /// scenes sharing an object with the query.
     pub fn nearest(&self, query: &[u32]) -> Vec<(usize, f64)> {
-        let mut overlap: std::collections::HashMap<u32, u32> = Default::default();
+        // A dense count over the scenes, and the scenes it touched: cheaper
+        // than a map where common objects (wall, floor) reach most scenes.
+        let mut overlap = vec![0u32; self.scenes.len()];
+        let mut touched = Vec::new();
         for &o in query {
             for &d in &self.postings[o as usize] {
-                *overlap.entry(d).or_default() += 1;
+                if overlap[d as usize] == 0 {
+                    touched.push(d);
+                }
+                overlap[d as usize] += 1;
             }
         }
         let q = query.len() as f64;
-        let mut near: Vec<(usize, f64)> = overlap
+        let mut near: Vec<(usize, f64)> = touched
             .into_iter()
-            .map(|(d, n)| {
-                (d as usize, n as f64 / (q * self.scenes[d as usize].len() as f64).sqrt())
+            .map(|d| {
+                let (d, n) = (d as usize, overlap[d as usize] as f64);
+                (d, n / (q * self.scenes[d].len() as f64).sqrt())
             })
             .collect();
         let order = |a: &(usize, f64), b: &(usize, f64)| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0));
