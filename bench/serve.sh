@@ -2,8 +2,8 @@
 # Requests per second and p50/p99 latency of `cinet serve` on loopback, for
 # /infer (no learning) and /scenes (the online step), at 25 contexts and
 # 1,000 objects. Bounded: each run stops after REQUESTS requests or 30 s.
-# Goals (issue 12): infer p99 under 1 ms, learning at least 1,000 scenes/s. Last, both at
-# once, at --states 50 and 1.
+# Goals (issue 12): infer p99 under 1 ms, learning at least 1,000 scenes/s. Then both at
+# once, at --states 50 and 1; last, /missing with and without --neighbours 200.
 #
 #     bash bench/serve.sh [REQUESTS] [CLIENTS]
 set -euo pipefail
@@ -53,5 +53,13 @@ for states in 50 1; do
   SCENES=$!
   "$LOAD" "$ADDR" /infer "$DIR/queries.jsonl" --seconds 1 --requests "$REQUESTS" --clients 1
   wait "$SCENES"
+  kill -TERM "$PID"; wait "$PID" || true
+done
+# /missing from the contexts alone and with the model's 1,000 scenes mixed in (--neighbours 200),
+# no learning: what recalling the nearest scenes costs a query.
+for neighbours in 0 200; do
+  serve_on --policy fixed:25 --neighbours "$neighbours"
+  echo "/missing, --neighbours $neighbours:"
+  "$LOAD" "$ADDR" /missing "$DIR/queries.jsonl" --requests "$REQUESTS" --clients 1
   kill -TERM "$PID"; wait "$PID" || true
 done
