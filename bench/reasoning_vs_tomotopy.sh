@@ -16,17 +16,6 @@ root=$(cd "$here/.." && pwd)
 venv="$here/.venv"
 . "$here/venv.sh"
 bench_venv "$venv" "${TOMOTOPY[@]}"
-dir=""
-if [ "${1:-}" = "--trials" ]; then
-  dir=$2
-  shift 2
-fi
-[ "${1:-}" = "--" ] && shift
-if [ -z "$dir" ]; then
-  dir=$(mktemp -d)
-  trap 'rm -rf "$dir"' EXIT
-  (cd "$root" && cargo build --release --quiet --bin cinet)
-  "$root/target/release/cinet" reproduce reasoning \
-    --data "$root/../shared/data/sunrgbd/scenes.jsonl" --min-scenes 3 --out "$dir" --quiet >/dev/null
-fi
-"$venv/bin/python" "$here/reasoning_vs_tomotopy.py" "$dir" "$@"
+. "$here/reasoning_trials.sh"
+reasoning_trials "$root" "$@"
+"$venv/bin/python" "$here/reasoning_vs_tomotopy.py" "$TRIALS" "${REST[@]}"

@@ -14,17 +14,6 @@ root=$(cd "$here/.." && pwd)
 venv="$here/.venv"
 . "$here/venv.sh"
 bench_venv "$venv" "${TOMOTOPY[@]}"
-dir=""
-if [ "${1:-}" = "--trials" ]; then
-  dir=$2
-  shift 2
-fi
-[ "${1:-}" = "--" ] && shift
-(cd "$root" && cargo build --release --quiet --bin cinet)
-if [ -z "$dir" ]; then
-  dir=$(mktemp -d)
-  trap 'rm -rf "$dir"' EXIT
-  "$root/target/release/cinet" reproduce reasoning \
-    --data "$root/../shared/data/sunrgbd/scenes.jsonl" --min-scenes 3 --out "$dir" --quiet >/dev/null
-fi
-"$venv/bin/python" "$here/scene_memory_cv.py" "$dir" --cinet "$root/target/release/cinet" "$@"
+. "$here/reasoning_trials.sh"
+reasoning_trials "$root" "$@"
+"$venv/bin/python" "$here/scene_memory_cv.py" "$TRIALS" --cinet "$root/target/release/cinet" "${REST[@]}"

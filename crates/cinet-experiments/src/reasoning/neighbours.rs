@@ -37,18 +37,12 @@ impl Neighbours {
         Neighbours { popularity, memory: Memory::from_scenes(scenes, objects, k), objects }
     }
 
-    /// The `k` nearest training scenes of the distinct objects `query`, as
-    /// (scene, similarity), most similar first.
-    pub fn nearest(&self, query: &[u32]) -> Vec<(usize, f64)> {
-        self.memory.nearest(query)
-    }
-
     /// The `top` objects not in `ids` that the scene's neighbours hold most.
     pub fn missing(&self, ids: &[u32], top: usize) -> Vec<(u32, f64)> {
         let given = distinct(ids);
         let mut scores: Vec<f64> =
             (0..self.objects as u32).map(|o| self.popularity.p(o) * 1e-9).collect();
-        for (d, sim) in self.nearest(&given) {
+        for (d, sim) in self.memory.nearest(&given) {
             self.memory.scene(d).iter().for_each(|&o| scores[o as usize] += sim);
         }
         top_n(&scores, top, |o| !given.contains(&o))
@@ -65,7 +59,7 @@ impl Neighbours {
             .map(|&o| {
                 let rest: Vec<u32> = objects.iter().copied().filter(|&x| x != o).collect();
                 let (mut held, mut total) = (0.0, 0.0);
-                for (d, sim) in self.nearest(&rest) {
+                for (d, sim) in self.memory.nearest(&rest) {
                     total += sim;
                     if self.memory.scene(d).contains(&o) {
                         held += sim;
@@ -85,11 +79,8 @@ mod tests {
     fn neighbours_are_the_most_similar_scenes_and_vote_by_similarity() {
         // 0, 1, 2 form a kitchen; 3, 4 an office; 5 is in one office scene.
         let train = vec![vec![0, 1, 2], vec![0, 1], vec![3, 4, 5], vec![3, 4], vec![0, 2, 2]];
+        // The recall itself is `Memory::nearest`'s, tested there.
         let n = Neighbours::from_scenes(&train, 6, 2);
-        let near = n.nearest(&[0, 1]);
-        // [0, 1] itself (cosine 1), then [0, 1, 2] (2 / sqrt(6)).
-        assert_eq!(near.iter().map(|x| x.0).collect::<Vec<_>>(), vec![1, 0]);
-        assert!((near[1].1 - 2.0 / 6f64.sqrt()).abs() < 1e-12);
         // The kitchen's neighbours hold 2, not the office's objects.
         assert_eq!(n.missing(&[0, 1], 1)[0].0, 2);
         assert_eq!(n.missing(&[3], 1)[0].0, 4);

@@ -12,7 +12,7 @@ use cinet_lda::{Corpus, LdaModel, LdaParams};
 use super::memory::Memory;
 use super::missing::top_n;
 use super::outlier::argmin;
-use super::{distinct, FoldInMethod, Missing, Outlier, Reasoner};
+use super::{FoldInMethod, Missing, Outlier, Reasoner};
 
 /// Chains whose object answers are averaged, and a memory mixed in.
 ///
@@ -129,9 +129,10 @@ impl Ensemble {
                 *m += r.p_object(o as u32, &theta) / self.members.len() as f64;
             }
         }
-        if let Some(p) = self.memory.as_ref().and_then(|(m, w)| Some((m.p_objects(ids)?, *w))) {
-            let (mem, w) = p;
-            mean.iter_mut().zip(&mem).for_each(|(x, y)| *x = (1.0 - w) * *x + w * y);
+        if let Some((memory, w)) = &self.memory {
+            if let Some(mem) = memory.p_objects(ids) {
+                mean.iter_mut().zip(&mem).for_each(|(x, y)| *x = (1.0 - w) * *x + w * y);
+            }
         }
         let mut present = vec![false; v];
         ids.iter().for_each(|&o| present[o as usize] = true);
@@ -150,7 +151,8 @@ impl Ensemble {
         let n = self.members.len() as f64;
         mean.iter_mut().for_each(|m| m.1 /= n);
         if let Some((memory, w)) = &self.memory {
-            let objects = distinct(ids);
+            // The scored ids are the scene's distinct objects, in order.
+            let objects: Vec<u32> = mean.iter().map(|m| m.0).collect();
             for (o, s) in mean.iter_mut() {
                 let rest: Vec<u32> = objects.iter().copied().filter(|x| x != o).collect();
                 if let Some(p) = memory.p_objects(&rest) {
