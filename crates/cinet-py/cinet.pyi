@@ -137,6 +137,8 @@ class ContextModel:
         states_every: int = 1,
         neighbours: int = 0,
         neighbour_share: float = 0.8,
+        completer: Optional[Union[str, os.PathLike]] = None,
+        completer_share: float = 0.5,
     ) -> list[Tuple[str, float]]:
         """The objects most likely missing from a scene (`cinet missing`)."""
     def outlier(
@@ -146,6 +148,8 @@ class ContextModel:
         states_every: int = 1,
         neighbours: int = 0,
         neighbour_share: float = 0.8,
+        completer: Optional[Union[str, os.PathLike]] = None,
+        completer_share: float = 0.5,
     ) -> Tuple[Optional[str], list[Tuple[str, float]]]:
         """The object least explained by the rest (`cinet outlier`), and every score."""
     def save(self, path: Union[str, os.PathLike]) -> None:

@@ -22,6 +22,7 @@ mod run;
 mod serve;
 mod synth;
 mod train;
+mod train_completer;
 
 use args::Command;
 use clap::Parser;
@@ -47,6 +48,7 @@ fn main() -> std::process::ExitCode {
         Command::Outlier(a) => resolve::outlier(a).and_then(outlier::run),
         Command::Inspect(a) => resolve::inspect(a).and_then(inspect::run),
         Command::Infer(a) => resolve::infer(a).and_then(infer::run),
+        Command::TrainCompleter(a) => resolve::train_completer(a).and_then(train_completer::run),
         Command::Serve(a) => resolve::serve(a).and_then(serve::run),
         Command::Completions(a) => manual::completions(a),
         Command::Man(a) => manual::man(a),
@@ -126,6 +128,7 @@ fn command_name(c: &Command) -> String {
         Command::Outlier(_) => "outlier",
         Command::Inspect(_) => "inspect",
         Command::Infer(_) => "infer",
+        Command::TrainCompleter(_) => "train-completer",
         Command::Serve(_) => "serve",
         Command::Completions(_) => "completions",
         Command::Man(_) => "man",

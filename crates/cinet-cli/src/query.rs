@@ -5,7 +5,7 @@
 use std::io::{self, Write};
 
 use anyhow::{Context, Result};
-use cinet::reasoning::{Ensemble, Memory, Missing, Outlier, Reasoner};
+use cinet::reasoning::{Completer, Ensemble, Memory, Missing, Outlier, Reasoner};
 use cinet_lda::scenes::{RawScene, ReadOptions};
 use cinet_lda::Error;
 use serde_json::Value;
@@ -23,21 +23,28 @@ pub fn reasoner(q: &Query) -> Result<Answerer> {
     let many = if chains > 1 {
         let corpus = Ensemble::model_corpus(&model);
         Ensemble::fit(&model, &corpus, chains, q.states, sweeps, q.seed)
-    } else if q.memory.is_some() {
+    } else if q.memory.is_some() || q.completer.is_some() {
         Ensemble::of(Reasoner::averaged_every(&model, states, every, q.fold_in))
     } else {
         return Ok(Answerer::One(Reasoner::averaged_every(&model, states, every, q.fold_in)));
     };
-    Ok(Answerer::Many(match q.memory {
+    let many = match q.memory {
         Some((neighbours, share)) => {
             many.with_memory(Memory::from_model(&model, neighbours), share)
+        }
+        None => many,
+    };
+    Ok(Answerer::Many(match &q.completer {
+        Some((file, share)) => {
+            many.with_completer(Completer::load(file)?.align(model.vocabulary()), *share)
         }
         None => many,
     }))
 }
 
 /// What answers `missing` and `outlier`: the model alone, or it and more
-/// chains (`--chains`) and the scenes it learned from (`--neighbours`).
+/// chains (`--chains`), the scenes it learned from (`--neighbours`) and a
+/// completer (`--completer`).
 pub enum Answerer {
     /// The model's contexts.
     One(Reasoner),

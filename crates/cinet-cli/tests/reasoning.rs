@@ -244,6 +244,59 @@ fn neighbours_mix_in_the_remembered_scenes_and_share_zero_is_the_contexts_alone(
 }
 
 #[test]
+fn a_trained_completer_mixes_in_and_share_zero_is_the_rest_alone() {
+    let d = fitted("completer");
+    let train = ["train-completer", "--model", "model.json", "--out", "c.safetensors"];
+    let out = d.run(&[&train[..], &["--hidden", "16", "--epochs", "30", "--json"]].concat(), "");
+    let summary = &json_lines(&out)[0];
+    assert_eq!(summary["format"], "cinet.train-completer");
+    assert_eq!((summary["objects"].clone(), summary["scenes"].clone()), (8.into(), 60.into()));
+    let args = ["missing", "--model", "model.json", "--scenes", "-", "--top", "3", "--json"];
+    let run = |extra: &[&str]| json_lines(&d.run(&[&args[..], extra].concat(), QUERIES));
+    let alone = run(&[]);
+    let mixed = run(&["--completer", "c.safetensors"]);
+    assert_ne!(mixed, alone, "the completer's answer is mixed in");
+    assert_eq!(mixed[0]["missing"][0]["object"], "k3", "k0 k1 k2 misses k3 either way");
+    assert_eq!(keys(&mixed[1]), keys(&alone[1]), "the contract's fields");
+    assert_eq!(run(&["--completer", "c.safetensors", "--completer-share", "0"]), alone);
+    let both = run(&["--completer", "c.safetensors", "--neighbours", "10"]);
+    assert_ne!(both, mixed, "with the memory too");
+    let out = d.run(
+        &[
+            "outlier",
+            "--model",
+            "model.json",
+            "--scenes",
+            "-",
+            "--completer",
+            "c.safetensors",
+            "--json",
+        ],
+        QUERIES,
+    );
+    assert_eq!(json_lines(&out)[1]["outlier"], "b2");
+    d.write("bad.safetensors", "{}");
+    for (extra, says) in [
+        (vec!["infer", "--completer", "c.safetensors"], "completer"),
+        (vec!["missing", "--completer", "c.safetensors", "--fold-in", "gibbs"], "completer"),
+        (
+            vec!["missing", "--completer", "c.safetensors", "--completer-share", "1.5"],
+            "completer-share",
+        ),
+        (vec!["missing", "--completer", "nope.safetensors"], "nope.safetensors"),
+        (vec!["missing", "--completer", "bad.safetensors"], "bad.safetensors"),
+        (vec!["missing", "--completer", "model.json"], "model.json"),
+    ] {
+        let out = d.run(&[&extra[..], &["--model", "model.json", "--scenes", "-"]].concat(), "");
+        assert!(!out.status.success(), "{extra:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(says), "{extra:?}: {err}");
+    }
+    let out = d.run(&["train-completer", "--model", "model.json", "--out", "x", "--drop", "1"], "");
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("drop"));
+}
+
+#[test]
 fn bad_lines_fail_or_are_skipped_and_reported() {
     let d = fitted("bad");
     let input = "{\"objects\": [\"k0\", \"k1\"]}\nnot json\n{\"objects\": [\"b0\", \"b1\"]}\n";

@@ -37,6 +37,9 @@ pub enum Error {
         /// The network's input dimension.
         input: usize,
     },
+    /// A bag network's settings, items or file are wrong ([`crate::bag`]).
+    #[error("{0}")]
+    Bag(String),
     /// A data set or batch is empty where data is needed.
     #[error("empty data set: {what}")]
     EmptyData {

@@ -16,6 +16,7 @@
 #![deny(missing_docs)]
 
 mod activation;
+pub mod bag;
 mod batch;
 pub mod cell;
 pub mod error;
@@ -31,6 +32,7 @@ pub mod scalar;
 pub mod train;
 pub mod weights;
 
+pub use bag::{BagConfig, BagNet};
 pub use cell::CellKind;
 pub use error::{Error, Result};
 pub use loss::Objective;

@@ -8,7 +8,7 @@ use std::sync::Mutex;
 use cinet::context_model::{ContextModelParams, PolicyState};
 use cinet::policy::cinet::{SceneShape, StreamNote};
 use cinet::policy::{Decider, Policy};
-use cinet::reasoning::{Ensemble, Memory, Reasoner};
+use cinet::reasoning::{Completer, Ensemble, Memory, Reasoner};
 use cinet::{online, ContextModel, IncrementNet, PolicySpec, Schedule};
 use numpy::PyArray1;
 use pyo3::prelude::*;
@@ -61,8 +61,19 @@ fn warn_towards_heldout(py: Python<'_>, note: &str) -> PyResult<()> {
     PyErr::warn(py, &warning, &std::ffi::CString::new(note).unwrap_or_default(), 1)
 }
 
-/// What `answers` was built for: (states, states_every), neighbours, and the share's bits.
-type AnswersKey = ((usize, usize), usize, u64);
+/// What `answers` was built for: (states, states_every), neighbours, the share's bits, and
+/// the completer file with its share's bits.
+type AnswersKey = ((usize, usize), usize, u64, Option<(PathBuf, u64)>);
+
+/// `neighbour_share` or `completer_share`, checked to be in [0, 1].
+fn share_in_range(name: &str, share: f64) -> PyResult<f64> {
+    if (0.0..=1.0).contains(&share) {
+        Ok(share)
+    } else {
+        let e = format!("{name} must be from 0 to 1, not {share}");
+        Err(pyo3::exceptions::PyValueError::new_err(e))
+    }
+}
 
 impl PyContextModel {
     fn reasoner(&mut self, states: (usize, usize)) -> PyResult<&Reasoner> {
@@ -70,22 +81,33 @@ impl PyContextModel {
     }
 
     /// The contexts averaged over `states`, with `neighbours` remembered
-    /// scenes mixed in at `share` (as `cinet missing --neighbours`).
+    /// scenes (if any) mixed in at `share` (as `cinet missing --neighbours`)
+    /// and the completer file (if any) at its share (`--completer`).
     fn answers(
         &mut self,
+        py: Python<'_>,
         states: (usize, usize),
-        neighbours: usize,
-        share: f64,
+        (neighbours, share): (usize, f64),
+        completer: Option<(PathBuf, f64)>,
     ) -> PyResult<&Ensemble> {
-        if !(0.0..=1.0).contains(&share) {
-            let e = format!("neighbour_share must be from 0 to 1, not {share}");
-            return Err(pyo3::exceptions::PyValueError::new_err(e));
-        }
-        let key = (states, neighbours, share.to_bits());
+        let share = share_in_range("neighbour_share", share)?;
+        let key = (
+            states,
+            neighbours,
+            share.to_bits(),
+            completer.as_ref().map(|(f, w)| (f.clone(), w.to_bits())),
+        );
         if self.answers.as_ref().is_none_or(|a| a.0 != key) {
-            let r = self.reasoner(states)?.clone();
-            let memory = Memory::from_model(self.model.lda(), neighbours);
-            self.answers = Some((key, Ensemble::of(r).with_memory(memory, share)));
+            let mut e = Ensemble::of(self.reasoner(states)?.clone());
+            if neighbours > 0 {
+                e = e.with_memory(Memory::from_model(self.model.lda(), neighbours), share);
+            }
+            if let Some((file, w)) = completer {
+                let w = share_in_range("completer_share", w)?;
+                let c = Completer::load(&file).py_err(py)?;
+                e = e.with_completer(c.align(self.model.lda().vocabulary()), w);
+            }
+            self.answers = Some((key, e));
         }
         Ok(&self.answers.as_ref().expect("built above").1)
     }
@@ -319,21 +341,28 @@ impl PyContextModel {
     /// answer of that many remembered scenes most like this one, at share
     /// `neighbour_share` (`--neighbours`, `--neighbour-share`; its default is
     /// `cinet::reasoning::memory::DEFAULT_SHARE`, written out so that Python
-    /// shows it).
+    /// shows it). `completer`, a file of `cinet train-completer`, mixes in
+    /// its answer at `completer_share` (`--completer`, `--completer-share`;
+    /// `cinet::reasoning::completion::DEFAULT_SHARE`).
     #[pyo3(signature = (scene, top = 10, states = 50, states_every = 1, neighbours = 0,
-                        neighbour_share = 0.8))]
+                        neighbour_share = 0.8, completer = None, completer_share = 0.5))]
+    #[allow(clippy::too_many_arguments)]
     fn missing(
         &mut self,
+        py: Python<'_>,
         scene: &Bound<'_, PyAny>,
         top: usize,
         states: usize,
         states_every: usize,
         neighbours: usize,
         neighbour_share: f64,
+        completer: Option<PathBuf>,
+        completer_share: f64,
     ) -> PyResult<Vec<(String, f64)>> {
         let labels = scenes::labels(scene)?;
-        if neighbours > 0 {
-            let e = self.answers((states, states_every), neighbours, neighbour_share)?;
+        if neighbours > 0 || completer.is_some() {
+            let c = completer.map(|f| (f, completer_share));
+            let e = self.answers(py, (states, states_every), (neighbours, neighbour_share), c)?;
             return Ok(e.missing(&labels, top).missing);
         }
         Ok(self.reasoner((states, states_every))?.missing(&labels, top, 0).missing)
@@ -341,22 +370,28 @@ impl PyContextModel {
 
     /// The object of a scene least explained by the rest (`cinet outlier`;
     /// `states`, `states_every` as in `infer`, `neighbours` and
-    /// `neighbour_share` as in `missing`): `(label, scores)`, with `scores`
-    /// p(o | the rest) for each distinct known object; the label is None
-    /// with fewer than two known objects.
+    /// `neighbour_share`, `completer` and `completer_share` as in `missing`):
+    /// `(label, scores)`, with `scores` p(o | the rest) for each distinct
+    /// known object; the label is None with fewer than two known objects.
     #[pyo3(signature = (scene, states = 50, states_every = 1, neighbours = 0,
-                        neighbour_share = 0.8))]
+                        neighbour_share = 0.8, completer = None, completer_share = 0.5))]
+    #[allow(clippy::too_many_arguments)]
     fn outlier(
         &mut self,
+        py: Python<'_>,
         scene: &Bound<'_, PyAny>,
         states: usize,
         states_every: usize,
         neighbours: usize,
         neighbour_share: f64,
+        completer: Option<PathBuf>,
+        completer_share: f64,
     ) -> PyResult<(Option<String>, Scores)> {
         let labels = scenes::labels(scene)?;
-        let o = if neighbours > 0 {
-            self.answers((states, states_every), neighbours, neighbour_share)?.outlier(&labels)
+        let o = if neighbours > 0 || completer.is_some() {
+            let c = completer.map(|f| (f, completer_share));
+            self.answers(py, (states, states_every), (neighbours, neighbour_share), c)?
+                .outlier(&labels)
         } else {
             self.reasoner((states, states_every))?.outlier(&labels, 0)
         };

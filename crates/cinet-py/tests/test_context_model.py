@@ -183,6 +183,29 @@ def test_neighbours_are_the_clis(cli, corpus, estimated):
     assert f"to 1 [default: {default}]" in cli("missing", "--help")
 
 
+def test_a_completer_is_the_clis(cli, corpus, estimated, tmp_path):
+    path, model = estimated
+    net = str(tmp_path / "c.safetensors")
+    cli("train-completer", "--model", path, "--out", net, "--hidden", 16, "--epochs", 2)
+    scene = cinet.read_scenes(corpus)[0]
+    args = ("--model", path, "--scenes", corpus, "--states", 5, "--neighbours", 20,
+            "--completer", net, "--completer-share", 0.4, "--json")
+    mixed = json_lines(cli("missing", *args, "--top", 3))
+    kw = dict(states=5, neighbours=20, completer=net, completer_share=0.4)
+    got = model.missing(scene, 3, **kw)
+    assert got == [(m["object"], m["p"]) for m in mixed[0]["missing"]]
+    assert got != model.missing(scene, 3, states=5, neighbours=20)
+    odd = json_lines(cli("outlier", *args))[0]
+    label, scores = model.outlier(scene, **kw)
+    assert (label, dict(scores)) == (odd["outlier"], odd["scores"])
+    with pytest.raises(ValueError, match="completer_share must be from 0 to 1"):
+        model.missing(scene, completer=net, completer_share=1.5)
+    with pytest.raises(OSError):
+        model.missing(scene, completer=str(tmp_path / "nope"))
+    default = inspect.signature(cinet.ContextModel.missing).parameters["completer_share"].default
+    assert f"to 1; the contexts and the neighbours, mixed as `--neighbour-share` says, have the rest [default: {default}]" in " ".join(cli("missing", "--help").split())
+
+
 def test_the_lda_state_is_an_lda(estimated):
     _, model = estimated
     lda = model.lda

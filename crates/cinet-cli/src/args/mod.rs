@@ -70,6 +70,9 @@ pub enum Command {
     Inspect(InspectArgs),
     /// Each scene's context distribution and most likely context, learning nothing.
     Infer(InferArgs),
+    /// Train a completer on the scenes a model learned from: a network that names the
+    /// objects a scene lacks, for `missing` and `outlier --completer`.
+    TrainCompleter(TrainCompleterArgs),
     /// An HTTP JSON service around one context model: learn from POSTed
     /// scenes, answer infer, missing, outlier and the model summary.
     ///
@@ -403,6 +406,51 @@ pub struct MemoryArgs {
     pub neighbour_share: f64,
 }
 
+/// A completer mixed into the answers about objects (`missing`, `outlier`).
+#[derive(Args, Debug)]
+pub struct CompleterArgs {
+    /// Also answer with this completer (`cinet train-completer`), mixed with the contexts'
+    /// answer and the neighbours' (`--completer-share`). Cross-validated on SUN RGB-D's
+    /// training scenes (`bench/completer_cv.sh`), it raises the missing top-5 and the intruder
+    /// score of a K = 21 model with 200 neighbours; see the README's "Scene reasoning".
+    #[arg(long, value_name = "FILE")]
+    pub completer: Option<PathBuf>,
+    /// The completer's share of a mixed answer, from 0 to 1; the contexts and the
+    /// neighbours, mixed as `--neighbour-share` says, have the rest.
+    #[arg(long, value_name = "W", default_value_t = cinet::reasoning::completion::DEFAULT_SHARE,
+          value_parser = values::share)]
+    pub completer_share: f64,
+}
+
+/// `cinet train-completer`.
+#[derive(Args, Debug)]
+pub struct TrainCompleterArgs {
+    /// A context model (`cinet estimate` or `cinet run --out`) or an LDA model (`cinet fit
+    /// --out`): the scenes it holds are the training scenes.
+    #[arg(long, value_name = "MODEL")]
+    pub model: PathBuf,
+    /// Where the completer goes (safetensors, the objects it knows in its metadata).
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// Hidden units.
+    #[arg(long, value_name = "N", default_value_t = cinet_nn::BagConfig::default().hidden,
+          value_parser = values::at_least(1))]
+    pub hidden: usize,
+    /// Passes over the training examples (one per object of each scene of two or more).
+    #[arg(long, value_name = "N", default_value_t = cinet_nn::BagConfig::default().epochs,
+          value_parser = values::at_least(1))]
+    pub epochs: usize,
+    /// Chance that each other object of a scene is left out of an example's input.
+    #[arg(long, value_name = "P", default_value_t = cinet_nn::BagConfig::default().drop)]
+    pub drop: f64,
+    /// Seed of the initial weights, the example order and the drops.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Print one JSON object on standard output.
+    #[arg(long)]
+    pub json: bool,
+}
+
 /// A model and the scenes to ask it about (`missing`, `outlier`).
 #[derive(Args, Debug)]
 pub struct QueryArgs {
@@ -428,6 +476,9 @@ pub struct QueryArgs {
     /// The remembered scenes mixed into the answers.
     #[command(flatten)]
     pub memory: MemoryArgs,
+    /// The completer mixed into the answers.
+    #[command(flatten)]
+    pub completer: CompleterArgs,
     /// Seed of the gibbs fold-in (one seed per scene is derived from it).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,

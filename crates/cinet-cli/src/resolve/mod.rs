@@ -480,6 +480,8 @@ pub struct Query {
     /// The remembered scenes mixed in and their share (`--neighbours`,
     /// `--neighbour-share`); `None` for the contexts alone.
     pub memory: Option<(usize, f64)>,
+    /// The completer file mixed in and its share (`--completer`, `--completer-share`).
+    pub completer: Option<(PathBuf, f64)>,
     /// Seed of the gibbs fold-in.
     pub seed: u64,
     /// `--json`.
@@ -501,10 +503,16 @@ fn query(a: QueryArgs) -> Result<Query> {
         return Err(cinet::Error::param("fold-in", "gibbs", reason).into());
     }
     let memory = memory(&a.memory, a.contexts.fold_in)?;
+    if a.completer.completer.is_some() && a.contexts.fold_in == FoldInMethod::Gibbs {
+        let reason = "--completer mixes with the fixed point's answers; drop --fold-in gibbs";
+        return Err(cinet::Error::param("fold-in", "gibbs", reason).into());
+    }
+    let completer = a.completer.completer.map(|f| (f, a.completer.completer_share));
     let (model, fold_in, seed, json) = (a.model, a.contexts.fold_in, a.seed, a.json);
     let states = (a.contexts.states, a.contexts.states_every);
     let chains = (a.chains, a.chain_sweeps);
-    Ok(Query { model, scenes: stream(a.input)?, fold_in, states, chains, memory, seed, json })
+    let scenes = stream(a.input)?;
+    Ok(Query { model, scenes, fold_in, states, chains, memory, completer, seed, json })
 }
 
 /// `cinet missing`, resolved.
@@ -544,11 +552,43 @@ pub fn infer(a: InferArgs) -> Result<Infer> {
         let reason = "a scene's neighbours are no context; --neighbours is for missing and outlier";
         return Err(cinet::Error::param("neighbours", a.query.memory.neighbours, reason).into());
     }
+    if let Some(f) = &a.query.completer.completer {
+        let reason = "a completer has no contexts; --completer is for missing and outlier";
+        return Err(cinet::Error::param("completer", f.display(), reason).into());
+    }
     if a.weigh_scores && a.query.contexts.fold_in == FoldInMethod::Gibbs {
         let reason = "--weigh-scores folds in by the fixed point; drop --fold-in gibbs";
         return Err(cinet::Error::param("fold-in", "gibbs", reason).into());
     }
     Ok(Infer { query: query(a.query)?, weigh_scores: a.weigh_scores })
+}
+
+/// `cinet train-completer`, resolved.
+pub struct TrainCompleter {
+    /// The model whose scenes it learns from.
+    pub model: PathBuf,
+    /// The completer file.
+    pub out: PathBuf,
+    /// The network's shape and training.
+    pub config: cinet_nn::BagConfig,
+    /// `--json`.
+    pub json: bool,
+}
+
+/// Resolves `cinet train-completer`.
+pub fn train_completer(a: crate::args::TrainCompleterArgs) -> Result<TrainCompleter> {
+    if !(0.0..1.0).contains(&a.drop) {
+        return Err(cinet::Error::param("drop", a.drop, "want a number from 0 to below 1").into());
+    }
+    check_out(&a.out)?;
+    let config = cinet_nn::BagConfig {
+        hidden: a.hidden,
+        epochs: a.epochs,
+        drop: a.drop,
+        seed: a.seed,
+        ..Default::default()
+    };
+    Ok(TrainCompleter { model: a.model, out: a.out, config, json: a.json })
 }
 
 /// `cinet inspect`, resolved.

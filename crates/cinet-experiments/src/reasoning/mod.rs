@@ -22,7 +22,7 @@ use std::time::Instant;
 use cinet::context_model::ContextModelParams;
 use cinet::policy::{CinetPolicy, Decider};
 use cinet::reasoning::memory::{DEFAULT_NEIGHBOURS, DEFAULT_SHARE, DEFAULT_SHARPNESS};
-use cinet::reasoning::{Ensemble, FoldInMethod, Memory, Reasoner};
+use cinet::reasoning::{Completer, Ensemble, FoldInMethod, Memory, Reasoner};
 use cinet_lda::rng::{derive_seed, Rng};
 use cinet_lda::{deveaud_2014, Corpus, LdaModel, LdaParams, Vocabulary};
 
@@ -307,6 +307,7 @@ pub fn run(data: &Dataset, p: &ExperimentParams) -> Result<Report> {
     r.set_outlier(outlier_accuracy(&trials, |_, s| ens.outlier_scores_ids(s)));
     rows.push(r);
     rows.extend(memory_rows(held, &ens, averaging, &states, &trials));
+    rows.extend(completer_rows(held, &ens, averaging, &states, &trials)?);
     against_cooccurrence(&mut rows, &trials);
     let n_cat = |s: &[LabeledScene]| s.iter().filter(|s| s.category.is_some()).count();
     Ok(Report {
@@ -391,6 +392,58 @@ fn memory_rows(
             None,
         ),
     ];
+    scored(cases, trials)
+}
+
+/// The held-out criterion's model and its chains with the memory and a completer trained
+/// on the training scenes mixed in (`cinet train-completer` and `cinet missing --neighbours
+/// 200 --completer`, at the library's defaults, chosen on SUN RGB-D's training split by
+/// `bench/completer_cv.sh`), and the completer alone.
+fn completer_rows(
+    held: &LdaModel,
+    ens: &Ensemble,
+    (states, every): (usize, usize),
+    states_name: &str,
+    trials: &[Trial],
+) -> Result<Vec<Row>> {
+    use cinet::reasoning::completion::DEFAULT_SHARE as NET_SHARE;
+    let config = cinet_nn::BagConfig::default();
+    let completer = Completer::train(held, &config)?;
+    let net = || completer.clone().align(held.vocabulary());
+    let memory = || Memory::from_model(held, DEFAULT_NEIGHBOURS);
+    let how = format!(
+        "a network of {} hidden units trained {} epochs on the training scenes to name each \
+         object of a scene from the rest (`cinet train-completer`)",
+        config.hidden, config.epochs
+    );
+    let alone =
+        Ensemble::of(Reasoner::averaged_every(held, states, every, FoldInMethod::FixedPoint));
+    let k = held.contexts();
+    let cases = [
+        (
+            format!("heldout-grown, K = {k}, {states_name}, with memory and completer (share {NET_SHARE})"),
+            alone.clone().with_memory(memory(), DEFAULT_SHARE).with_completer(net(), NET_SHARE),
+            format!("the row with memory, mixed with the completer's answer: {how} (`cinet missing --neighbours {DEFAULT_NEIGHBOURS} --completer FILE`)"),
+            Some(k),
+        ),
+        (
+            format!("heldout-grown and {} more chains, with memory and completer (share {NET_SHARE})", ens.chains() - 1),
+            ens.clone().with_memory(memory(), DEFAULT_SHARE).with_completer(net(), NET_SHARE),
+            format!("the chains' row with memory, mixed with the completer's answer ({how})"),
+            Some(k),
+        ),
+        (
+            "completer alone (no LDA)".to_string(),
+            alone.with_completer(net(), 1.0),
+            format!("{how}, alone (share 1)"),
+            None,
+        ),
+    ];
+    Ok(scored(cases, trials))
+}
+
+/// One row per (name, answerer, note, contexts), scored on `trials`.
+fn scored(cases: [(String, Ensemble, String, Option<usize>); 3], trials: &[Trial]) -> Vec<Row> {
     cases
         .into_iter()
         .map(|(name, e, note, contexts)| {
@@ -659,6 +712,15 @@ mod tests {
         assert!(mixed.outlier_popular.unwrap() > 0.7, "{mixed:?}");
         assert!(row("heldout-grown and 1 more chains, with memory").missing.is_some());
         assert_eq!(row("memory alone").contexts, None);
+        // And a completer trained on the training scenes mixed in too.
+        let net = row("heldout-grown, K = 3, 5 states, with memory and completer");
+        assert!(net.missing.unwrap()[1] > pop.missing.unwrap()[1], "{net:?}");
+        assert!(net.outlier_uniform.unwrap() > pop.outlier_uniform.unwrap(), "{net:?}");
+        assert!(row("heldout-grown and 1 more chains, with memory and completer")
+            .missing
+            .is_some());
+        let alone = row("completer alone");
+        assert!(alone.contexts.is_none() && alone.missing.unwrap()[1] > pop.missing.unwrap()[1]);
         let md = r.markdown("cinet reproduce reasoning");
         assert!(md.contains("| popularity |") && md.contains("Deveaud"));
         assert_eq!(r.csv().lines().count(), r.rows.len() + 1);

@@ -1,6 +1,6 @@
 //! Several chains at one K answering together, and with them the scenes
 //! they learned from: each answer about objects is the mean of the chains'
-//! p(o|s), mixed with a [`Memory`]'s where one is given. Owns the chains, the
+//! p(o|s), mixed with a [`Memory`]'s and a completer's where they are given. Owns the chains, the
 //! averaging and the mixing; each chain's answer is [`Reasoner`]'s, the
 //! memory's is [`Memory`]'s. Not for theta or `infer`: the chains' contexts
 //! are not one another's (context 3 of one chain is no context of another),
@@ -9,36 +9,48 @@
 use cinet_lda::rng::derive_seed;
 use cinet_lda::{Corpus, LdaModel, LdaParams};
 
+use super::completion::Aligned;
 use super::memory::Memory;
 use super::missing::top_n;
 use super::outlier::argmin;
 use super::{FoldInMethod, Missing, Outlier, Reasoner};
 
-/// Chains whose object answers are averaged, and a memory mixed in.
+/// Chains whose object answers are averaged, and a memory and a completer mixed in.
 ///
 /// With m(o | q) the chains' mean p(o|q) and a memory of share w,
 ///
 /// p(o | q) = (1 - w) m(o | q) + w p_mem(o | q),
 ///
 /// where the memory has an answer for q (it shares an object with some
-/// remembered scene), m(o | q) alone where not. `missing` ranks by it;
+/// remembered scene), m(o | q) alone where not. A completer (a network trained to complete scenes) of share
+/// w_c is mixed into that the same way, p ← (1 - w_c) p + w_c p_net(o | q), where it
+/// knows an object of q. `missing` ranks by it;
 /// `outlier` scores o by it with q = s∖o.
 #[derive(Debug, Clone)]
 pub struct Ensemble {
     members: Vec<Reasoner>,
     memory: Option<(Memory, f64)>,
+    completer: Option<(Aligned, f64)>,
 }
 
 impl Ensemble {
     /// One reasoner alone: its answers, fixed-point fold-in or not, with the
     /// seed 0 for a Gibbs fold-in.
     pub fn of(reasoner: Reasoner) -> Self {
-        Ensemble { members: vec![reasoner], memory: None }
+        Ensemble { members: vec![reasoner], memory: None, completer: None }
     }
 
     /// The same chains with `memory` mixed in at share `share` (in [0, 1]).
     pub fn with_memory(mut self, memory: Memory, share: f64) -> Self {
         self.memory = Some((memory, share));
+        self
+    }
+
+    /// The same chains and memory with a completer mixed in at share `share` (in
+    /// [0, 1]): p = (1 - share) p_before + share p_net, where the network knows some object
+    /// of the query.
+    pub fn with_completer(mut self, completer: Aligned, share: f64) -> Self {
+        self.completer = Some((completer, share));
         self
     }
 
@@ -74,7 +86,7 @@ impl Ensemble {
             let fit = LdaModel::fit(corpus, &params.check().expect("a fitted model's priors"));
             members.push(averaged(&fit));
         }
-        Ensemble { members, memory: None }
+        Ensemble { members, memory: None, completer: None }
     }
 
     /// The scenes a model holds, over its vocabulary in its id order: the
@@ -134,6 +146,11 @@ impl Ensemble {
                 mean.iter_mut().zip(&mem).for_each(|(x, y)| *x = (1.0 - w) * *x + w * y);
             }
         }
+        if let Some((net, w)) = &self.completer {
+            if let Some(p) = net.p_objects(ids) {
+                mean.iter_mut().zip(&p).for_each(|(x, y)| *x = (1.0 - w) * *x + w * y);
+            }
+        }
         let mut present = vec![false; v];
         ids.iter().for_each(|&o| present[o as usize] = true);
         top_n(&mean, top, |o| !present[o as usize])
@@ -150,12 +167,17 @@ impl Ensemble {
         }
         let n = self.members.len() as f64;
         mean.iter_mut().for_each(|m| m.1 /= n);
-        if let Some((memory, w)) = &self.memory {
-            // The scored ids are the scene's distinct objects, in order.
-            let objects: Vec<u32> = mean.iter().map(|m| m.0).collect();
-            for (o, s) in mean.iter_mut() {
-                let rest: Vec<u32> = objects.iter().copied().filter(|x| x != o).collect();
+        // The scored ids are the scene's distinct objects, in order.
+        let objects: Vec<u32> = mean.iter().map(|m| m.0).collect();
+        for (o, s) in mean.iter_mut() {
+            let rest: Vec<u32> = objects.iter().copied().filter(|x| x != o).collect();
+            if let Some((memory, w)) = &self.memory {
                 if let Some(p) = memory.p_objects(&rest) {
+                    *s = (1.0 - w) * *s + w * p[*o as usize];
+                }
+            }
+            if let Some((net, w)) = &self.completer {
+                if let Some(p) = net.p_objects(&rest) {
                     *s = (1.0 - w) * *s + w * p[*o as usize];
                 }
             }

@@ -2,13 +2,15 @@
 //! fixed: the context distribution of a scene, the objects most likely
 //! missing from it ([`missing`]) and the object least explained by the rest
 //! ([`outlier`]); the scenes the model learned from, recalled as a second
-//! answer about objects ([`memory`], mixed in by [`Ensemble`]).
+//! answer about objects ([`memory`], mixed in by [`Ensemble`]), and a network trained on
+//! them to complete a scene, a third ([`completion`]).
 //!
 //! It owns the query side only. Fitting and growing models is `cinet-lda`'s;
 //! reading files and printing JSON is the CLI's; the `reproduce reasoning`
 //! experiment and the model-free baselines it measures these answers against
 //! are `cinet-experiments`'.
 
+pub mod completion;
 pub mod ensemble;
 pub mod memory;
 pub mod missing;
@@ -17,6 +19,7 @@ pub mod outlier;
 use cinet_lda::incremental::fold_in_ids;
 use cinet_lda::{LdaModel, Vocabulary};
 
+pub use completion::Completer;
 pub use ensemble::Ensemble;
 pub use memory::Memory;
 pub use missing::Missing;
