@@ -233,11 +233,16 @@ fn serve_answers_queries_as_the_commands_do() {
     let mut answers = vec![];
     // (how the contexts are read, the memory mixed into /missing and /outlier)
     let memory: &[&str] = &["--neighbours", "20", "--neighbour-share", "0.5"];
-    let settings: [(&[&str], &[&str]); 4] = [
+    let train = ["train-completer", "--model", "m.json", "--out", "c.st", "--hidden", "8"];
+    assert!(d.run(&[&train[..], &["--epochs", "3"]].concat(), "").status.success());
+    let completer: &[&str] =
+        &["--neighbours", "20", "--completer", "c.st", "--completer-share", "0.4"];
+    let settings: [(&[&str], &[&str]); 5] = [
         (&["--states", "50"], &[]),
         (&["--states", "1"], &[]),
         (&["--states", "10", "--states-every", "3"], &[]),
         (&["--states", "10", "--states-every", "3"], memory),
+        (&["--states", "10", "--states-every", "3"], completer),
     ];
     for (flag, mixed) in settings {
         let start = [&["--resume", "m.json", "--out", "s.json"][..], flag, mixed].concat();
@@ -259,6 +264,8 @@ fn serve_answers_queries_as_the_commands_do() {
     assert_ne!(answers[10], answers[7], "missing: the memory mixed in against the contexts alone");
     assert_eq!(answers[9], answers[6], "infer: the memory is no context");
     assert_ne!(answers[7], answers[4], "missing: 10 states 3 sweeps apart against one");
+    assert_ne!(answers[13], answers[10], "missing: the completer mixed in too");
+    assert_eq!(answers[12], answers[6], "infer: the completer is no context");
 }
 
 #[test]

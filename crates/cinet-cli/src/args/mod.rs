@@ -406,11 +406,12 @@ pub struct MemoryArgs {
     pub neighbour_share: f64,
 }
 
-/// A completer mixed into the answers about objects (`missing`, `outlier`).
+/// A completer mixed into the answers about objects (`missing`, `outlier`, and `serve`'s).
 #[derive(Args, Debug)]
 pub struct CompleterArgs {
     /// Also answer with this completer (`cinet train-completer`), mixed with the contexts'
-    /// answer and the neighbours' (`--completer-share`). Cross-validated on SUN RGB-D's
+    /// answer and the neighbours' (`missing`, `outlier`, `serve`'s /missing and /outlier;
+    /// `--completer-share`). Cross-validated on SUN RGB-D's
     /// training scenes (`bench/completer_cv.sh`), it raises the missing top-5 and the intruder
     /// score of a K = 21 model with 200 neighbours; see the README's "Scene reasoning".
     #[arg(long, value_name = "FILE")]
@@ -576,6 +577,9 @@ pub struct ServeArgs {
     /// The remembered scenes mixed into /missing and /outlier, as the commands mix them.
     #[command(flatten)]
     pub memory: MemoryArgs,
+    /// The completer mixed into /missing and /outlier, as the commands mix it.
+    #[command(flatten)]
+    pub completer: CompleterArgs,
     /// Print the address served on as one JSON object on standard output.
     #[arg(long)]
     pub json: bool,

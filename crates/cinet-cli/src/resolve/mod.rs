@@ -28,8 +28,9 @@ pub use reproduce::{
 };
 
 use crate::args::{
-    DemoArgs, EstimateArgs, FitArgs, InferArgs, InspectArgs, MemoryArgs, MissingArgs, ModelArgs,
-    OutlierArgs, PolicyArgs, QueryArgs, RunArgs, SceneFormatArgs, ScenesArgs, ServeArgs, SynthArgs,
+    CompleterArgs, DemoArgs, EstimateArgs, FitArgs, InferArgs, InspectArgs, MemoryArgs,
+    MissingArgs, ModelArgs, OutlierArgs, PolicyArgs, QueryArgs, RunArgs, SceneFormatArgs,
+    ScenesArgs, ServeArgs, SynthArgs,
 };
 
 /// Where scenes come from and how to read them.
@@ -497,17 +498,22 @@ fn memory(m: &MemoryArgs, fold_in: FoldInMethod) -> Result<Option<(usize, f64)>>
     Ok((m.neighbours > 0).then_some((m.neighbours, m.neighbour_share)))
 }
 
+/// `--completer` and `--completer-share`: `None` without a completer.
+fn completer(c: CompleterArgs, fold_in: FoldInMethod) -> Result<Option<(PathBuf, f64)>> {
+    if c.completer.is_some() && fold_in == FoldInMethod::Gibbs {
+        let reason = "--completer mixes with the fixed point's answers; drop --fold-in gibbs";
+        return Err(cinet::Error::param("fold-in", "gibbs", reason).into());
+    }
+    Ok(c.completer.map(|f| (f, c.completer_share)))
+}
+
 fn query(a: QueryArgs) -> Result<Query> {
     if a.chains > 1 && a.contexts.fold_in == FoldInMethod::Gibbs {
         let reason = "--chains folds in by the fixed point; drop --fold-in gibbs";
         return Err(cinet::Error::param("fold-in", "gibbs", reason).into());
     }
     let memory = memory(&a.memory, a.contexts.fold_in)?;
-    if a.completer.completer.is_some() && a.contexts.fold_in == FoldInMethod::Gibbs {
-        let reason = "--completer mixes with the fixed point's answers; drop --fold-in gibbs";
-        return Err(cinet::Error::param("fold-in", "gibbs", reason).into());
-    }
-    let completer = a.completer.completer.map(|f| (f, a.completer.completer_share));
+    let completer = completer(a.completer, a.contexts.fold_in)?;
     let (model, fold_in, seed, json) = (a.model, a.contexts.fold_in, a.seed, a.json);
     let states = (a.contexts.states, a.contexts.states_every);
     let chains = (a.chains, a.chain_sweeps);
@@ -634,6 +640,8 @@ pub struct Serve {
     pub states: (usize, usize),
     /// The remembered scenes mixed into /missing and /outlier and their share.
     pub memory: Option<(usize, f64)>,
+    /// The completer file mixed into /missing and /outlier and its share.
+    pub completer: Option<(PathBuf, f64)>,
     /// `--json`.
     pub json: bool,
     /// The zenoh bridge, if asked for.
@@ -698,6 +706,7 @@ pub fn serve(a: ServeArgs) -> Result<Serve> {
         fold_in: a.contexts.fold_in,
         states: (a.contexts.states, a.contexts.states_every),
         memory: memory(&a.memory, a.contexts.fold_in)?,
+        completer: completer(a.completer, a.contexts.fold_in)?,
         json: a.json,
         zenoh: zenoh(a.zenoh)?,
     })

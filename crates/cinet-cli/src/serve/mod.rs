@@ -33,7 +33,7 @@ use cinet::context_model::{ContextModel, PolicyState};
 use cinet::inspect::{self, context_names};
 use cinet::lda::scenes::{RawScene, ReadOptions, SceneReader};
 use cinet::policy::cinet::StreamNote;
-use cinet::reasoning::{Ensemble, FoldInMethod, Memory, Reasoner};
+use cinet::reasoning::{Completer, Ensemble, FoldInMethod, Memory, Reasoner};
 use cinet::{Policy, Schedule};
 use serde_json::{json, Value};
 use tokio::sync::oneshot;
@@ -66,8 +66,9 @@ impl Snapshot {
 
 /// How /infer, /missing and /outlier read a snapshot: the fold-in, the
 /// states averaged and the sweeps between two (`--states`, `--states-every`),
-/// and the remembered scenes mixed in (`--neighbours`, `--neighbour-share`).
-type Reading = (FoldInMethod, (usize, usize), Option<(usize, f64)>);
+/// the remembered scenes mixed in (`--neighbours`, `--neighbour-share`) and
+/// the completer (`--completer`, `--completer-share`).
+type Reading = (FoldInMethod, (usize, usize), Option<(usize, f64)>, Option<(Arc<Completer>, f64)>);
 
 /// What /infer, /missing and /outlier answer from: one snapshot's contexts
 /// averaged as `cinet missing` averages them, with that snapshot's names,
@@ -81,21 +82,29 @@ struct Answers {
 impl Answers {
     /// `snapshot`'s answers: about `states * every` sweeps of a copy of its
     /// model, and an index of its scenes.
-    fn of(snapshot: Arc<Snapshot>, (fold_in, (states, every), memory): Reading) -> Answers {
+    fn of(snapshot: Arc<Snapshot>, reading: &Reading) -> Answers {
         let t = Instant::now();
-        let reasoner = Reasoner::averaged_every(&snapshot.lda, states, every, fold_in);
-        let mixed = memory.map(|(n, share)| {
-            let memory = Memory::from_model(&snapshot.lda, n);
-            Ensemble::of(reasoner.clone()).with_memory(memory, share)
+        let (fold_in, (states, every), memory, completer) = reading;
+        let reasoner = Reasoner::averaged_every(&snapshot.lda, *states, *every, *fold_in);
+        let mixed = (memory.is_some() || completer.is_some()).then(|| {
+            let mut e = Ensemble::of(reasoner.clone());
+            if let Some((n, share)) = memory {
+                e = e.with_memory(Memory::from_model(&snapshot.lda, *n), *share);
+            }
+            if let Some((c, share)) = completer {
+                // Aligned to this snapshot's objects: the model may know more than the completer.
+                e = e.with_completer(Completer::clone(c).align(snapshot.lda.vocabulary()), *share);
+            }
+            e
         });
         tracing::debug!(micros = t.elapsed().as_micros() as u64, "query contexts averaged");
         Answers { snapshot, reasoner, mixed }
     }
 
     /// Whether the answers need work of their own, and so their own thread:
-    /// one state without memory is the snapshot's, read at once.
-    fn averaged((_, (states, _), memory): Reading) -> bool {
-        states > 1 || memory.is_some()
+    /// one state without memory or completer is the snapshot's, read at once.
+    fn averaged((_, (states, _), memory, completer): &Reading) -> bool {
+        *states > 1 || memory.is_some() || completer.is_some()
     }
 }
 
@@ -197,23 +206,30 @@ pub fn run(s: Serve) -> Result<()> {
         .build()
         .context("starting the async runtime")?;
     let (jobs, queue) = mpsc::channel();
-    let reading = (s.fold_in, s.states, s.memory);
+    let completer = match &s.completer {
+        Some((file, share)) => Some((Arc::new(Completer::load(file)?), *share)),
+        None => None,
+    };
+    let reading = (s.fold_in, s.states, s.memory, completer);
     let first = Arc::new(Snapshot::of(&model));
     let app = Arc::new(App {
         snapshot: RwLock::new(Arc::clone(&first)),
-        answers: RwLock::new(Arc::new(Answers::of(first, reading))),
+        answers: RwLock::new(Arc::new(Answers::of(first, &reading))),
         jobs,
         options: s.options.clone(),
         cleanup: s.cleanup.clone(),
         queries: AtomicUsize::new(0),
         asked: AtomicBool::new(false),
     });
-    let (averager, to_average) = if Answers::averaged(reading) {
+    let (averager, to_average) = if Answers::averaged(&reading) {
         let (tx, snapshots) = mpsc::channel::<Arc<Snapshot>>();
         let app = Arc::clone(&app);
         let thread = std::thread::Builder::new()
             .name("cinet-averager".into())
-            .spawn(move || average(&app, &snapshots, reading))
+            .spawn({
+                let reading = reading.clone();
+                move || average(&app, &snapshots, reading)
+            })
             .context("starting the averager")?;
         (Some(thread), Some(tx))
     } else {
@@ -275,7 +291,7 @@ const AT_REST: Duration = Duration::from_millis(50);
 /// scenes learned with nobody asking cost no sweeps of it.
 fn average(app: &App, snapshots: &mpsc::Receiver<Arc<Snapshot>>, reading: Reading) {
     let mut pending: Option<Arc<Snapshot>> = None;
-    let make = |snapshot| swap(&app.answers, Arc::new(Answers::of(snapshot, reading)));
+    let make = |snapshot| swap(&app.answers, Arc::new(Answers::of(snapshot, &reading)));
     loop {
         match snapshots.recv_timeout(AT_REST) {
             Ok(first) => {
@@ -534,7 +550,7 @@ impl Learner {
             Some(queue) => {
                 let _ = queue.send(snap);
             }
-            None => swap(&app.answers, Arc::new(Answers::of(snap, self.reading))),
+            None => swap(&app.answers, Arc::new(Answers::of(snap, &self.reading))),
         }
     }
 
