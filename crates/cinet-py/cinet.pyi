@@ -138,7 +138,7 @@ class ContextModel:
         neighbours: int = 0,
         neighbour_share: float = 0.8,
         completer: Optional[Union[str, os.PathLike]] = None,
-        completer_share: float = 0.5,
+        completer_share: float = 0.35,
     ) -> list[Tuple[str, float]]:
         """The objects most likely missing from a scene (`cinet missing`)."""
     def outlier(
@@ -149,7 +149,7 @@ class ContextModel:
         neighbours: int = 0,
         neighbour_share: float = 0.8,
         completer: Optional[Union[str, os.PathLike]] = None,
-        completer_share: float = 0.5,
+        completer_share: float = 0.35,
     ) -> Tuple[Optional[str], list[Tuple[str, float]]]:
         """The object least explained by the rest (`cinet outlier`), and every score."""
     def save(self, path: Union[str, os.PathLike]) -> None:

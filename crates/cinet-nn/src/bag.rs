@@ -53,12 +53,13 @@ pub struct BagConfig {
 }
 
 impl Default for BagConfig {
-    /// 512 hidden units, 10 epochs, drop 0.3, decay 1e-4, lr 1e-3, batch 256, seed 0: the
-    /// settings cross-validated on SUN RGB-D's training scenes (`bench/completion_cv.py`).
+    /// 1024 hidden units, 20 epochs, drop 0.3, decay 1e-4, lr 1e-3, batch 256, seed 0: the
+    /// units and epochs cross-validated on SUN RGB-D's training scenes
+    /// (`bench/completer_cv.sh`), the rest as first tried there.
     fn default() -> Self {
         BagConfig {
-            hidden: 512,
-            epochs: 10,
+            hidden: 1024,
+            epochs: 20,
             drop: 0.3,
             weight_decay: 1e-4,
             lr: 1e-3,
@@ -115,8 +116,8 @@ impl BagNet {
         self.hidden
     }
 
-    /// Trains a net over `items` items on `sets` (each a list of distinct ids below `items`;
-    /// sets of fewer than two items teach nothing and are skipped).
+    /// Trains a net over `items` items on `sets` (each a list of ids below `items`, repeats
+    /// counted once; sets of fewer than two distinct items teach nothing and are skipped).
     pub fn train(items: usize, sets: &[Vec<u32>], config: &BagConfig) -> Result<BagNet> {
         config.check()?;
         if items == 0 {
@@ -134,6 +135,17 @@ impl BagNet {
         w1.iter_mut().for_each(|x| *x = rng.symmetric(a) as f32);
         rest[h..h + h * v].iter_mut().for_each(|x| *x = rng.symmetric(a) as f32);
         let mut net = BagNet { items, hidden: h, params };
+        let sets: Vec<Vec<u32>> = sets
+            .iter()
+            .map(|s| {
+                // First-seen order: the drops follow it.
+                let mut seen = vec![false; items];
+                s.iter()
+                    .copied()
+                    .filter(|&o| !std::mem::replace(&mut seen[o as usize], true))
+                    .collect()
+            })
+            .collect();
         let mut examples: Vec<(u32, u32)> = Vec::new();
         for (i, s) in sets.iter().enumerate() {
             if s.len() >= 2 {
@@ -421,6 +433,8 @@ mod tests {
     fn bad_settings_and_items_are_errors() {
         let sets = vec![vec![0, 1, 5]];
         assert!(BagNet::train(3, &sets, &small()).is_err());
+        // Repeats count once: a set of one item twice teaches nothing, and does not fail.
+        assert!(BagNet::train(6, &[vec![3, 3], vec![1, 2, 2]], &small()).is_ok());
         assert!(BagNet::train(0, &[], &small()).is_err());
         assert!(BagNet::train(6, &sets, &BagConfig { drop: 1.0, ..small() }).is_err());
         assert!(BagNet::train(6, &sets, &BagConfig { hidden: 0, ..small() }).is_err());

@@ -345,7 +345,7 @@ impl PyContextModel {
     /// its answer at `completer_share` (`--completer`, `--completer-share`;
     /// `cinet::reasoning::completion::DEFAULT_SHARE`).
     #[pyo3(signature = (scene, top = 10, states = 50, states_every = 1, neighbours = 0,
-                        neighbour_share = 0.8, completer = None, completer_share = 0.5))]
+                        neighbour_share = 0.8, completer = None, completer_share = 0.35))]
     #[allow(clippy::too_many_arguments)]
     fn missing(
         &mut self,
@@ -374,7 +374,7 @@ impl PyContextModel {
     /// `(label, scores)`, with `scores` p(o | the rest) for each distinct
     /// known object; the label is None with fewer than two known objects.
     #[pyo3(signature = (scene, states = 50, states_every = 1, neighbours = 0,
-                        neighbour_share = 0.8, completer = None, completer_share = 0.5))]
+                        neighbour_share = 0.8, completer = None, completer_share = 0.35))]
     #[allow(clippy::too_many_arguments)]
     fn outlier(
         &mut self,

@@ -21,7 +21,7 @@ use crate::error::{Error, Result};
 /// The completer's share of a mixed answer; the contexts and the memory, mixed as
 /// [`super::Ensemble::with_memory`] mixes them, have the rest. Chosen by five-fold
 /// cross-validation on SUN RGB-D's training scenes (`bench/completion_cv.sh`).
-pub const DEFAULT_SHARE: f64 = 0.5;
+pub const DEFAULT_SHARE: f64 = 0.35;
 
 /// The metadata key of the network file that lists its objects (a JSON array of labels,
 /// in item order).
