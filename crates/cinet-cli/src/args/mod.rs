@@ -412,8 +412,8 @@ pub struct CompleterArgs {
     /// Also answer with this completer (`cinet train-completer`), mixed with the contexts'
     /// answer and the neighbours' (`missing`, `outlier`, `serve`'s /missing and /outlier;
     /// `--completer-share`). Cross-validated on SUN RGB-D's
-    /// training scenes (`bench/completer_cv.sh`), it raises the missing top-5 and the intruder
-    /// score of a K = 21 model with 200 neighbours; see the README's "Scene reasoning".
+    /// training scenes (`bench/completer_cv.sh`), it raises a K = 21 model's missing top-5
+    /// with 200 neighbours from 0.445 to 0.465 and its intruder score from 0.757 to 0.775.
     #[arg(long, value_name = "FILE")]
     pub completer: Option<PathBuf>,
     /// The completer's share of a mixed answer, from 0 to 1; the contexts and the

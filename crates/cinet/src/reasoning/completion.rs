@@ -5,9 +5,11 @@
 //! [`super::Ensemble::with_completer`]'s. Not for theta or `infer`: it has no contexts.
 //!
 //! Why: the contexts and the memory are counts of what was seen together; a network trained
-//! to predict each object of a scene from the rest of it learns which objects tell which
-//! (`bench/completion_cv.sh`: on SUN RGB-D's training split, five folds, its numbers are in
-//! [`DEFAULT_SHARE`]'s doc).
+//! to predict each object of a scene from the rest of it learns which objects tell which. On
+//! SUN RGB-D's training split (five folds, 5,217 held-out queries, `bench/completer_cv.sh`) a
+//! K = 21 model with 200 remembered scenes puts the removed object in the top 5 in 0.445 of
+//! queries and names a uniformly drawn intruder in 0.757; with the default completer mixed in
+//! at [`DEFAULT_SHARE`], 0.465 and 0.775.
 
 use std::collections::BTreeMap;
 use std::path::Path;
