@@ -17,7 +17,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 from reasoning_vs_tomotopy import read_trials  # noqa: E402
-from scene_memory_cv import fixed_point  # noqa: E402
+from scene_memory_cv import fit_fold, fixed_point  # noqa: E402
 
 
 def read_completer(path, index):
@@ -73,22 +73,7 @@ def main():
     for f, held in enumerate(folds):
         held = set(held.tolist())
         fit = [train[i] for i in range(len(train)) if i not in held]
-        with open(tmp / "fit.jsonl", "w") as out:
-            for s in fit:
-                out.write(json.dumps({"objects": s}) + "\n")
-        subprocess.run([a.cinet, "fit", "--scenes", str(tmp / "fit.jsonl"), "--contexts", str(k),
-                        "--sweeps", "300", "--alpha", "0.1", "--beta", "0.1", "--seed", str(f),
-                        "--out", str(tmp / "fold.json"), "-q"], check=True, stdout=subprocess.DEVNULL)
-        m = json.load(open(tmp / "fold.json"))
-        counts = np.zeros((k, v))
-        for s, z in zip(m["scenes"], m["assignments"]):
-            for o, c in zip(s, z):
-                counts[c, index[m["objects"][o]]] += 1
-        phi = (counts + m["beta"]) / (counts.sum(1, keepdims=True) + v * m["beta"])
-        x = np.zeros((len(fit), v))
-        for i, s in enumerate(fit):
-            x[i, [index[o] for o in s]] = 1
-        xn = x / np.maximum(np.linalg.norm(x, axis=1, keepdims=True), 1e-12)
+        m, phi, x, xn = fit_fold(a.cinet, fit, k, f, tmp, index)
 
         def before(ids):
             """The contexts with the memory mixed in at 0.8, as `--neighbours 200` answers."""

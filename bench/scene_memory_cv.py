@@ -35,6 +35,30 @@ def fixed_point(phi, alpha, ids):
     return t
 
 
+def fit_fold(cinet, fit, contexts, seed, tmp, index):
+    """`cinet fit` of the scenes `fit` at K = `contexts` (alpha 0.1, beta 0.1, 300 sweeps,
+    `seed`) into tmp/fold.json: the model file, its phi over `index`'s objects, and the
+    scenes' object indicators, raw and of unit length (the memory's index)."""
+    v = len(index)
+    with open(tmp / "fit.jsonl", "w") as out:
+        for s in fit:
+            out.write(json.dumps({"objects": s}) + "\n")
+    subprocess.run([cinet, "fit", "--scenes", str(tmp / "fit.jsonl"), "--contexts", str(contexts),
+                    "--sweeps", "300", "--alpha", "0.1", "--beta", "0.1", "--seed", str(seed),
+                    "--out", str(tmp / "fold.json"), "-q"], check=True, stdout=subprocess.DEVNULL)
+    m = json.load(open(tmp / "fold.json"))
+    counts = np.zeros((contexts, v))
+    for s, z in zip(m["scenes"], m["assignments"]):
+        for o, c in zip(s, z):
+            counts[c, index[m["objects"][o]]] += 1
+    phi = (counts + m["beta"]) / (counts.sum(1, keepdims=True) + v * m["beta"])
+    x = np.zeros((len(fit), v))
+    for i, s in enumerate(fit):
+        x[i, [index[o] for o in s]] = 1
+    xn = x / np.maximum(np.linalg.norm(x, axis=1, keepdims=True), 1e-12)
+    return m, phi, x, xn
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("dir", type=Path, help="the --out DIR of a `cinet reproduce reasoning` run")
@@ -59,22 +83,7 @@ def main():
     for f, held in enumerate(folds):
         held = set(held.tolist())
         fit = [train[i] for i in range(len(train)) if i not in held]
-        with open(tmp / "fit.jsonl", "w") as out:
-            for s in fit:
-                out.write(json.dumps({"objects": s}) + "\n")
-        subprocess.run([a.cinet, "fit", "--scenes", str(tmp / "fit.jsonl"), "--contexts", str(a.contexts),
-                        "--sweeps", "300", "--alpha", "0.1", "--beta", "0.1", "--seed", str(f),
-                        "--out", str(tmp / "fold.json"), "-q"], check=True, stdout=subprocess.DEVNULL)
-        m = json.load(open(tmp / "fold.json"))
-        counts = np.zeros((a.contexts, v))
-        for s, z in zip(m["scenes"], m["assignments"]):
-            for o, c in zip(s, z):
-                counts[c, index[m["objects"][o]]] += 1
-        phi = (counts + m["beta"]) / (counts.sum(1, keepdims=True) + v * m["beta"])
-        x = np.zeros((len(fit), v))
-        for i, s in enumerate(fit):
-            x[i, [index[o] for o in s]] = 1
-        xn = x / np.maximum(np.linalg.norm(x, axis=1, keepdims=True), 1e-12)
+        m, phi, x, xn = fit_fold(a.cinet, fit, a.contexts, f, tmp, index)
 
         def memory(ids):
             q = np.zeros(v)

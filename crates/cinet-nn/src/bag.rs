@@ -18,17 +18,20 @@
 
 use std::collections::BTreeMap;
 
-use safetensors::{Dtype, SafeTensors, View};
+use safetensors::{Dtype, SafeTensors};
 
 use crate::error::{Error, Result};
 use crate::optim::{Adam, AdamConfig};
 use crate::rng::SplitMix64;
 use crate::scalar::{gemm_nn, gemm_tn, transpose};
+use crate::weights::Bytes;
 
 /// The `format` metadata value of a bag network's file.
 pub const BAG_FORMAT: &str = "cinet-nn-bag";
 /// The `format_version` this build writes and reads.
 pub const BAG_FORMAT_VERSION: &str = "1";
+/// The most weights a net may have (8 GiB of f32, before Adam's two copies).
+const MAX_PARAMS: usize = 1 << 31;
 /// Metadata keys the crate writes itself.
 const RESERVED: [&str; 4] = ["format", "format_version", "items", "hidden"];
 
@@ -127,6 +130,13 @@ impl BagNet {
             return Err(Error::Bag(format!("item {o} is not below the {items} items")));
         }
         let (v, h, b) = (items, config.hidden, config.batch);
+        let n =
+            v.checked_mul(h).and_then(|vh| vh.checked_mul(2)).and_then(|x| x.checked_add(v + h));
+        if n.is_none_or(|n| n > MAX_PARAMS) {
+            return Err(Error::Bag(format!(
+                "{items} items and {h} hidden units make more than {MAX_PARAMS} weights"
+            )));
+        }
         let mut rng = SplitMix64::new(config.seed);
         // Uniform with the variance of N(0, 0.1²).
         let a = 0.1 * 3f64.sqrt();
@@ -277,11 +287,11 @@ impl BagNet {
             ("w2", vec![h, v], w2),
             ("b2", vec![v], b2),
         ];
-        let views: Vec<(&str, Tensor)> = tensors
+        let views: Vec<(&str, Bytes)> = tensors
             .iter()
             .map(|(name, shape, data)| {
-                let bytes = data.iter().flat_map(|x| x.to_le_bytes()).collect();
-                (*name, Tensor { shape: shape.clone(), bytes })
+                let data = data.iter().flat_map(|x| x.to_le_bytes()).collect();
+                (*name, Bytes { shape: shape.clone(), data })
             })
             .collect();
         let mut meta: std::collections::HashMap<String, String> =
@@ -320,7 +330,8 @@ impl BagNet {
         let (v, h) = (number("items")?, number("hidden")?);
         let st = SafeTensors::deserialize(bytes)
             .map_err(|e| bad(format!("not a safetensors file: {e}")))?;
-        let mut params = Vec::with_capacity(2 * v * h + h + v);
+        // Sized by the tensors read (the file's bytes), never by the metadata's counts alone.
+        let mut params = Vec::new();
         for (name, shape) in
             [("w1", vec![v, h]), ("b1", vec![h]), ("w2", vec![h, v]), ("b2", vec![v])]
         {
@@ -353,27 +364,6 @@ fn softmax(x: &mut [f32]) {
         sum += *v;
     });
     x.iter_mut().for_each(|v| *v /= sum);
-}
-
-/// One tensor's little-endian F32 bytes, as a safetensors view.
-struct Tensor {
-    shape: Vec<usize>,
-    bytes: Vec<u8>,
-}
-
-impl View for &Tensor {
-    fn dtype(&self) -> Dtype {
-        Dtype::F32
-    }
-    fn shape(&self) -> &[usize] {
-        &self.shape
-    }
-    fn data(&self) -> std::borrow::Cow<'_, [u8]> {
-        std::borrow::Cow::Borrowed(&self.bytes)
-    }
-    fn data_len(&self) -> usize {
-        self.bytes.len()
-    }
 }
 
 #[cfg(test)]
@@ -438,5 +428,7 @@ mod tests {
         assert!(BagNet::train(0, &[], &small()).is_err());
         assert!(BagNet::train(6, &sets, &BagConfig { drop: 1.0, ..small() }).is_err());
         assert!(BagNet::train(6, &sets, &BagConfig { hidden: 0, ..small() }).is_err());
+        let huge = BagConfig { hidden: usize::MAX / 4, ..small() };
+        assert!(BagNet::train(6, &sets, &huge).unwrap_err().to_string().contains("weights"));
     }
 }

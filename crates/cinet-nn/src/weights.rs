@@ -52,10 +52,10 @@ pub struct Checkpoint {
     pub metadata: BTreeMap<String, String>,
 }
 
-/// One tensor's little-endian F32 bytes, as a safetensors view.
-struct Bytes {
-    shape: Vec<usize>,
-    data: Vec<u8>,
+/// One tensor's little-endian F32 bytes, as a safetensors view (also [`crate::bag`]'s).
+pub(crate) struct Bytes {
+    pub(crate) shape: Vec<usize>,
+    pub(crate) data: Vec<u8>,
 }
 
 impl View for &Bytes {

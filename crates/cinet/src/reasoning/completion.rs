@@ -132,7 +132,6 @@ impl Aligned {
 mod tests {
     use super::super::{test_world, Ensemble, FoldInMethod, Reasoner};
     use super::*;
-    use cinet_lda::LdaParams;
 
     fn small() -> BagConfig {
         BagConfig { hidden: 32, epochs: 20, batch: 32, lr: 1e-2, ..Default::default() }
@@ -143,19 +142,14 @@ mod tests {
         // Four well-separated contexts, fitted with one: the contexts alone answer every
         // scene with the objects popular overall; a completer trained on the same scenes
         // names each scene's own.
-        let (_, four) = test_world::world_and_model(4, 32);
-        let corpus = Ensemble::model_corpus(&four);
-        let params = LdaParams { alpha: 0.1, beta: 0.01, sweeps: 50, ..LdaParams::new(1) };
-        let one = LdaModel::fit(&corpus, &params.check().unwrap());
+        let (_, one) = test_world::four_and_one(32);
         let completer = Completer::train(&one, &small()).unwrap();
         assert_eq!(completer.objects(), one.vocabulary().labels());
         let alone = Ensemble::of(Reasoner::new(&one, FoldInMethod::FixedPoint));
         let aligned = || completer.clone().align(one.vocabulary());
         let none = alone.clone().with_completer(aligned(), 0.0);
         let mixed = alone.clone().with_completer(aligned(), 0.5);
-        let own = |c: usize, got: &[(String, f64)]| {
-            got.iter().filter(|(l, _)| l.starts_with(&format!("c{c}o"))).count()
-        };
+        let own = test_world::own;
         let (mut hits_alone, mut hits_mixed) = (0, 0);
         for c in 0..4 {
             let labels: Vec<String> = (0..4).map(|j| test_world::label(c, j)).collect();

@@ -190,7 +190,6 @@ impl Ensemble {
 mod tests {
     use super::super::test_world;
     use super::*;
-    use cinet_lda::LdaParams;
 
     #[test]
     fn one_chain_is_the_averaged_reasoner_and_more_chains_answer_alike() {
@@ -228,18 +227,13 @@ mod tests {
     fn memory_tells_what_too_few_contexts_cannot_and_share_zero_changes_nothing() {
         // Four well-separated contexts, fitted with one: the contexts alone
         // answer every scene with the objects popular overall.
-        let (_, four) = test_world::world_and_model(4, 32);
-        let corpus = Ensemble::model_corpus(&four);
-        let params = LdaParams { alpha: 0.1, beta: 0.01, sweeps: 50, ..LdaParams::new(1) };
-        let one = LdaModel::fit(&corpus, &params.check().unwrap());
+        let (four, one) = test_world::four_and_one(32);
         let alone = Ensemble::of(Reasoner::new(&one, FoldInMethod::FixedPoint));
         let memory = || Memory::from_model(&one, 20);
         let none = alone.clone().with_memory(memory(), 0.0);
         let mixed = alone.clone().with_memory(memory(), 0.8);
         assert_eq!(mixed.memory().map(|(m, w)| (m.scenes(), w)), Some((400, 0.8)));
-        let own = |c: usize, got: &[(String, f64)]| {
-            got.iter().filter(|(l, _)| l.starts_with(&format!("c{c}o"))).count()
-        };
+        let own = test_world::own;
         let (mut hits_alone, mut hits_mixed) = (0, 0);
         for c in 0..4 {
             let labels: Vec<String> = (0..4).map(|j| test_world::label(c, j)).collect();

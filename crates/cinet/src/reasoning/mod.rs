@@ -404,6 +404,21 @@ pub(crate) mod test_world {
         let fit = LdaParams { alpha: 0.1, beta: 0.01, sweeps: 200, seed, ..LdaParams::new(k) };
         (World { scenes }, LdaModel::fit(&corpus, &fit.check().unwrap()))
     }
+
+    /// The model of four well-separated contexts of [`world_and_model`], and its scenes fitted
+    /// with one context: one whose contexts answer every scene with the objects popular overall.
+    pub fn four_and_one(seed: u64) -> (LdaModel, LdaModel) {
+        let (_, four) = world_and_model(4, seed);
+        let corpus = super::Ensemble::model_corpus(&four);
+        let params = LdaParams { alpha: 0.1, beta: 0.01, sweeps: 50, ..LdaParams::new(1) };
+        let one = LdaModel::fit(&corpus, &params.check().unwrap());
+        (four, one)
+    }
+
+    /// How many of `got`'s objects are context `c`'s.
+    pub fn own(c: usize, got: &[(String, f64)]) -> usize {
+        got.iter().filter(|(l, _)| l.starts_with(&format!("c{c}o"))).count()
+    }
 }
 
 #[cfg(test)]
