@@ -149,18 +149,7 @@ mod tests {
         let aligned = || completer.clone().align(one.vocabulary());
         let none = alone.clone().with_completer(aligned(), 0.0);
         let mixed = alone.clone().with_completer(aligned(), 0.5);
-        let own = test_world::own;
-        let (mut hits_alone, mut hits_mixed) = (0, 0);
-        for c in 0..4 {
-            let labels: Vec<String> = (0..4).map(|j| test_world::label(c, j)).collect();
-            assert_eq!(none.missing(&labels, 4), alone.missing(&labels, 4));
-            hits_alone += own(c, &alone.missing(&labels, 4).missing);
-            hits_mixed += own(c, &mixed.missing(&labels, 4).missing);
-            let mut with = labels.clone();
-            with.push(test_world::label((c + 1) % 4, 5));
-            assert_eq!(mixed.outlier(&with).outlier, Some(test_world::label((c + 1) % 4, 5)));
-            assert_eq!(none.outlier(&with), alone.outlier(&with));
-        }
+        let (hits_alone, hits_mixed) = test_world::own_context_hits(&alone, &none, &mixed);
         assert_eq!(hits_mixed, 16, "the completer names each scene's own missing objects");
         assert!(hits_alone <= 8, "one context cannot: {hits_alone} of 16");
     }

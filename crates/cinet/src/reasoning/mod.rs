@@ -416,8 +416,31 @@ pub(crate) mod test_world {
     }
 
     /// How many of `got`'s objects are context `c`'s.
-    pub fn own(c: usize, got: &[(String, f64)]) -> usize {
+    fn own(c: usize, got: &[(String, f64)]) -> usize {
         got.iter().filter(|(l, _)| l.starts_with(&format!("c{c}o"))).count()
+    }
+
+    /// Asks each of four scenes, the first four objects of one context of [`four_and_one`]'s
+    /// world: `none` (a mix at share 0) must answer as `alone` does, and `mixed` must name an
+    /// object of the next context put among them as the outlier. Returns how many of the four
+    /// missing objects `alone` and `mixed` list are the scene's context's, over the scenes.
+    pub fn own_context_hits(
+        alone: &super::Ensemble,
+        none: &super::Ensemble,
+        mixed: &super::Ensemble,
+    ) -> (usize, usize) {
+        let (mut hits_alone, mut hits_mixed) = (0, 0);
+        for c in 0..4 {
+            let labels: Vec<String> = (0..4).map(|j| label(c, j)).collect();
+            assert_eq!(none.missing(&labels, 4), alone.missing(&labels, 4));
+            hits_alone += own(c, &alone.missing(&labels, 4).missing);
+            hits_mixed += own(c, &mixed.missing(&labels, 4).missing);
+            let mut with = labels.clone();
+            with.push(label((c + 1) % 4, 5));
+            assert_eq!(mixed.outlier(&with).outlier, Some(label((c + 1) % 4, 5)), "context {c}");
+            assert_eq!(none.outlier(&with), alone.outlier(&with));
+        }
+        (hits_alone, hits_mixed)
     }
 }
 
